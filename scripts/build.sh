@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Configures and builds the project: scripts/build.sh [BUILD_DIR] [extra cmake arguments...]
+# BUILD_DIR defaults to build/. Installs missing Debian packages first.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+shift || true
+"$root/scripts/install-deps.sh"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+cmake --build "$build" -j "$(nproc)"

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Builds and runs every test from nothing: installs packages, checks formatting, builds (Release) and runs
+# ctest, then builds and runs the unit tests once more under AddressSanitizer + UndefinedBehaviorSanitizer,
+# then runs the fuzz targets for a short fixed budget.
+#   scripts/test.sh            everything (what CI runs)
+#   scripts/test.sh --quick    Release build and ctest only
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+jobs=$(nproc)
+
+"$root/scripts/install-deps.sh"
+"$root/scripts/check-format.sh"
+
+"$root/scripts/build.sh" "$root/build"
+ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
+
+if [ "${1:-}" = "--quick" ]; then
+  exit 0
+fi
+
+"$root/scripts/build.sh" "$root/build-sanitize" -DMANIP_SANITIZE=ON -DMANIP_BUILD_BENCHMARKS=OFF
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir "$root/build-sanitize" --output-on-failure -j "$jobs" -L unit
+
+if [ -x "$root/scripts/fuzz.sh" ]; then
+  "$root/scripts/fuzz.sh"
+fi

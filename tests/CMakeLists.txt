@@ -1,0 +1,36 @@
+# Every folder under tests/ is one suite. A folder with its own CMakeLists.txt (bench, cli, consumer,
+# fuzz) builds itself; any other folder NAME becomes the GoogleTest executable test_NAME, linked to the
+# module it tests (manip_NAME, or manip_formats for formats), labelled "unit".
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(manip_test_support INTERFACE)
+target_compile_definitions(manip_test_support INTERFACE
+  MANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MANIP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(manip_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(manip_test_support INTERFACE GTest::gtest_main)
+
+file(GLOB suites LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(suite IN LISTS suites)
+  set(dir ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
+  if(NOT IS_DIRECTORY ${dir} OR suite STREQUAL "support")
+    continue()
+  endif()
+  if(EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${suite})
+    continue()
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(NOT sources)
+    continue()
+  endif()
+  add_executable(test_${suite} ${sources})
+  manip_warnings(test_${suite})
+  if(TARGET manip_${suite})
+    target_link_libraries(test_${suite} PRIVATE manip_${suite})
+  else()
+    target_link_libraries(test_${suite} PRIVATE manip)
+  endif()
+  target_link_libraries(test_${suite} PRIVATE manip_test_support)
+  gtest_discover_tests(test_${suite} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -1,0 +1,16 @@
+# Google Benchmark programs: one per bench_*.cpp. Built with the tests, run by hand or by
+# scripts/bench.sh; never part of ctest (speed is measured here, not in timed tests).
+if(NOT MANIP_BUILD_BENCHMARKS)
+  return()
+endif()
+find_package(benchmark REQUIRED)
+file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src IN LISTS benches)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  manip_warnings(${name})
+  target_link_libraries(${name} PRIVATE manip benchmark::benchmark_main)
+  if(TARGET manip_formats)
+    target_link_libraries(${name} PRIVATE manip_formats)
+  endif()
+endforeach()
