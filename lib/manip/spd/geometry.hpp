@@ -41,9 +41,9 @@ MandelMatrix transport_mandel(MatrixRef from, MatrixRef to);
 MandelMatrix transport_covariance(MatrixRef from, MatrixRef to, MatrixRef cov);
 
 /// Matrix functions of a symmetric matrix through its eigendecomposition.
-SymMatrix sym_log(MatrixRef s);   ///< log of an SPD matrix
-SymMatrix sym_exp(MatrixRef u);   ///< exp of a symmetric matrix
-SymMatrix sym_sqrt(MatrixRef s);  ///< principal square root of an SPD matrix
+SymMatrix sym_log(MatrixRef s);            ///< log of an SPD matrix
+SymMatrix sym_exp(MatrixRef u);            ///< exp of a symmetric matrix
+SymMatrix sym_sqrt(MatrixRef s);           ///< principal square root of an SPD matrix
 SymMatrix sym_pow(MatrixRef s, double p);  ///< s^p of an SPD matrix
 
 }  // namespace manip::spd

@@ -19,7 +19,7 @@ int dim(int n);
 /// Row/column (i, j), i <= j, of the k-th Mandel coordinate of a D x D matrix.
 std::pair<int, int> index(int dim, int k);
 
-/// Mandel vector of the symmetric matrix s (D <= 6); throws InvalidInput if s is not square/symmetric.
+/// Mandel vector of the symmetric part (s + s^T)/2 of s (D <= 6); throws InvalidInput if s is not square.
 MandelVector vec(MatrixRef s);
 
 /// Symmetric matrix of the Mandel vector v; throws InvalidInput if its length is not D(D+1)/2.

@@ -9,7 +9,7 @@
 namespace manip::spd {
 
 struct MeanOptions {
-  double tolerance = 1e-12;  ///< stop when the update's norm in the metric at M falls below this
+  double tolerance = 1e-10;  ///< stop when the update's norm in the metric at M falls below this
   int max_iterations = 100;  ///< iteration cap
 };
 
