@@ -1,0 +1,51 @@
+#include "manip/learning/gaussian.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <limits>
+
+#include "manip/error.hpp"
+
+namespace manip::learning {
+
+namespace {
+constexpr double kLog2Pi = 1.8378770664093454836;
+}  // namespace
+
+TangentGaussian::TangentGaussian(const Eigen::MatrixXd& cov, const std::string& what) {
+  if (cov.rows() != cov.cols() || cov.rows() == 0 || !cov.allFinite()) {
+    throw ComputationError(what + ": covariance is not a finite non-empty square matrix");
+  }
+  const double scale = std::max(cov.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-10 * scale) {
+    throw ComputationError(what + ": covariance is not symmetric");
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  if (llt.info() != Eigen::Success || !(llt.matrixLLT().diagonal().array() > 0.0).all()) {
+    throw ComputationError(
+        what + ": covariance is not positive definite (collapsed data?); use a positive regularization");
+  }
+  lower_ = llt.matrixL();
+  const double log_det = 2.0 * lower_.diagonal().array().log().sum();
+  log_normalizer_ = -0.5 * (static_cast<double>(cov.rows()) * kLog2Pi + log_det);
+}
+
+double TangentGaussian::log_density(VectorRef u, Eigen::Ref<Eigen::VectorXd> work) const {
+  work = u;
+  lower_.triangularView<Eigen::Lower>().solveInPlace(work);
+  return log_normalizer_ - 0.5 * work.squaredNorm();
+}
+
+void TangentGaussian::log_densities(const Eigen::MatrixXd& u, Eigen::Ref<Eigen::VectorXd> out) const {
+  const Eigen::MatrixXd w = lower_.triangularView<Eigen::Lower>().solve(u);
+  out = (log_normalizer_ - 0.5 * w.colwise().squaredNorm().array()).transpose();
+}
+
+double log_sum_exp(VectorRef v) {
+  if (v.size() == 0) return -std::numeric_limits<double>::infinity();
+  const double m = v.maxCoeff();
+  if (!std::isfinite(m)) return m;
+  return m + std::log((v.array() - m).exp().sum());
+}
+
+}  // namespace manip::learning

@@ -1,0 +1,386 @@
+#include "manip/learning/gmm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <random>
+#include <string>
+
+#include "manip/error.hpp"
+#include "manip/learning/gaussian.hpp"
+#include "manip/spd/geometry.hpp"
+
+namespace manip::learning {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using spd::Factor;
+using spd::ProductManifold;
+
+namespace {
+
+using ConstSquare = Eigen::Map<const MatrixXd>;
+
+std::string str(long long v) { return std::to_string(v); }
+std::string str(double v) {
+  std::string s(32, '\0');
+  s.resize(static_cast<std::size_t>(std::snprintf(s.data(), s.size(), "%g", v)));
+  return s;
+}
+
+// Throws InvalidInput unless points (point_size x N) are finite with SPD factors SPD.
+void check_points(const ProductManifold& m, const MatrixXd& points, const std::string& what) {
+  if (points.rows() != m.point_size()) {
+    throw InvalidInput(what + ": points have " + str(static_cast<long long>(points.rows())) +
+                       " rows, expected the manifold's point size " +
+                       str(static_cast<long long>(m.point_size())));
+  }
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (!points.col(i).allFinite())
+      throw InvalidInput(what + ": point " + str(static_cast<long long>(i)) + " is not finite");
+    for (std::size_t f = 0; f < m.factors().size(); ++f) {
+      const Factor& fac = m.factors()[f];
+      if (fac.kind != Factor::Kind::Spd) continue;
+      if (!spd::is_spd(
+              ConstSquare(points.col(i).data() + m.point_offset(static_cast<int>(f)), fac.dim, fac.dim))) {
+        throw InvalidInput(what + ": point " + str(static_cast<long long>(i)) + ", factor " +
+                           str(static_cast<long long>(f)) + " is not a symmetric positive definite matrix");
+      }
+    }
+  }
+}
+
+// Tangent vectors Log_mean(x_i) of all points (tangent_size x N).
+void compute_tangents(const ProductManifold& m, const VectorXd& mean, const MatrixXd& points, MatrixXd& out) {
+  for (Eigen::Index i = 0; i < points.cols(); ++i) m.log(mean, points.col(i), out.col(i));
+}
+
+// Sum over points of log sum_k pi_k N(Log_{Xi_k}(x_i) | 0, S_k) (Eq:SPD_GMM); fills the responsibilities
+// p(k | x_i) of Eq:SPD_Estep into resp (N x K) when it is given.
+double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const VectorXd& priors,
+                              const std::vector<MatrixXd>& covariances, MatrixXd* resp) {
+  const Eigen::Index n = tangents.front().cols();
+  const int k_count = static_cast<int>(priors.size());
+  MatrixXd logp(n, k_count);
+  for (int k = 0; k < k_count; ++k) {
+    const TangentGaussian g(covariances[k], "component " + str(static_cast<long long>(k)));
+    g.log_densities(tangents[k], logp.col(k));
+    logp.col(k).array() += priors(k) > 0.0 ? std::log(priors(k)) : -std::numeric_limits<double>::infinity();
+  }
+  double total = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double lse = log_sum_exp(logp.row(i).transpose());
+    total += lse;
+    if (resp) resp->row(i) = (logp.row(i).array() - lse).exp();
+  }
+  return total;
+}
+
+double uniform01(std::mt19937& rng) { return static_cast<double>(rng()) / 4294967296.0; }
+
+// EM state: the parameters plus, for each component, the tangent vectors of all points at its mean.
+class Em {
+ public:
+  Em(const ProductManifold& m, const MatrixXd& x, const GmmFitOptions& opt)
+      : m_(m),
+        x_(x),
+        opt_(opt),
+        n_(static_cast<int>(x.cols())),
+        k_(opt.components),
+        d_(m.tangent_size()),
+        means_(k_, VectorXd::Zero(m.point_size())),
+        covs_(k_, MatrixXd::Identity(d_, d_)),
+        priors_(VectorXd::Constant(k_, 1.0 / k_)),
+        tangents_(k_, MatrixXd(d_, n_)),
+        resp_(n_, k_) {}
+
+  // K contiguous groups of equal size after sorting by the first coordinate.
+  void init_time_bins() {
+    if (m_.factors().front().kind != Factor::Kind::Euclidean) {
+      throw InvalidInput("fit_gmm: time-bin initialisation needs a Euclidean first factor (time)");
+    }
+    std::vector<int> order(n_);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [this](int a, int b) { return x_(0, a) < x_(0, b); });
+    std::vector<int> labels(n_);
+    for (int j = 0; j < n_; ++j) labels[order[j]] = static_cast<int>(static_cast<long long>(j) * k_ / n_);
+    for (int k = 0; k < k_; ++k) {
+      const VectorXd w = one_hot(labels, k);
+      means_[k] = x_ * w / w.sum();  // arithmetic start: the SPD cone is convex
+    }
+    fit_assignment(labels);
+  }
+
+  // k-means++ seeding with the manifold distance, then Lloyd iterations with iterated tangent-space means.
+  void init_kmeans(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    means_[0] = x_.col(std::min(n_ - 1, static_cast<int>(uniform01(rng) * n_)));
+    VectorXd d2(n_);
+    for (int i = 0; i < n_; ++i) d2(i) = m_.distance_squared(means_[0], x_.col(i));
+    for (int k = 1; k < k_; ++k) {
+      const double total = d2.sum();
+      int pick = std::min(n_ - 1, static_cast<int>(uniform01(rng) * n_));
+      if (total > 0.0) {
+        const double target = uniform01(rng) * total;
+        double acc = 0.0;
+        for (pick = 0; pick < n_ - 1; ++pick) {
+          acc += d2(pick);
+          if (acc > target) break;
+        }
+      }
+      means_[k] = x_.col(pick);
+      for (int i = 0; i < n_; ++i) d2(i) = std::min(d2(i), m_.distance_squared(means_[k], x_.col(i)));
+    }
+    std::vector<int> labels = nearest();
+    for (int it = 0; it < kLloydIterations; ++it) {
+      for (int k = 0; k < k_; ++k) {
+        const VectorXd w = one_hot(labels, k);
+        if (w.sum() == 0.0) continue;
+        compute_tangents(m_, means_[k], x_, tangents_[k]);
+        iterate_mean(k, w, w.sum());
+      }
+      std::vector<int> next = nearest();
+      if (next == labels) break;
+      labels = std::move(next);
+    }
+    fit_assignment(labels);
+  }
+
+  // E-step (Eq:SPD_Estep): responsibilities and the log-likelihood of the current parameters.
+  double e_step() { return mixture_log_likelihood(tangents_, priors_, covs_, &resp_); }
+
+  // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step.
+  void m_step() {
+    for (int k = 0; k < k_; ++k) {
+      const VectorXd w = resp_.col(k);
+      const double nk = w.sum();
+      if (nk > kMinWeight) iterate_mean(k, w, nk);
+      update_covariance(k, w, nk);
+    }
+  }
+
+  Gmm model() const { return Gmm{m_, priors_, means_, covs_}; }
+
+ private:
+  static constexpr int kLloydIterations = 20;
+  static constexpr double kMinWeight = 1e-10;
+
+  VectorXd one_hot(const std::vector<int>& labels, int k) const {
+    VectorXd w(n_);
+    for (int i = 0; i < n_; ++i) w(i) = labels[i] == k ? 1.0 : 0.0;
+    return w;
+  }
+
+  std::vector<int> nearest() const {
+    std::vector<int> labels(n_, 0);
+    for (int i = 0; i < n_; ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < k_; ++k) {
+        const double d = m_.distance_squared(means_[k], x_.col(i));
+        if (d < best) best = d, labels[i] = k;
+      }
+    }
+    return labels;
+  }
+
+  // Means and covariances of hard assignments, the mean iteration started from means_[k].
+  void fit_assignment(const std::vector<int>& labels) {
+    for (int k = 0; k < k_; ++k) {
+      const VectorXd w = one_hot(labels, k);
+      compute_tangents(m_, means_[k], x_, tangents_[k]);
+      if (w.sum() > 0.0) iterate_mean(k, w, w.sum());
+      update_covariance(k, w, w.sum());
+    }
+  }
+
+  // Xi_k <- Exp_{Xi_k}(sum_i w_i Log_{Xi_k}(x_i) / N_k) until the update is small; keeps tangents_[k] at
+  // Xi_k.
+  void iterate_mean(int k, const VectorXd& w, double nk) {
+    VectorXd step(d_), next(m_.point_size());
+    for (int it = 0; it < opt_.mean_max_iterations; ++it) {
+      step.noalias() = tangents_[k] * w;
+      step /= nk;
+      if (step.norm() <= opt_.mean_tolerance) return;
+      m_.exp(means_[k], step, next);
+      means_[k].swap(next);
+      compute_tangents(m_, means_[k], x_, tangents_[k]);
+    }
+  }
+
+  // S_k = sum_i w_i u_i u_i^T / N_k + regularization I, pi_k = N_k / N (Eq:SPD_GMM).
+  void update_covariance(int k, const VectorXd& w, double nk) {
+    if (nk > kMinWeight) {
+      covs_[k].noalias() = (tangents_[k] * w.asDiagonal()) * tangents_[k].transpose();
+      covs_[k] /= nk;
+      covs_[k] = 0.5 * (covs_[k] + covs_[k].transpose()).eval();
+    } else {
+      covs_[k].setZero();
+    }
+    covs_[k].diagonal().array() += opt_.regularization;
+    priors_(k) = nk / n_;
+  }
+
+  const ProductManifold& m_;
+  const MatrixXd& x_;
+  const GmmFitOptions& opt_;
+  int n_, k_, d_;
+  std::vector<VectorXd> means_;
+  std::vector<MatrixXd> covs_;
+  VectorXd priors_;
+  std::vector<MatrixXd> tangents_;
+  MatrixXd resp_;
+};
+
+void check_options(const GmmFitOptions& o) {
+  if (o.components < 1)
+    throw InvalidInput("fit_gmm: components is " + str(static_cast<long long>(o.components)) +
+                       ", expected >= 1");
+  if (!std::isfinite(o.regularization) || o.regularization < 0.0) {
+    throw InvalidInput("fit_gmm: regularization is " + str(o.regularization) + ", expected finite and >= 0");
+  }
+  if (!std::isfinite(o.tolerance) || o.tolerance < 0.0) {
+    throw InvalidInput("fit_gmm: tolerance is " + str(o.tolerance) + ", expected finite and >= 0");
+  }
+  if (o.max_iterations < 0 || o.mean_max_iterations < 1) {
+    throw InvalidInput("fit_gmm: max_iterations must be >= 0 and mean_max_iterations >= 1");
+  }
+  if (!std::isfinite(o.mean_tolerance) || o.mean_tolerance < 0.0) {
+    throw InvalidInput("fit_gmm: mean_tolerance is " + str(o.mean_tolerance) + ", expected finite and >= 0");
+  }
+}
+
+}  // namespace
+
+void validate(const Gmm& model) {
+  const ProductManifold& m = model.manifold;
+  const int k_count = model.components();
+  if (k_count < 1) throw InvalidInput("Gmm: no components");
+  if (static_cast<int>(model.means.size()) != k_count ||
+      static_cast<int>(model.covariances.size()) != k_count) {
+    throw InvalidInput("Gmm: " + str(static_cast<long long>(k_count)) + " priors but " +
+                       str(static_cast<long long>(model.means.size())) + " means and " +
+                       str(static_cast<long long>(model.covariances.size())) + " covariances");
+  }
+  if (!model.priors.allFinite() || (model.priors.array() < 0.0).any() ||
+      std::abs(model.priors.sum() - 1.0) > 1e-9) {
+    throw InvalidInput("Gmm: priors must be non-negative and sum to 1");
+  }
+  const int d = m.tangent_size();
+  for (int k = 0; k < k_count; ++k) {
+    const std::string what = "Gmm: component " + str(static_cast<long long>(k));
+    MatrixXd mean = model.means[k];
+    if (mean.rows() != m.point_size()) {
+      throw InvalidInput(what + ": mean has length " + str(static_cast<long long>(mean.rows())) +
+                         ", expected " + str(static_cast<long long>(m.point_size())));
+    }
+    check_points(m, mean, what + ": mean");
+    const MatrixXd& c = model.covariances[k];
+    if (c.rows() != d || c.cols() != d) {
+      throw InvalidInput(what + ": covariance is " + str(static_cast<long long>(c.rows())) + "x" +
+                         str(static_cast<long long>(c.cols())) + ", expected " +
+                         str(static_cast<long long>(d)) + "x" + str(static_cast<long long>(d)));
+    }
+    try {
+      const TangentGaussian g(c, what);
+    } catch (const ComputationError& e) {
+      throw InvalidInput(e.what());
+    }
+  }
+}
+
+GmmFitResult fit_gmm(const ProductManifold& manifold, const MatrixXd& points, const GmmFitOptions& options) {
+  check_options(options);
+  check_points(manifold, points, "fit_gmm");
+  if (points.cols() < options.components) {
+    throw InvalidInput("fit_gmm: " + str(static_cast<long long>(points.cols())) + " points for " +
+                       str(static_cast<long long>(options.components)) +
+                       " components; need at least as many points as components");
+  }
+  Em em(manifold, points, options);
+  if (options.init == GmmInit::TimeBins) {
+    em.init_time_bins();
+  } else {
+    em.init_kmeans(options.seed);
+  }
+  std::vector<double> history{em.e_step()};
+  int iterations = 0;
+  bool converged = false;
+  while (iterations < options.max_iterations) {
+    em.m_step();
+    history.push_back(em.e_step());
+    ++iterations;
+    const double prev = history[history.size() - 2], cur = history.back();
+    if (std::abs(cur - prev) <= options.tolerance * std::abs(prev)) {
+      converged = true;
+      break;
+    }
+  }
+  GmmFitResult result{em.model(), std::move(history), iterations, converged, false, {}};
+  const int d = manifold.tangent_size();
+  for (int k = 0; k < result.model.components(); ++k) {
+    const std::string name = "component " + str(static_cast<long long>(k));
+    if (result.model.priors(k) == 0.0) {
+      result.warnings.push_back(name + " received no data; its covariance is the regularization term");
+      result.regularization_dominated = true;
+      continue;
+    }
+    const double spread = result.model.covariances[k].trace() - d * options.regularization;
+    if (spread <= d * options.regularization) {
+      result.regularization_dominated = true;
+      result.warnings.push_back(name + ": data spread (covariance trace " + str(spread) +
+                                ") is not above the regularization (" + str(d * options.regularization) +
+                                "); its covariance is dominated by the regularization term");
+    }
+  }
+  return result;
+}
+
+double log_likelihood(const Gmm& model, const MatrixXd& points) {
+  validate(model);
+  check_points(model.manifold, points, "log_likelihood");
+  if (points.cols() == 0) return 0.0;
+  std::vector<MatrixXd> tangents(model.components(), MatrixXd(model.manifold.tangent_size(), points.cols()));
+  for (int k = 0; k < model.components(); ++k)
+    compute_tangents(model.manifold, model.means[k], points, tangents[k]);
+  return mixture_log_likelihood(tangents, model.priors, model.covariances, nullptr);
+}
+
+int free_parameters(const Gmm& model) {
+  const int d = model.manifold.tangent_size();
+  return model.components() - 1 + model.components() * (d + d * (d + 1) / 2);
+}
+
+double bic(const Gmm& model, double log_likelihood, int n_points) {
+  if (n_points < 1)
+    throw InvalidInput("bic: n_points is " + str(static_cast<long long>(n_points)) + ", expected >= 1");
+  return -2.0 * log_likelihood + free_parameters(model) * std::log(static_cast<double>(n_points));
+}
+
+GmmSelection fit_gmm_bic(const ProductManifold& manifold, const MatrixXd& points, int min_components,
+                         int max_components, GmmFitOptions options) {
+  if (min_components < 1 || max_components < min_components) {
+    throw InvalidInput("fit_gmm_bic: component range [" + str(static_cast<long long>(min_components)) + ", " +
+                       str(static_cast<long long>(max_components)) + "] is empty or starts below 1");
+  }
+  std::optional<GmmFitResult> best;
+  double best_score = std::numeric_limits<double>::infinity();
+  std::vector<int> ks;
+  std::vector<double> scores;
+  for (int k = min_components; k <= max_components; ++k) {
+    options.components = k;
+    GmmFitResult fit = fit_gmm(manifold, points, options);
+    const double score = bic(fit.model, fit.log_likelihood.back(), static_cast<int>(points.cols()));
+    ks.push_back(k);
+    scores.push_back(score);
+    if (!best || score < best_score) {
+      best_score = score;
+      best = std::move(fit);
+    }
+  }
+  return GmmSelection{std::move(*best), std::move(ks), std::move(scores)};
+}
+
+}  // namespace manip::learning

@@ -1,0 +1,88 @@
+#pragma once
+// Gaussian mixture models on a product of Euclidean and SPD factors (paper, "Gaussian Mixture Model on SPD
+// manifolds": Eq:tensorPDFmanifold, Eq:SPD_GMM, Eq:SPD_Estep). One implementation covers the Euclidean GMM
+// (every factor Euclidean), "time/position x SPD" models and models with SPD inputs.
+//
+// Conventions (spd/product.hpp): a data set is a point_size x N matrix, one flat point per column. A
+// component's mean is a flat point; its covariance is tangent_size x tangent_size in the tangent
+// coordinates at that mean: Euclidean entries, then the Mandel coordinates of Log_mean for each SPD factor
+// (Eq:MandelVector), in factor order. The log-likelihood is the natural-log sum over points of
+// log p(x_i) of Eq:SPD_GMM with the tangent-space density Eq:tensorPDFmanifold.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "manip/spd/product.hpp"
+
+namespace manip::learning {
+
+/// A mixture of K Gaussians on a product manifold (Eq:SPD_GMM); a plain struct, serialisable field by field.
+struct Gmm {
+  spd::ProductManifold manifold;
+  Eigen::VectorXd priors;                    ///< pi_k, K entries summing to 1
+  std::vector<Eigen::VectorXd> means;        ///< Xi_k, flat points of length manifold.point_size()
+  std::vector<Eigen::MatrixXd> covariances;  ///< S_k in tangent coordinates at Xi_k
+
+  int components() const { return static_cast<int>(priors.size()); }
+};
+
+/// Throws InvalidInput unless the model is consistent: K >= 1, priors non-negative summing to 1, finite
+/// means of point_size with SPD factors SPD, covariances tangent_size square, symmetric, positive definite.
+void validate(const Gmm& model);
+
+/// How EM is started.
+enum class GmmInit {
+  TimeBins,        ///< K groups of equal size along the first coordinate (time), which must be Euclidean
+  KMeansPlusPlus,  ///< k-means++ seeding with the manifold distance, then Lloyd iterations on the manifold
+};
+
+struct GmmFitOptions {
+  int components = 5;                ///< K
+  GmmInit init = GmmInit::TimeBins;  ///< initialisation
+  std::uint32_t seed = 0;            ///< seed of the std::mt19937 used by k-means++
+  double regularization = 1e-8;      ///< added to every covariance diagonal after each M-step
+  double tolerance = 1e-8;           ///< stop when |LL_t - LL_{t-1}| <= tolerance |LL_{t-1}|
+  int max_iterations = 200;          ///< cap on EM iterations
+  int mean_max_iterations = 20;      ///< cap on the iterated tangent-space mean of each M-step
+  double mean_tolerance = 1e-10;     ///< stop the mean iteration when its tangent update's norm is below
+};
+
+struct GmmFitResult {
+  Gmm model;
+  std::vector<double> log_likelihood;     ///< LL of the initial model, then after each EM iteration
+  int iterations = 0;                     ///< EM iterations run
+  bool converged = false;                 ///< the tolerance was met before max_iterations
+  bool regularization_dominated = false;  ///< some component's data spread is no larger than the regulariser
+  std::vector<std::string> warnings;      ///< one line per component that collapsed or received no data
+};
+
+/// Fits a GMM on `manifold` to points (point_size x N) by EM: E-step Eq:SPD_Estep, M-step with the iterated
+/// tangent-space mean, covariance and priors of Eq:SPD_GMM. Throws InvalidInput for bad options, a row
+/// count other than point_size, non-finite or non-SPD points, or fewer points than components; throws
+/// ComputationError if a covariance becomes singular (only possible with zero regularization).
+GmmFitResult fit_gmm(const spd::ProductManifold& manifold, const Eigen::MatrixXd& points,
+                     const GmmFitOptions& options = {});
+
+/// Sum over the columns of points of log p(x_i) under the model (Eq:SPD_GMM).
+double log_likelihood(const Gmm& model, const Eigen::MatrixXd& points);
+
+/// Number of free parameters: K - 1 priors, K means of manifold dimension d, K covariances of d(d+1)/2.
+int free_parameters(const Gmm& model);
+
+/// Bayesian information criterion -2 LL + free_parameters ln N for a model with log-likelihood LL on N
+/// points.
+double bic(const Gmm& model, double log_likelihood, int n_points);
+
+struct GmmSelection {
+  GmmFitResult best;            ///< the fit with the lowest BIC
+  std::vector<int> components;  ///< every K tried
+  std::vector<double> bic;      ///< its BIC
+};
+
+/// Fits K = min_components..max_components (options.components is ignored) and keeps the lowest BIC.
+GmmSelection fit_gmm_bic(const spd::ProductManifold& manifold, const Eigen::MatrixXd& points,
+                         int min_components, int max_components, GmmFitOptions options = {});
+
+}  // namespace manip::learning

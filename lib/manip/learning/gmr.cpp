@@ -1,0 +1,202 @@
+#include "manip/learning/gmr.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "manip/error.hpp"
+#include "manip/spd/geometry.hpp"
+
+namespace manip::learning {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using spd::Factor;
+using spd::ProductManifold;
+
+namespace {
+
+using ConstSquare = Eigen::Map<const MatrixXd>;
+
+// Components whose responsibility h_k is below this contribute nothing measurable and are skipped.
+constexpr double kNegligibleResponsibility = 1e-14;
+
+std::vector<int> validated_outputs(const Gmm& model, const std::vector<int>& inputs) {
+  validate(model);
+  return output_factors(model.manifold, inputs);
+}
+
+// Indices of the listed factors' entries in a flat point (tangent = false) or tangent vector (tangent =
+// true).
+std::vector<int> entries(const ProductManifold& m, const std::vector<int>& factors, bool tangent) {
+  std::vector<int> idx;
+  for (int f : factors) {
+    const Factor& fac = m.factors()[f];
+    const int offset = tangent ? m.tangent_offset(f) : m.point_offset(f);
+    const int size = tangent ? fac.tangent_size() : fac.point_size();
+    for (int i = 0; i < size; ++i) idx.push_back(offset + i);
+  }
+  return idx;
+}
+
+}  // namespace
+
+std::vector<int> output_factors(const ProductManifold& m, const std::vector<int>& inputs) {
+  const int f_count = static_cast<int>(m.factors().size());
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    if (inputs[i] < 0 || inputs[i] >= f_count || (i > 0 && inputs[i] <= inputs[i - 1])) {
+      throw InvalidInput("Gmr: input factor indices must be strictly increasing in [0, " +
+                         std::to_string(f_count) + "); got " + std::to_string(inputs[i]) + " at position " +
+                         std::to_string(i));
+    }
+  }
+  if (inputs.empty()) throw InvalidInput("Gmr: no input factor");
+  std::vector<int> outputs;
+  for (int f = 0, j = 0; f < f_count; ++f) {
+    if (j < static_cast<int>(inputs.size()) && inputs[j] == f) {
+      ++j;
+    } else {
+      outputs.push_back(f);
+    }
+  }
+  if (outputs.empty()) throw InvalidInput("Gmr: every factor is an input; no output factor is left");
+  return outputs;
+}
+
+ProductManifold sub_manifold(const ProductManifold& m, const std::vector<int>& factors) {
+  std::vector<Factor> selected;
+  for (int f : factors) {
+    if (f < 0 || f >= static_cast<int>(m.factors().size())) {
+      throw InvalidInput("sub_manifold: factor index " + std::to_string(f) + " out of range [0, " +
+                         std::to_string(m.factors().size()) + ")");
+    }
+    selected.push_back(m.factors()[f]);
+  }
+  if (selected.empty()) throw InvalidInput("sub_manifold: no factor selected");
+  return ProductManifold(std::move(selected));
+}
+
+Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& options)
+    : input_factors_(std::move(input_factors)),
+      output_factors_(validated_outputs(model, input_factors_)),
+      input_manifold_(sub_manifold(model.manifold, input_factors_)),
+      output_manifold_(sub_manifold(model.manifold, output_factors_)),
+      options_(options) {
+  if (options_.max_iterations < 0 || !std::isfinite(options_.tolerance) || options_.tolerance < 0.0) {
+    throw InvalidInput("Gmr: max_iterations must be >= 0 and tolerance finite and >= 0");
+  }
+  const ProductManifold& m = model.manifold;
+  const std::vector<int> pin = entries(m, input_factors_, false), pout = entries(m, output_factors_, false);
+  const std::vector<int> tin = entries(m, input_factors_, true), tout = entries(m, output_factors_, true);
+  const int k_count = model.components();
+  for (int k = 0; k < k_count; ++k) {
+    const MatrixXd& s = model.covariances[k];
+    const MatrixXd s_ii = s(tin, tin), s_io = s(tin, tout), s_oo = s(tout, tout);
+    Component c;
+    c.mean_in = model.means[k](pin);
+    c.mean_out = model.means[k](pout);
+    c.input_density = TangentGaussian(s_ii, "Gmr: input covariance of component " + std::to_string(k));
+    c.regression = Eigen::LLT<MatrixXd>(s_ii).solve(s_io).transpose();
+    c.conditional = s_oo - c.regression * s_io;
+    c.conditional = 0.5 * (c.conditional + c.conditional.transpose()).eval();
+    c.log_prior =
+        model.priors(k) > 0.0 ? std::log(model.priors(k)) : -std::numeric_limits<double>::infinity();
+    components_.push_back(std::move(c));
+  }
+  const int d_in = input_manifold_.tangent_size(), d_out = output_manifold_.tangent_size();
+  prediction_.mean = VectorXd::Zero(output_manifold_.point_size());
+  prediction_.covariance = MatrixXd::Zero(d_out, d_out);
+  prediction_.responsibilities = VectorXd::Zero(k_count);
+  log_h_ = VectorXd::Zero(k_count);
+  v_ = VectorXd::Zero(d_in);
+  work_ = VectorXd::Zero(d_in);
+  transported_ = VectorXd::Zero(d_out);
+  step_ = VectorXd::Zero(d_out);
+  next_ = VectorXd::Zero(output_manifold_.point_size());
+  b_ = MatrixXd::Zero(d_out, k_count);
+  delta_ = MatrixXd::Zero(d_out, k_count);
+  transport_ = MatrixXd::Zero(d_out, d_out);
+  product_ = MatrixXd::Zero(d_out, d_out);
+}
+
+void Gmr::output_transport_matrix(VectorRef from, VectorRef to) {
+  transport_.setIdentity();
+  const ProductManifold& m = output_manifold_;
+  for (std::size_t i = 0; i < m.factors().size(); ++i) {
+    const Factor& f = m.factors()[i];
+    if (f.kind != Factor::Kind::Spd) continue;
+    const int p = m.point_offset(static_cast<int>(i)), t = m.tangent_offset(static_cast<int>(i));
+    transport_.block(t, t, f.tangent_size(), f.tangent_size()) = spd::transport_mandel(
+        ConstSquare(from.data() + p, f.dim, f.dim), ConstSquare(to.data() + p, f.dim, f.dim));
+  }
+}
+
+const GmrPrediction& Gmr::regress(VectorRef input) {
+  if (input.size() != input_manifold_.point_size()) {
+    throw InvalidInput("Gmr::regress: input has length " + std::to_string(input.size()) + ", expected " +
+                       std::to_string(input_manifold_.point_size()));
+  }
+  if (!input.allFinite()) throw InvalidInput("Gmr::regress: input has a non-finite entry");
+  for (std::size_t i = 0; i < input_manifold_.factors().size(); ++i) {
+    const Factor& f = input_manifold_.factors()[i];
+    if (f.kind == Factor::Kind::Spd &&
+        !spd::is_spd(
+            ConstSquare(input.data() + input_manifold_.point_offset(static_cast<int>(i)), f.dim, f.dim))) {
+      throw InvalidInput("Gmr::regress: input factor " + std::to_string(input_factors_[i]) +
+                         " is not a symmetric positive definite matrix");
+    }
+  }
+  const int k_count = static_cast<int>(components_.size());
+  // Eq:SPD_h, and the input part S_OI S_II^-1 Log_{Xi_II,k}(X_II) of Eq:SPD_GMRmeanParam.
+  for (int k = 0; k < k_count; ++k) {
+    const Component& c = components_[k];
+    input_manifold_.log(c.mean_in, input, v_);
+    log_h_(k) = c.log_prior + c.input_density.log_density(v_, work_);
+    b_.col(k).noalias() = c.regression * v_;
+  }
+  VectorXd& h = prediction_.responsibilities;
+  h = (log_h_.array() - log_sum_exp(log_h_)).exp();
+  VectorXd& mean = prediction_.mean;
+  Eigen::Index start = 0;
+  h.maxCoeff(&start);
+  mean = components_[start].mean_out;
+  // Eq:SPD_GMRmeanParam and Eq:SPD_GMRmean, iterated in the tangent space of the estimate.
+  prediction_.iterations = 0;
+  prediction_.converged = false;
+  for (;;) {
+    step_.setZero();
+    for (int k = 0; k < k_count; ++k) {
+      if (h(k) < kNegligibleResponsibility) continue;
+      const Component& c = components_[k];
+      output_manifold_.log(mean, c.mean_out, delta_.col(k));
+      output_manifold_.transport(c.mean_out, mean, b_.col(k), transported_);
+      delta_.col(k) += transported_;
+      step_ += h(k) * delta_.col(k);
+    }
+    if (step_.norm() <= options_.tolerance) {
+      prediction_.converged = true;
+      break;
+    }
+    if (prediction_.iterations >= options_.max_iterations) break;
+    output_manifold_.exp(mean, step_, next_);
+    mean.swap(next_);
+    ++prediction_.iterations;
+  }
+  // Eq:SPD_GMRcov with the conditional covariances transported to the estimate (Eq:SPD_GMRpt).
+  MatrixXd& cov = prediction_.covariance;
+  cov.setZero();
+  for (int k = 0; k < k_count; ++k) {
+    if (h(k) < kNegligibleResponsibility) continue;
+    output_transport_matrix(components_[k].mean_out, mean);
+    product_.noalias() = transport_ * components_[k].conditional;
+    cov.noalias() += h(k) * product_ * transport_.transpose();
+    cov.noalias() += h(k) * delta_.col(k) * delta_.col(k).transpose();
+  }
+  cov.noalias() -= step_ * step_.transpose();
+  product_ = cov.transpose();
+  cov = 0.5 * (cov + product_);
+  return prediction_;
+}
+
+}  // namespace manip::learning

@@ -1,0 +1,89 @@
+#pragma once
+// Gaussian mixture regression on a product manifold (paper, "Gaussian Mixture Regression on SPD
+// manifolds": Eq:condGMR, Eq:SPD_GMRmeanParam, Eq:SPD_GMRmean, Eq:SPD_h, Eq:SPD_GMRcov, Eq:SPD_GMRpt,
+// Eq:PT4thcov). Any subset of the model's factors is the input X_II (time, a position, SPD matrices), the
+// remaining factors, in order, are the output X_OO. With only Euclidean factors this is classical GMR.
+//
+// Implementation of Eq:SPD_GMRmeanParam: with T_k the block-diagonal transport from Xi_k to
+// X^ = (X_II, Xi^_OO), the transported blocks satisfy S~_OI S~_II^-1 = T_O S_OI S_II^-1 T_I^-1, and
+// T_I^-1 Log_{X_II}(Xi_II,k) = -Log_{Xi_II,k}(X_II) (transport along the geodesic), so
+//   Delta_k = Log_{Xi^_OO}(Xi_OO,k) + Gamma_{Xi_OO,k -> Xi^_OO}(S_OI S_II^-1 Log_{Xi_II,k}(X_II)),
+// with the regression matrix S_OI S_II^-1 and the conditional covariance S_OO - S_OI S_II^-1 S_IO of each
+// component precomputed once. The output covariance of Eq:SPD_GMRcov is
+//   sum_k h_k (T_O,k C_k T_O,k^T + Delta_k Delta_k^T) - d d^T,  d = sum_k h_k Delta_k (zero at convergence).
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "manip/learning/gaussian.hpp"
+#include "manip/learning/gmm.hpp"
+#include "manip/spd/product.hpp"
+
+namespace manip::learning {
+
+/// The product manifold of the listed factors of m, in the listed order; throws InvalidInput for an empty
+/// list or an index out of range.
+spd::ProductManifold sub_manifold(const spd::ProductManifold& m, const std::vector<int>& factors);
+
+/// Indices of the factors of m that are not in `inputs`, in order; throws InvalidInput unless inputs is a
+/// non-empty, strictly increasing list of factor indices that leaves at least one factor.
+std::vector<int> output_factors(const spd::ProductManifold& m, const std::vector<int>& inputs);
+
+struct GmrOptions {
+  int max_iterations = 50;   ///< cap on the iterated conditional mean (Eq:SPD_GMRmean)
+  double tolerance = 1e-12;  ///< stop when the norm of sum_k h_k Delta_k falls below this
+};
+
+/// One regression result: the conditional distribution N(mean, covariance) of Eq:condGMR.
+struct GmrPrediction {
+  Eigen::VectorXd mean;        ///< Xi^_OO, a flat point of the output manifold
+  Eigen::MatrixXd covariance;  ///< S^_OO (Eq:SPD_GMRcov) in tangent coordinates at mean (Mandel for SPD)
+  Eigen::VectorXd responsibilities;  ///< h_k (Eq:SPD_h)
+  int iterations = 0;                ///< Exp updates of the conditional mean
+  bool converged = false;            ///< the tolerance was met within max_iterations
+};
+
+/// A GMR query object: everything a query needs is precomputed or preallocated by the constructor, so
+/// regress() allocates nothing.
+class Gmr {
+ public:
+  /// input_factors: strictly increasing indices of the model's factors that form X_II; the other factors
+  /// form X_OO. Throws InvalidInput for an invalid model (validate), bad indices, or no output factor.
+  Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& options = {});
+
+  const spd::ProductManifold& input_manifold() const { return input_manifold_; }
+  const spd::ProductManifold& output_manifold() const { return output_manifold_; }
+  const std::vector<int>& input_factors() const { return input_factors_; }
+  const std::vector<int>& output_factors() const { return output_factors_; }
+
+  /// p(X_OO | X_II = input) by Eq:SPD_h, Eq:SPD_GMRmeanParam, Eq:SPD_GMRmean, Eq:SPD_GMRcov with the
+  /// covariances transported by Eq:SPD_GMRpt (T C T^T, equal to Eq:PT4thcov). input is a flat point of
+  /// input_manifold(); throws InvalidInput for a wrong length, non-finite entries or a non-SPD factor.
+  /// The reference stays valid until the next call.
+  const GmrPrediction& regress(VectorRef input);
+  /// The result of the last regress() call (zeros before the first).
+  const GmrPrediction& prediction() const { return prediction_; }
+
+ private:
+  struct Component {
+    Eigen::VectorXd mean_in, mean_out;  // Xi_II,k and Xi_OO,k
+    TangentGaussian input_density;      // N(0, S_II,k)
+    Eigen::MatrixXd regression;         // S_OI S_II^-1
+    Eigen::MatrixXd conditional;        // S_OO - S_OI S_II^-1 S_IO
+    double log_prior = 0.0;
+  };
+
+  // Block-diagonal transport matrix of the output manifold from `from` to `to` into transport_.
+  void output_transport_matrix(VectorRef from, VectorRef to);
+
+  std::vector<int> input_factors_, output_factors_;
+  spd::ProductManifold input_manifold_, output_manifold_;
+  GmrOptions options_;
+  std::vector<Component> components_;
+  GmrPrediction prediction_;
+  // Workspace.
+  Eigen::VectorXd log_h_, v_, work_, transported_, step_, next_;
+  Eigen::MatrixXd b_, delta_, transport_, product_;
+};
+
+}  // namespace manip::learning
