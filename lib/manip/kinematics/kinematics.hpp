@@ -1,0 +1,111 @@
+#pragma once
+// Forward kinematics, geometric Jacobians and their derivatives, centre of mass, joint-space inertia.
+//
+// Conventions (GUIDE section 4), stated once:
+// - Jacobians are "hybrid" geometric Jacobians: 6 x n, rows linear velocity first (0..2), then angular
+//   velocity (3..5), both in world-aligned axes, the linear part being the velocity of the tip point.
+//   The paper's Appendix B (Eq:JacobianCol) writes columns angular-first, J^i = (w^i; v^i); here the
+//   column is J^i = (v^i; w^i), and every formula below is that translation.
+// - A derivative of a matrix with respect to q is a 3rd-order tensor (Eq:MatVecDeriv) stored as a matrix
+//   of n blocks side by side: block k (columns k*c .. k*c+c-1 for a matrix with c columns) is dX/dq_k.
+//   The second derivative of J is stored as n*n blocks of 6 x n: block (j + k*n) is d2J/(dq_j dq_k).
+// - Model/Data split: `Robot` is immutable, `Data` holds every buffer, sized at construction. After
+//   construction, forward_kinematics, frame_jacobian, jacobian_joint_derivative, jacobian_time_derivative,
+//   jacobian_joint_derivative_time_derivative, center_of_mass*, inertia_matrix* allocate nothing when the
+//   outputs passed in already have the right size (GUIDE section 7).
+// - The derivative formulas depend only on J and on joint indices increasing along root-to-leaf paths,
+//   which Robot guarantees; they hold for any point fixed to a body, at any body of the tree.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "manip/kinematics/robot.hpp"
+
+namespace manip {
+
+/// A geometric Jacobian, 6 x n (linear rows first).
+using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+
+/// Preallocated workspace of one Robot (Pinocchio-style Data). Filled by the functions below.
+struct Data {
+  explicit Data(const Robot& robot);
+
+  std::vector<Eigen::Isometry3d> pose;  ///< world pose of every body (forward_kinematics)
+  Eigen::Matrix3Xd axis;                ///< world unit axis of every moving joint, 3 x n
+  Eigen::Matrix3Xd origin;              ///< world origin of every moving joint's frame, 3 x n
+
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< centre of mass, world (center_of_mass)
+  Eigen::Matrix3Xd com_jacobian;                  ///< d com / dq, 3 x n (center_of_mass)
+  Eigen::MatrixXd com_jacobian_derivative;        ///< d J_com / dq, 3 x n*n (center_of_mass_derivative)
+
+  Eigen::MatrixXd inertia;                 ///< joint-space inertia Lambda(q), n x n (Eq:InertiaMat)
+  Eigen::MatrixXd inertia_derivative;      ///< dLambda/dq, n x n*n (Eq:InertiaMatJointDer, see below)
+  Eigen::MatrixXd inertia_dot;             ///< dLambda/dt, n x n (inertia_matrix_time_derivatives)
+  Eigen::MatrixXd inertia_derivative_dot;  ///< d/dt (dLambda/dq), n x n*n
+
+  // Per massive body (index into robot bodies, CoM Jacobian and its derivatives): internal buffers.
+  std::vector<int> mass_bodies;
+  std::vector<Jacobian> body_jacobian;
+  std::vector<Eigen::MatrixXd> body_jacobian_derivative;
+  std::vector<Jacobian> body_jacobian_dot;
+  std::vector<Eigen::MatrixXd> body_jacobian_derivative_dot;
+  Jacobian scratch_y, scratch_ydot, scratch_cross;
+  Eigen::MatrixXd scratch_nn;
+};
+
+/// Computes the world pose of every body and the world axis/origin of every joint for q (size n).
+/// Throws InvalidInput if q has the wrong size or is not finite.
+void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q);
+
+/// Geometric Jacobian (6 x n, linear first, world axes) of the point `point` (world coordinates) rigidly
+/// attached to body `body`, after forward_kinematics. Columns of joints that do not move the body are 0.
+void frame_jacobian(const Robot& robot, const Data& data, int body, const Eigen::Vector3d& point,
+                    Jacobian& jac);
+
+/// Geometric Jacobian at the origin of body `body` (the tip frame), after forward_kinematics.
+void tip_jacobian(const Robot& robot, const Data& data, int body, Jacobian& jac);
+
+/// dJ/dq (6 x n*n, block k = dJ/dq_k) of a geometric Jacobian J of a point on a body:
+/// Eq:JacobianJointDerCol translated to linear-first columns J^i = (v^i; w^i):
+///   j <= i: dJ^i/dq_j = (w^j x v^i; w^j x w^i),   j > i: dJ^i/dq_j = (w^i x v^j; 0).
+void jacobian_joint_derivative(const Eigen::Ref<const Jacobian>& jac, Eigen::MatrixXd& djac);
+
+/// d2J/dq2 (6 x n*n*n, block j + k*n = d2J/(dq_j dq_k)), by differentiating the cross products of
+/// jacobian_joint_derivative once more; equal to Eq:JacobianJointSecDerCol (Appendix D).
+void jacobian_joint_second_derivative(const Eigen::Ref<const Jacobian>& jac, const Eigen::MatrixXd& djac,
+                                      Eigen::MatrixXd& d2jac);
+
+/// dJ/dt = sum_k dJ/dq_k qdot_k (Eq:JacobianTimeDer), 6 x n.
+void jacobian_time_derivative(const Eigen::MatrixXd& djac, const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                              Jacobian& jac_dot);
+
+/// d/dt (dJ/dq) = sum_k d2J/(dq_j dq_k) qdot_k (Eq:JacobianTimeJointDer), 6 x n*n, computed in O(n^2)
+/// from J and dJ/dt by the product rule on jacobian_joint_derivative's cross products.
+void jacobian_joint_derivative_time_derivative(const Eigen::Ref<const Jacobian>& jac,
+                                               const Eigen::Ref<const Jacobian>& jac_dot,
+                                               Eigen::MatrixXd& djac_dot);
+
+/// Centre of mass (world) and its Jacobian J_com (3 x n) into data.com / data.com_jacobian, after
+/// forward_kinematics. Throws ModelError if the robot has no mass.
+void center_of_mass(const Robot& robot, Data& data);
+
+/// center_of_mass plus dJ_com/dq (3 x n*n) into data.com_jacobian_derivative.
+void center_of_mass_derivative(const Robot& robot, Data& data);
+
+/// Joint-space inertia matrix Lambda(q) = sum_b J_b^T diag(m_b I, R_b I_b R_b^T) J_b (Eq:InertiaMat with
+/// linear-first J_b, the Jacobian at body b's CoM) into data.inertia, after forward_kinematics.
+/// Throws ModelError (Robot::require_dynamics) for missing, zero or negative masses.
+void inertia_matrix(const Robot& robot, Data& data);
+
+/// inertia_matrix plus dLambda/dq (n x n*n) into data.inertia_derivative. Eq:InertiaMatJointDer plus the
+/// term the paper omits: the world-aligned link inertia R_b I_b R_b^T also depends on q, with
+/// d/dq_k = [w_k x] I - I [w_k x] for every revolute joint k moving body b.
+void inertia_matrix_derivative(const Robot& robot, Data& data);
+
+/// inertia_matrix_derivative plus dLambda/dt (n x n) and d/dt(dLambda/dq) (n x n*n) for joint velocity
+/// qdot into data.inertia_dot / data.inertia_derivative_dot (for Appendix D's dynamic case).
+void inertia_matrix_time_derivatives(const Robot& robot, Data& data,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qdot);
+
+}  // namespace manip

@@ -1,0 +1,155 @@
+#pragma once
+// Shared by the kinematics, manipulability and KDL tests: the robot models under test, seeded random
+// configurations, and central finite differences.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "manip/kinematics/kinematics.hpp"
+#include "manip/kinematics/robot.hpp"
+
+namespace manip::test {
+
+inline std::string robot_path(const std::string& file) {
+  return std::string(MANIP_SOURCE_DIR) + "/data/robots/" + file;
+}
+
+/// A model under test with the tip links its tests use.
+struct TestModel {
+  std::string name;
+  Robot robot;
+  std::vector<std::string> tips;
+};
+
+/// A seeded random tree of `count` bodies: random parents (so it branches), revolute, prismatic and fixed
+/// joints with random axes and placements, and random positive masses and SPD inertias.
+inline Robot random_tree(unsigned seed, int count = 10) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Body> bodies(static_cast<std::size_t>(count));
+  bodies[0].name = "b0";
+  for (int i = 1; i < count; ++i) {
+    Body& b = bodies[static_cast<std::size_t>(i)];
+    b.name = "b" + std::to_string(i);
+    b.joint_name = "j" + std::to_string(i);
+    // Bodies 1..3 form a chain so that some tips are deep; the rest attach anywhere.
+    b.parent = i <= 3 ? i - 1 : static_cast<int>(rng() % static_cast<unsigned>(i));
+    const int kind = static_cast<int>(rng() % 10);
+    b.type = kind < 6 ? JointType::Revolute : (kind < 9 ? JointType::Prismatic : JointType::Fixed);
+    if (i == 1) b.type = JointType::Revolute;
+    if (i == 2) b.type = JointType::Prismatic;
+    b.axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    b.placement = Eigen::Isometry3d::Identity();
+    b.placement.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    b.placement.translation() = 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    b.inertia.mass = 1.25 + 0.75 * u(rng);
+    b.inertia.com = 0.2 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    Eigen::Matrix3d a;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) a(r, c) = 0.3 * u(rng);
+    b.inertia.inertia = a * a.transpose() + 0.01 * Eigen::Matrix3d::Identity();
+  }
+  return Robot(std::move(bodies), false, "random_tree");
+}
+
+/// Leaves of a robot (bodies without children), the natural tips of a random tree.
+inline std::vector<std::string> leaves(const Robot& robot) {
+  std::vector<bool> has_child(static_cast<std::size_t>(robot.num_bodies()), false);
+  for (int b = 1; b < robot.num_bodies(); ++b)
+    has_child[static_cast<std::size_t>(robot.body(b).parent)] = true;
+  std::vector<std::string> out;
+  for (int b = 1; b < robot.num_bodies(); ++b)
+    if (!has_child[static_cast<std::size_t>(b)]) out.push_back(robot.body(b).name);
+  return out;
+}
+
+/// The planar arms (URDF), the Panda, the Panda on a floating base and a random branched tree.
+inline std::vector<TestModel> test_models() {
+  std::vector<TestModel> out;
+  for (int n : {3, 4, 5, 6, 8})
+    out.push_back({"planar" + std::to_string(n),
+                   Robot::from_urdf_file(robot_path("planar_" + std::to_string(n) + "dof.urdf")),
+                   {"ee", "link2"}});
+  out.push_back(
+      {"panda", Robot::from_urdf_file(robot_path("panda.urdf")), {"panda_hand_tcp", "panda_link4"}});
+  out.push_back(
+      {"panda_floating", Robot::from_urdf_file(robot_path("panda.urdf"), true), {"panda_hand_tcp"}});
+  Robot tree = random_tree(7);
+  std::vector<std::string> tips = leaves(tree);
+  out.push_back({"random_tree", std::move(tree), std::move(tips)});
+  return out;
+}
+
+/// Seeded random configuration in [-pi, pi]^n (prismatic joints in [-0.5, 0.5]).
+inline Eigen::VectorXd random_configuration(const Robot& robot, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd q(robot.num_joints());
+  for (int j = 0; j < robot.num_joints(); ++j)
+    q(j) = robot.body(robot.joint_body(j)).type == JointType::Prismatic ? 0.5 * u(rng) : 3.14159 * u(rng);
+  return q;
+}
+
+/// A random configuration where the `rows` x n tip Jacobian of every tip has singular values >= 1e-2.
+inline Eigen::VectorXd nonsingular_configuration(const Robot& robot, const std::vector<std::string>& tips,
+                                                 std::mt19937& rng, const std::vector<int>& rows = {}) {
+  Data data(robot);
+  Jacobian jac;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const Eigen::VectorXd q = random_configuration(robot, rng);
+    forward_kinematics(robot, data, q);
+    bool ok = true;
+    for (const std::string& tip : tips) {
+      tip_jacobian(robot, data, robot.body_index(tip), jac);
+      Eigen::MatrixXd sub = jac;
+      if (!rows.empty()) {
+        sub.resize(static_cast<Eigen::Index>(rows.size()), jac.cols());
+        for (std::size_t r = 0; r < rows.size(); ++r)
+          sub.row(static_cast<Eigen::Index>(r)) = jac.row(rows[r]);
+      }
+      const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXd>(sub).singularValues();
+      const Eigen::Index rank = std::min(sub.rows(), sub.cols());
+      // Joints that do not move the tip give zero singular values only when cols < rows; require the
+      // leading min(rows, moving joints) values to be clear of zero.
+      int moving = 0;
+      for (Eigen::Index c = 0; c < jac.cols(); ++c) moving += sub.col(c).norm() > 0.0 ? 1 : 0;
+      const Eigen::Index needed = std::min<Eigen::Index>(rank, moving);
+      if (needed > 0 && s(needed - 1) < 1e-2) ok = false;
+    }
+    if (ok) return q;
+  }
+  return random_configuration(robot, rng);
+}
+
+/// Central finite difference of f at q: n blocks side by side, block k = (f(q + h e_k) - f(q - h e_k)) / 2h.
+inline Eigen::MatrixXd finite_difference(const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& f,
+                                         const Eigen::VectorXd& q, double h = 1e-6) {
+  const Eigen::MatrixXd f0 = f(q);
+  const Eigen::Index n = q.size(), c = f0.cols();
+  Eigen::MatrixXd out(f0.rows(), c * n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp(k) += h;
+    qm(k) -= h;
+    out.middleCols(k * c, c) = (f(qp) - f(qm)) / (2.0 * h);
+  }
+  return out;
+}
+
+/// Central finite difference of f along the curve q + t qdot at t = 0.
+inline Eigen::MatrixXd directional_difference(const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& f,
+                                              const Eigen::VectorXd& q, const Eigen::VectorXd& qdot,
+                                              double h = 1e-6) {
+  return (f(q + h * qdot) - f(q - h * qdot)) / (2.0 * h);
+}
+
+/// max |a - b| / (1 + max |b|): the relative error the finite-difference tests bound.
+inline double relative_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / (1.0 + b.cwiseAbs().maxCoeff());
+}
+
+}  // namespace manip::test
