@@ -1,0 +1,34 @@
+#pragma once
+// Atomic output (GUIDE section 6): a writer fills a temporary file in the target's folder, and only a
+// successful commit() renames it into place, so a failed run never leaves a half-written file behind.
+
+#include <filesystem>
+#include <string_view>
+
+namespace manip::formats {
+
+class AtomicFile {
+ public:
+  /// Creates an empty temporary file next to `target`; throws FileError if the folder is not writable.
+  explicit AtomicFile(std::filesystem::path target);
+  /// Removes the temporary file unless commit() succeeded.
+  ~AtomicFile();
+  AtomicFile(AtomicFile&& other) noexcept;
+  AtomicFile& operator=(AtomicFile&&) = delete;
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  const std::filesystem::path& target() const { return target_; }
+  /// Where the writer puts the content before commit().
+  const std::filesystem::path& temp_path() const { return temp_; }
+  /// Replaces the temporary file's content by `text`; throws FileError.
+  void write(std::string_view text) const;
+  /// Renames the temporary file onto the target; throws FileError (and removes the temporary file).
+  void commit();
+
+ private:
+  std::filesystem::path target_, temp_;
+  bool done_ = false;
+};
+
+}  // namespace manip::formats

@@ -1,0 +1,405 @@
+#include "manip/formats/trajectory_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "manip/error.hpp"
+#include "manip/formats/hdf5_util.hpp"
+#include "manip/formats/matrix_checks.hpp"
+#include "manip/spd/geometry.hpp"
+
+namespace manip::formats {
+
+namespace {
+
+using h5::Handle;
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Problem = std::optional<std::string>;
+
+const std::set<std::string> kChannels = {"t", "q", "x", "M", "x_cov", "M_cov", "diagnostics"};
+
+std::string run_name(std::size_t i) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%04zu", i);
+  return buffer;
+}
+
+std::string at(std::string_view path, Eigen::Index i) {
+  return std::string(path) + "[" + std::to_string(i) + "]";
+}
+
+Problem rows_problem(const std::string& path, Eigen::Index rows, Eigen::Index n) {
+  if (rows == n) return std::nullopt;
+  return path + ": shape mismatch: " + std::to_string(rows) + " time steps, but t has " + std::to_string(n);
+}
+
+Problem matrix_rows_problem(const std::string& path, const Eigen::MatrixXd& m, Eigen::Index n) {
+  if (auto p = rows_problem(path, m.rows(), n)) return p;
+  if (m.cols() < 1) return path + ": expected at least one column";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    if (!m.row(i).allFinite()) return at(path, i) + ": expected finite values";
+  }
+  return std::nullopt;
+}
+
+// Checks a sequence of N matrices of size `size` x `size` with the predicate `ok` (described by `what`).
+template <class Matrix, class Predicate>
+Problem matrices_problem(const std::string& path, const std::vector<Matrix>& ms, Eigen::Index n,
+                         Eigen::Index size, Predicate ok, const char* what) {
+  if (auto p = rows_problem(path, static_cast<Eigen::Index>(ms.size()), n)) return p;
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const auto& m = ms[i];
+    const auto index = static_cast<Eigen::Index>(i);
+    if (m.rows() != size || m.cols() != size) {
+      return at(path, index) + ": expected " + std::to_string(size) + " x " + std::to_string(size) +
+             ", got " + std::to_string(m.rows()) + " x " + std::to_string(m.cols());
+    }
+    if (!m.allFinite()) return at(path, index) + ": expected finite values";
+    if (!ok(m)) return at(path, index) + ": " + what;
+  }
+  return std::nullopt;
+}
+
+Problem metadata_problem(const std::string& path, const Metadata& meta) {
+  std::set<int> rows;
+  for (const int r : meta.task_rows) {
+    if (r < 0 || r > 5 || !rows.insert(r).second) {
+      return path + ": attribute 'task_rows': expected distinct rows in 0..5";
+    }
+  }
+  std::set<std::string> names;
+  for (const auto& name : meta.joint_names) {
+    if (name.empty() || !names.insert(name).second) {
+      return path + ": attribute 'joint_names': expected distinct non-empty names";
+    }
+  }
+  return std::nullopt;
+}
+
+Problem run_problem(const std::string& path, const Run& run, const Metadata& file_meta) {
+  if (auto p = metadata_problem(path, run.meta)) return p;
+  const Eigen::Index n = run.t.size();
+  if (n < 1) return path + "/t: expected at least one time step";
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!std::isfinite(run.t(i))) return at(path + "/t", i) + ": expected a finite number";
+    if (i > 0 && !(run.t(i) > run.t(i - 1))) {
+      return at(path + "/t", i) + ": time not strictly increasing (" + std::to_string(run.t(i - 1)) +
+             " then " + std::to_string(run.t(i)) + ")";
+    }
+  }
+  if (run.q) {
+    if (auto p = matrix_rows_problem(path + "/q", *run.q, n)) return p;
+    const auto& names = run.meta.joint_names.empty() ? file_meta.joint_names : run.meta.joint_names;
+    if (!names.empty() && static_cast<Eigen::Index>(names.size()) != run.q->cols()) {
+      return path + "/q: " + std::to_string(run.q->cols()) + " columns, but " + std::to_string(names.size()) +
+             " joint_names";
+    }
+  }
+  if (run.x) {
+    if (auto p = matrix_rows_problem(path + "/x", *run.x, n)) return p;
+  }
+  if (run.M) {
+    const Eigen::Index dim = run.M->empty() ? 0 : run.M->front().rows();
+    if (!run.M->empty() && (dim < 1 || dim > kMaxSpdDim))
+      return path + "/M: expected D x D matrices, 1 <= D <= 6";
+    auto spd = [](const SymMatrix& m) { return spd::is_spd(m); };
+    if (auto p = matrices_problem(path + "/M", *run.M, n, dim, spd, "not symmetric positive definite"))
+      return p;
+  }
+  auto covariance = [](const auto& m) { return is_covariance(m); };
+  const char* not_covariance = "not a symmetric positive semi-definite covariance";
+  if (run.x_cov) {
+    if (!run.x) return path + "/x: missing required channel (x_cov needs x)";
+    if (auto p =
+            matrices_problem(path + "/x_cov", *run.x_cov, n, run.x->cols(), covariance, not_covariance)) {
+      return p;
+    }
+  }
+  if (run.M_cov) {
+    if (!run.M) return path + "/M: missing required channel (M_cov needs M)";
+    const Eigen::Index dim = run.M->front().rows();
+    if (auto p = matrices_problem(path + "/M_cov", *run.M_cov, n, dim * (dim + 1) / 2, covariance,
+                                  not_covariance)) {
+      return p;
+    }
+  }
+  for (const auto& [name, values] : run.diagnostics) {
+    const std::string where = path + "/diagnostics/" + name;
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+      return where + ": expected a diagnostic name without '/'";
+    }
+    if (auto p = rows_problem(where, values.size(), n)) return p;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!std::isfinite(values(i))) return at(where, i) + ": expected a finite number";
+    }
+  }
+  return std::nullopt;
+}
+
+Problem trajectory_problem(const Trajectory& trajectory) {
+  if (auto p = metadata_problem("/", trajectory.meta)) return p;
+  if (trajectory.runs.empty()) return "/runs: expected at least one run";
+  for (std::size_t i = 0; i < trajectory.runs.size(); ++i) {
+    if (auto p = run_problem("/runs/" + run_name(i), trajectory.runs[i], trajectory.meta)) return p;
+  }
+  return std::nullopt;
+}
+
+// ---- writing ----
+
+void check(bool ok, const std::string& file, const std::string& what) {
+  if (!ok) throw FileError(file + ": " + what + ": cannot write");
+}
+
+void write_metadata(hid_t loc, const Metadata& meta, const std::string& file, const std::string& path) {
+  check(h5::write_string(loc, "format", kTrajectoryFormat), file, path);
+  check(h5::write_ints(loc, "version", {kTrajectoryVersion}, true), file, path);
+  const std::pair<const char*, const std::string*> strings[] = {{"robot", &meta.robot},
+                                                                {"tip", &meta.tip},
+                                                                {"manipulability", &meta.manipulability},
+                                                                {"units", &meta.units},
+                                                                {"command", &meta.command}};
+  for (const auto& [name, value] : strings) {
+    if (!value->empty()) check(h5::write_string(loc, name, *value), file, path);
+  }
+  if (!meta.task_rows.empty()) {
+    const std::vector<std::int64_t> rows(meta.task_rows.begin(), meta.task_rows.end());
+    check(h5::write_ints(loc, "task_rows", rows, false), file, path);
+  }
+  if (!meta.joint_names.empty()) check(h5::write_strings(loc, "joint_names", meta.joint_names), file, path);
+}
+
+template <class Matrix>
+void write_matrices(hid_t group, const char* name, const std::vector<Matrix>& ms, const std::string& file,
+                    const std::string& path) {
+  const auto size = static_cast<hsize_t>(ms.front().rows());
+  std::vector<double> values;
+  values.reserve(ms.size() * size * size);
+  for (const auto& m : ms) {
+    const RowMatrix row_major = m;
+    values.insert(values.end(), row_major.data(), row_major.data() + row_major.size());
+  }
+  check(h5::write_array(group, name, {ms.size(), size, size}, values.data()), file, path + "/" + name);
+}
+
+void write_table(hid_t group, const char* name, const Eigen::MatrixXd& m, const std::string& file,
+                 const std::string& path) {
+  const RowMatrix row_major = m;
+  const std::vector<hsize_t> dims = {static_cast<hsize_t>(m.rows()), static_cast<hsize_t>(m.cols())};
+  check(h5::write_array(group, name, dims, row_major.data()), file, path + "/" + name);
+}
+
+void write_run(hid_t runs, std::size_t index, const Run& run, const std::string& file) {
+  const std::string path = "/runs/" + run_name(index);
+  Handle group(H5Gcreate2(runs, run_name(index).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  check(group.valid(), file, path);
+  write_metadata(group.get(), run.meta, file, path);
+  const hid_t g = group.get();
+  check(h5::write_array(g, "t", {static_cast<hsize_t>(run.t.size())}, run.t.data()), file, path + "/t");
+  if (run.q) write_table(g, "q", *run.q, file, path);
+  if (run.x) write_table(g, "x", *run.x, file, path);
+  if (run.M) write_matrices(g, "M", *run.M, file, path);
+  if (run.x_cov) write_matrices(g, "x_cov", *run.x_cov, file, path);
+  if (run.M_cov) write_matrices(g, "M_cov", *run.M_cov, file, path);
+  if (run.diagnostics.empty()) return;
+  Handle diagnostics(H5Gcreate2(g, "diagnostics", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  check(diagnostics.valid(), file, path + "/diagnostics");
+  for (const auto& [name, values] : run.diagnostics) {
+    check(h5::write_array(diagnostics.get(), name, {static_cast<hsize_t>(values.size())}, values.data()),
+          file, path + "/diagnostics/" + name);
+  }
+}
+
+// ---- reading ----
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& expectation) const {
+    throw FileError(file_ + ": " + path + ": " + expectation);
+  }
+
+  std::string where(const std::string& path) const { return file_ + ": " + path; }
+
+  Handle open_group(hid_t loc, const std::string& name, const std::string& path) const {
+    if (H5Lexists(loc, name.c_str(), H5P_DEFAULT) <= 0) fail(path, "missing required group");
+    Handle object(H5Oopen(loc, name.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!object.valid() || H5Iget_type(object.get()) != H5I_GROUP) fail(path, "expected a group");
+    return object;
+  }
+
+  std::vector<std::string> members(hid_t group, const std::string& path) const {
+    auto names = h5::members(group);
+    if (!names) fail(path, "cannot list the members (truncated or corrupt file)");
+    return *names;
+  }
+
+  Metadata metadata(hid_t loc, const std::string& path, bool required) const {
+    const std::string w = where(path);
+    const auto format = h5::read_string(loc, "format", w);
+    if (required && !format)
+      fail(path, std::string("missing attribute 'format' (expected '") + kTrajectoryFormat + "')");
+    if (format && *format != kTrajectoryFormat) {
+      fail(path,
+           "attribute 'format': expected '" + std::string(kTrajectoryFormat) + "', got '" + *format + "'");
+    }
+    const auto version = h5::read_ints(loc, "version", w);
+    if (required && !version) fail(path, "missing attribute 'version'");
+    if (version && (version->size() != 1 || version->front() != kTrajectoryVersion)) {
+      fail(path, "unsupported format version " + (version->empty() ? "?" : std::to_string(version->front())) +
+                     " (this build reads version " + std::to_string(kTrajectoryVersion) + ")");
+    }
+    Metadata meta;
+    const std::pair<const char*, std::string*> strings[] = {{"robot", &meta.robot},
+                                                            {"tip", &meta.tip},
+                                                            {"manipulability", &meta.manipulability},
+                                                            {"units", &meta.units},
+                                                            {"command", &meta.command}};
+    for (const auto& [name, value] : strings) {
+      if (auto s = h5::read_string(loc, name, w)) *value = *s;
+    }
+    if (auto rows = h5::read_ints(loc, "task_rows", w)) {
+      for (const auto r : *rows) {
+        if (r < 0 || r > 5) fail(path, "attribute 'task_rows': expected distinct rows in 0..5");
+        meta.task_rows.push_back(static_cast<int>(r));
+      }
+    }
+    if (auto names = h5::read_strings(loc, "joint_names", w)) meta.joint_names = *names;
+    return meta;
+  }
+
+  h5::Array array(hid_t group, const std::string& name, const std::string& path, std::size_t rank,
+                  const char* shape) const {
+    h5::Array a = h5::read_array(group, name, where(path));
+    if (a.dims.size() != rank) {
+      fail(path, "expected a " + std::to_string(rank) + "-D dataset (" + shape + "), got " +
+                     std::to_string(a.dims.size()) + "-D");
+    }
+    return a;
+  }
+
+  Eigen::MatrixXd table(hid_t group, const std::string& name, const std::string& path) const {
+    const h5::Array a = array(group, name, path, 2, "N x columns");
+    return Eigen::Map<const RowMatrix>(a.values.data(), static_cast<Eigen::Index>(a.dims[0]),
+                                       static_cast<Eigen::Index>(a.dims[1]));
+  }
+
+  template <class Matrix>
+  std::vector<Matrix> matrices(hid_t group, const std::string& name, const std::string& path,
+                               Eigen::Index max_size) const {
+    const h5::Array a = array(group, name, path, 3, "N x D x D");
+    if (a.dims[1] != a.dims[2]) fail(path, "expected square matrices (N x D x D)");
+    const auto size = static_cast<Eigen::Index>(a.dims[1]);
+    if (size < 1 || size > max_size) fail(path, "expected matrices of size 1 to " + std::to_string(max_size));
+    std::vector<Matrix> out;
+    for (hsize_t i = 0; i < a.dims[0]; ++i) {
+      out.emplace_back(Eigen::Map<const RowMatrix>(a.values.data() + i * a.dims[1] * a.dims[2], size, size));
+    }
+    return out;
+  }
+
+  Run run(hid_t group, const std::string& path) const {
+    Run run;
+    run.meta = metadata(group, path, false);
+    const auto names = members(group, path);
+    if (std::find(names.begin(), names.end(), "t") == names.end())
+      fail(path + "/t", "missing required channel");
+    for (const auto& name : names) {
+      if (!kChannels.contains(name)) fail(path + "/" + name, "unknown channel (README lists the channels)");
+    }
+    const auto has = [&](const char* name) {
+      return std::find(names.begin(), names.end(), name) != names.end();
+    };
+    const h5::Array t = array(group, "t", path + "/t", 1, "N");
+    run.t = Eigen::Map<const Eigen::VectorXd>(t.values.data(), static_cast<Eigen::Index>(t.values.size()));
+    if (has("q")) run.q = table(group, "q", path + "/q");
+    if (has("x")) run.x = table(group, "x", path + "/x");
+    if (has("M")) run.M = matrices<SymMatrix>(group, "M", path + "/M", kMaxSpdDim);
+    if (has("x_cov")) run.x_cov = matrices<Eigen::MatrixXd>(group, "x_cov", path + "/x_cov", 1 << 12);
+    if (has("M_cov")) run.M_cov = matrices<MandelMatrix>(group, "M_cov", path + "/M_cov", kMaxMandelDim);
+    if (has("diagnostics")) {
+      const Handle diagnostics = open_group(group, "diagnostics", path + "/diagnostics");
+      for (const auto& name : members(diagnostics.get(), path + "/diagnostics")) {
+        const std::string where_d = path + "/diagnostics/" + name;
+        const h5::Array d = array(diagnostics.get(), name, where_d, 1, "N");
+        run.diagnostics[name] =
+            Eigen::Map<const Eigen::VectorXd>(d.values.data(), static_cast<Eigen::Index>(d.values.size()));
+      }
+    }
+    return run;
+  }
+
+  // Run group names must be 0000, 0001, ... without gaps; returns them in numeric order.
+  std::vector<std::string> run_names(hid_t runs) const {
+    auto names = members(runs, "/runs");
+    std::vector<std::string> ordered(names.size());
+    for (const auto& name : names) {
+      const bool digits = name.size() >= 4 &&
+                          std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
+      const std::size_t index = digits && name.size() < 10 ? std::stoul(name) : names.size();
+      if (index >= names.size() || run_name(index) != name) {
+        fail("/runs/" + name, "expected runs named 0000, 0001, ... without gaps");
+      }
+      ordered[index] = name;
+    }
+    return ordered;
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+void validate(const Trajectory& trajectory, const std::string& source) {
+  if (auto p = trajectory_problem(trajectory)) throw InvalidInput(source + ": " + *p);
+}
+
+Trajectory read_trajectory(const std::filesystem::path& path) {
+  h5::silence_errors();
+  const std::string file = path.string();
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) throw FileError(file + ": no such file");
+  if (!std::filesystem::is_regular_file(path, error)) throw FileError(file + ": not a regular file");
+  if (H5Fis_hdf5(file.c_str()) <= 0) throw FileError(file + ": not an HDF5 file");
+  Handle h5file(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!h5file.valid()) throw FileError(file + ": cannot open: truncated or corrupt HDF5 file");
+  const Reader reader(file);
+  Trajectory trajectory;
+  trajectory.meta = reader.metadata(h5file.get(), "/", true);
+  for (const auto& name : reader.members(h5file.get(), "/")) {
+    if (name != "runs") reader.fail("/" + name, "unknown member (expected only /runs)");
+  }
+  const Handle runs = reader.open_group(h5file.get(), "runs", "/runs");
+  for (const auto& name : reader.run_names(runs.get())) {
+    const Handle group = reader.open_group(runs.get(), name, "/runs/" + name);
+    trajectory.runs.push_back(reader.run(group.get(), "/runs/" + name));
+  }
+  if (auto p = trajectory_problem(trajectory)) throw FileError(file + ": " + *p);
+  return trajectory;
+}
+
+void write_trajectory(const AtomicFile& out, const Trajectory& trajectory) {
+  const std::string file = out.target().string();
+  validate(trajectory, file);
+  h5::silence_errors();
+  Handle h5file(H5Fcreate(out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  check(h5file.valid(), file, "/");
+  write_metadata(h5file.get(), trajectory.meta, file, "/");
+  Handle runs(H5Gcreate2(h5file.get(), "runs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  check(runs.valid(), file, "/runs");
+  for (std::size_t i = 0; i < trajectory.runs.size(); ++i) write_run(runs.get(), i, trajectory.runs[i], file);
+  runs.reset();
+  check(h5file.reset(), file, "/");
+}
+
+void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
+  AtomicFile out(path);
+  write_trajectory(out, trajectory);
+  out.commit();
+}
+
+}  // namespace manip::formats

@@ -1,0 +1,64 @@
+#pragma once
+// Trajectory files (formats/README.md, "Trajectory file"): one HDF5 layout for demonstrations, reference
+// profiles and tracking results (GUIDE section 2). A file holds numbered runs /runs/0000, /runs/0001, ...;
+// a run holds the time vector t and any of the optional channels below, stored row-major with the time
+// index first (N x ...), as h5py and MATLAB read them.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "manip/formats/atomic_file.hpp"
+#include "manip/spd/types.hpp"
+
+namespace manip::formats {
+
+inline constexpr const char* kTrajectoryFormat = "manip-trajectory";
+inline constexpr int kTrajectoryVersion = 1;
+
+/// Attributes of a file or of one run; an empty field is absent from the file. A run's non-empty fields
+/// override the file's.
+struct Metadata {
+  std::string robot;                     ///< robot model (name or URDF path)
+  std::string tip;                       ///< tip link whose manipulability is described
+  std::string manipulability;            ///< ellipsoid type: "velocity", "force" or "dynamic"
+  std::vector<int> task_rows;            ///< rows of the 6-row Jacobian used (0-2 linear, 3-5 angular)
+  std::string units;                     ///< unit system, "SI" (README: s, rad or m, m)
+  std::string command;                   ///< command line that produced the file or run
+  std::vector<std::string> joint_names;  ///< names of the columns of q
+  bool operator==(const Metadata&) const = default;
+};
+
+/// One time series. Every channel present has N = t.size() entries along its first axis.
+struct Run {
+  Metadata meta;
+  Eigen::VectorXd t;                                   ///< N, seconds, strictly increasing
+  std::optional<Eigen::MatrixXd> q;                    ///< N x n joint positions (rad or m)
+  std::optional<Eigen::MatrixXd> x;                    ///< N x d task positions (m)
+  std::optional<std::vector<SymMatrix>> M;             ///< N matrices D x D, SPD (manipulability)
+  std::optional<std::vector<Eigen::MatrixXd>> x_cov;   ///< N covariances d x d of x (needs x)
+  std::optional<std::vector<MandelMatrix>> M_cov;      ///< N covariances D~ x D~ of M, Mandel (needs M)
+  std::map<std::string, Eigen::VectorXd> diagnostics;  ///< named per-step values, each of length N
+};
+
+struct Trajectory {
+  Metadata meta;
+  std::vector<Run> runs;  ///< at least one
+};
+
+/// Throws InvalidInput naming `source`, the dataset and the index of the first violation of the format's
+/// rules (README): shapes, finite values, SPD M, symmetric PSD covariances, increasing time.
+void validate(const Trajectory& trajectory, const std::string& source);
+
+/// Reads and validates a trajectory file; throws FileError naming file, dataset, index and expectation.
+Trajectory read_trajectory(const std::filesystem::path& path);
+
+/// Validates (InvalidInput) and writes `trajectory` into out.temp_path(); the caller commits.
+void write_trajectory(const AtomicFile& out, const Trajectory& trajectory);
+/// Validates and writes `trajectory` to `path` atomically.
+void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+
+}  // namespace manip::formats
