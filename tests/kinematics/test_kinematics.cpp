@@ -47,18 +47,20 @@ MatrixXd jacobian_derivative_at(const Robot& robot, int body, const VectorXd& q)
 }
 
 struct Dynamics {
-  MatrixXd com, com_jacobian, com_jacobian_derivative, inertia, inertia_derivative, inertia_dot,
-      inertia_derivative_dot;
+  MatrixXd com, com_jacobian, com_jacobian_derivative, com_jacobian_dot, com_jacobian_derivative_dot, inertia,
+      inertia_derivative, inertia_dot, inertia_derivative_dot;
 };
 
 Dynamics dynamics_at(const Robot& robot, const VectorXd& q, const VectorXd& qdot) {
   Data data(robot);
   forward_kinematics(robot, data, q);
-  center_of_mass_derivative(robot, data);
+  center_of_mass_time_derivatives(robot, data, qdot);
   inertia_matrix_time_derivatives(robot, data, qdot);
   return {data.com,
           data.com_jacobian,
           data.com_jacobian_derivative,
+          data.com_jacobian_dot,
+          data.com_jacobian_derivative_dot,
           data.inertia,
           data.inertia_derivative,
           data.inertia_dot,
@@ -195,6 +197,12 @@ TEST(FiniteDifferences, CenterOfMassAndInertia) {
       };
       EXPECT_LT(relative_error(d.com_jacobian, finite_difference(com, q)), kFdTol);
       EXPECT_LT(relative_error(d.com_jacobian_derivative, finite_difference(jcom, q)), kFdTol);
+      const auto djcom = [&](const VectorXd& x) {
+        return dynamics_at(model.robot, x, qdot).com_jacobian_derivative;
+      };
+      EXPECT_LT(relative_error(d.com_jacobian_dot, test::directional_difference(jcom, q, qdot)), kFdTol);
+      EXPECT_LT(relative_error(d.com_jacobian_derivative_dot, test::directional_difference(djcom, q, qdot)),
+                kFdTol);
       EXPECT_LT(relative_error(d.inertia_derivative, finite_difference(inertia, q)), kFdTol);
       EXPECT_LT(relative_error(d.inertia_dot, test::directional_difference(inertia, q, qdot)), kFdTol);
       EXPECT_LT(relative_error(d.inertia_derivative_dot, test::directional_difference(dinertia, q, qdot)),

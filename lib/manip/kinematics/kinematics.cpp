@@ -44,6 +44,8 @@ Data::Data(const Robot& robot) {
   origin.setZero(3, n);
   com_jacobian.setZero(3, n);
   com_jacobian_derivative.setZero(3, n * n);
+  com_jacobian_dot.setZero(3, n);
+  com_jacobian_derivative_dot.setZero(3, n * n);
   inertia.setZero(n, n);
   inertia_derivative.setZero(n, n * n);
   inertia_dot.setZero(n, n);
@@ -196,6 +198,40 @@ void center_of_mass_derivative(const Robot& robot, Data& data) {
                                     data.body_jacobian_derivative[m].topRows<3>();
 }
 
+namespace {
+
+void check_velocity(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& qdot, const char* where) {
+  if (qdot.size() != robot.num_joints())
+    throw InvalidInput(std::string(where) + ": qdot has " + std::to_string(qdot.size()) +
+                       " entries, the robot has " + std::to_string(robot.num_joints()) + " joints");
+  if (!qdot.allFinite()) throw InvalidInput(std::string(where) + ": qdot is not finite");
+}
+
+/// Per massive body: dJ_b/dt and d/dt(dJ_b/dq), after the body Jacobians and their joint derivatives.
+void update_body_time_derivatives(Data& data, const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
+    jacobian_time_derivative(data.body_jacobian_derivative[m], qdot, data.body_jacobian_dot[m]);
+    jacobian_joint_derivative_time_derivative(data.body_jacobian[m], data.body_jacobian_dot[m],
+                                              data.body_jacobian_derivative_dot[m]);
+  }
+}
+
+}  // namespace
+
+void center_of_mass_time_derivatives(const Robot& robot, Data& data,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  check_velocity(robot, qdot, "center_of_mass_time_derivatives");
+  center_of_mass_derivative(robot, data);
+  update_body_time_derivatives(data, qdot);
+  data.com_jacobian_dot.setZero();
+  data.com_jacobian_derivative_dot.setZero();
+  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
+    const double share = robot.body(data.mass_bodies[m]).inertia.mass / robot.total_mass();
+    data.com_jacobian_dot += share * data.body_jacobian_dot[m].topRows<3>();
+    data.com_jacobian_derivative_dot += share * data.body_jacobian_derivative_dot[m].topRows<3>();
+  }
+}
+
 void inertia_matrix(const Robot& robot, Data& data) {
   robot.require_dynamics();
   update_body_jacobians(robot, data);
@@ -244,19 +280,16 @@ void inertia_matrix_derivative(const Robot& robot, Data& data) {
 void inertia_matrix_time_derivatives(const Robot& robot, Data& data,
                                      const Eigen::Ref<const Eigen::VectorXd>& qdot) {
   const Eigen::Index n = robot.num_joints();
-  if (qdot.size() != n)
-    throw InvalidInput("inertia_matrix_time_derivatives: qdot has " + std::to_string(qdot.size()) +
-                       " entries, the robot has " + std::to_string(n) + " joints");
+  check_velocity(robot, qdot, "inertia_matrix_time_derivatives");
   inertia_matrix_derivative(robot, data);
+  update_body_time_derivatives(data, qdot);
   data.inertia_derivative_dot.setZero();
   for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
     const int b = data.mass_bodies[m];
     const double mass = robot.body(b).inertia.mass;
     const Eigen::Matrix3d inertia_w = world_inertia(robot, data, b);
     const Jacobian& jac = data.body_jacobian[m];
-    Jacobian& jac_dot = data.body_jacobian_dot[m];
-    jacobian_time_derivative(data.body_jacobian_derivative[m], qdot, jac_dot);
-    jacobian_joint_derivative_time_derivative(jac, jac_dot, data.body_jacobian_derivative_dot[m]);
+    const Jacobian& jac_dot = data.body_jacobian_dot[m];
     const Eigen::MatrixXd& djac = data.body_jacobian_derivative[m];
     const Eigen::MatrixXd& djac_dot = data.body_jacobian_derivative_dot[m];
     Jacobian& y = data.scratch_y;

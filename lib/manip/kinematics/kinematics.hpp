@@ -38,6 +38,8 @@ struct Data {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< centre of mass, world (center_of_mass)
   Eigen::Matrix3Xd com_jacobian;                  ///< d com / dq, 3 x n (center_of_mass)
   Eigen::MatrixXd com_jacobian_derivative;        ///< d J_com / dq, 3 x n*n (center_of_mass_derivative)
+  Eigen::Matrix3Xd com_jacobian_dot;              ///< d J_com / dt, 3 x n (center_of_mass_time_derivatives)
+  Eigen::MatrixXd com_jacobian_derivative_dot;    ///< d/dt (d J_com / dq), 3 x n*n
 
   Eigen::MatrixXd inertia;                 ///< joint-space inertia Lambda(q), n x n (Eq:InertiaMat)
   Eigen::MatrixXd inertia_derivative;      ///< dLambda/dq, n x n*n (Eq:InertiaMatJointDer, see below)
@@ -92,6 +94,11 @@ void center_of_mass(const Robot& robot, Data& data);
 
 /// center_of_mass plus dJ_com/dq (3 x n*n) into data.com_jacobian_derivative.
 void center_of_mass_derivative(const Robot& robot, Data& data);
+
+/// center_of_mass_derivative plus dJ_com/dt (3 x n) and d/dt(dJ_com/dq) (3 x n*n) for joint velocity qdot
+/// into data.com_jacobian_dot / data.com_jacobian_derivative_dot.
+void center_of_mass_time_derivatives(const Robot& robot, Data& data,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qdot);
 
 /// Joint-space inertia matrix Lambda(q) = sum_b J_b^T diag(m_b I, R_b I_b R_b^T) J_b (Eq:InertiaMat with
 /// linear-first J_b, the Jacobian at body b's CoM) into data.inertia, after forward_kinematics.
