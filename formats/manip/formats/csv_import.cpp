@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "manip/error.hpp"
+#include "manip/formats/validation.hpp"
 
 namespace manip::formats {
 
@@ -94,7 +95,7 @@ class Csv {
       if (rows > 0 && !(t > values[(rows - 1) * names.size()])) {
         fail(line_number, fields[0].column,
              "time not strictly increasing (" + std::string(fields[0].text) + " after " +
-                 std::to_string(values[(rows - 1) * names.size()]) + ")");
+                 number_text(values[(rows - 1) * names.size()]) + ")");
       }
       values.push_back(t);
       for (std::size_t j = 1; j < fields.size(); ++j)

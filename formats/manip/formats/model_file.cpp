@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "manip/error.hpp"
-#include "manip/formats/matrix_checks.hpp"
+#include "manip/formats/validation.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::formats {
@@ -100,7 +100,7 @@ Problem model_problem(const GmmModel& m) {
     if (!cov.allFinite()) return where + "/covariance: expected finite values";
     if (!is_positive_definite(cov)) return where + "/covariance: not symmetric positive definite";
   }
-  if (std::abs(sum - 1.0) > 1e-6) return "/components: priors sum to " + std::to_string(sum) + ", expected 1";
+  if (std::abs(sum - 1.0) > 1e-6) return "/components: priors sum to " + number_text(sum) + ", expected 1";
   if (!std::isfinite(m.log_likelihood)) return "/log_likelihood: expected a finite number";
   if (!m.training.is_object()) return "/training: expected an object";
   return std::nullopt;

@@ -7,7 +7,7 @@
 
 #include "manip/error.hpp"
 #include "manip/formats/hdf5_util.hpp"
-#include "manip/formats/matrix_checks.hpp"
+#include "manip/formats/validation.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::formats {
@@ -85,8 +85,8 @@ Problem run_problem(const std::string& path, const Run& run, const Metadata& fil
   for (Eigen::Index i = 0; i < n; ++i) {
     if (!std::isfinite(run.t(i))) return at(path + "/t", i) + ": expected a finite number";
     if (i > 0 && !(run.t(i) > run.t(i - 1))) {
-      return at(path + "/t", i) + ": time not strictly increasing (" + std::to_string(run.t(i - 1)) +
-             " then " + std::to_string(run.t(i)) + ")";
+      return at(path + "/t", i) + ": time not strictly increasing (" + number_text(run.t(i - 1)) + " then " +
+             number_text(run.t(i)) + ")";
     }
   }
   if (run.q) {

@@ -1,8 +1,9 @@
 #pragma once
-// Numerical predicates the readers share (internal to manip_formats). Tolerances are relative to the
-// largest entry, so that values rounded by a text round-trip still pass.
+// Numerical predicates and number printing the readers share (internal to manip_formats). Tolerances are
+// relative to the largest entry, so that values rounded by a text round-trip still pass.
 
 #include <Eigen/Core>
+#include <string>
 
 namespace manip::formats {
 
@@ -12,5 +13,8 @@ bool is_symmetric(const Eigen::MatrixXd& a);
 bool is_covariance(const Eigen::MatrixXd& a);
 /// Symmetric and positive definite (Cholesky succeeds).
 bool is_positive_definite(const Eigen::MatrixXd& a);
+
+/// Shortest text that reads back as x ("0.02", not "0.020000"), for messages.
+std::string number_text(double x);
 
 }  // namespace manip::formats
