@@ -152,13 +152,26 @@ class Em {
   // E-step (Eq:SPD_Estep): responsibilities and the log-likelihood of the current parameters.
   double e_step() { return mixture_log_likelihood(tangents_, priors_, covs_, &resp_); }
 
-  // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step.
+  // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step. The iterated mean is the weighted
+  // Karcher mean, which maximises the expected log-density Q only for an isotropic covariance; it is kept
+  // only if Q (with the covariance re-estimated at it) is not below Q at the previous mean, so that EM is a
+  // generalised EM and the log-likelihood cannot decrease.
   void m_step() {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = resp_.col(k);
       const double nk = w.sum();
-      if (nk > kMinWeight) iterate_mean(k, w, nk);
       update_covariance(k, w, nk);
+      if (nk <= kMinWeight) continue;
+      const VectorXd old_mean = means_[k];
+      const MatrixXd old_tangents = tangents_[k], old_cov = covs_[k];
+      const double q_old = expected_log_density(k, w);
+      iterate_mean(k, w, nk);
+      update_covariance(k, w, nk);
+      if (expected_log_density(k, w) < q_old) {
+        means_[k] = old_mean;
+        tangents_[k] = old_tangents;
+        covs_[k] = old_cov;
+      }
     }
   }
 
@@ -184,6 +197,13 @@ class Em {
       }
     }
     return labels;
+  }
+
+  // sum_i w_i log N(Log_{Xi_k}(x_i) | 0, S_k).
+  double expected_log_density(int k, const VectorXd& w) const {
+    VectorXd l(n_);
+    TangentGaussian(covs_[k], "component " + str(static_cast<long long>(k))).log_densities(tangents_[k], l);
+    return w.dot(l);
   }
 
   // Means and covariances of hard assignments, the mean iteration started from means_[k].

@@ -7,6 +7,7 @@
 
 #include "manip/error.hpp"
 #include "manip/spd/geometry.hpp"
+#include "manip/spd/mandel.hpp"
 
 namespace manip::learning {
 
@@ -118,17 +119,39 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
   delta_ = MatrixXd::Zero(d_out, k_count);
   transport_ = MatrixXd::Zero(d_out, d_out);
   product_ = MatrixXd::Zero(d_out, d_out);
+  for (const Factor& f : output_manifold_.factors()) spd_outputs_ += f.kind == Factor::Kind::Spd ? 1 : 0;
+  factors_.assign(static_cast<std::size_t>(k_count * spd_outputs_), SymMatrix::Identity(1, 1));
 }
 
-void Gmr::output_transport_matrix(VectorRef from, VectorRef to) {
+void Gmr::transport_regression(int k, VectorRef mean) {
+  const ProductManifold& m = output_manifold_;
+  const VectorXd& from = components_[k].mean_out;
+  for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
+    const Factor& f = m.factors()[i];
+    const int p = m.point_offset(i), t = m.tangent_offset(i), n = f.tangent_size();
+    if (f.kind == Factor::Kind::Euclidean) {
+      transported_.segment(t, n) = b_.col(k).segment(t, n);
+      continue;
+    }
+    SymMatrix& e = factors_[k * spd_outputs_ + j++];
+    e = spd::transport_factor(ConstSquare(from.data() + p, f.dim, f.dim),
+                              ConstSquare(mean.data() + p, f.dim, f.dim));
+    const SymMatrix u = mandel::mat(b_.col(k).segment(t, n));
+    const SymMatrix moved = e * u * e.transpose();
+    transported_.segment(t, n) = mandel::vec(moved);
+  }
+}
+
+void Gmr::output_transport_matrix(int k) {
   transport_.setIdentity();
   const ProductManifold& m = output_manifold_;
-  for (std::size_t i = 0; i < m.factors().size(); ++i) {
+  for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
     const Factor& f = m.factors()[i];
     if (f.kind != Factor::Kind::Spd) continue;
-    const int p = m.point_offset(static_cast<int>(i)), t = m.tangent_offset(static_cast<int>(i));
-    transport_.block(t, t, f.tangent_size(), f.tangent_size()) = spd::transport_mandel(
-        ConstSquare(from.data() + p, f.dim, f.dim), ConstSquare(to.data() + p, f.dim, f.dim));
+    const SymMatrix& e = factors_[k * spd_outputs_ + j++];
+    const int t = m.tangent_offset(i);
+    transport_.block(t, t, f.tangent_size(), f.tangent_size()) =
+        mandel::matrix_of(f.dim, [&e](const SymMatrix& u) -> SymMatrix { return e * u * e.transpose(); });
   }
 }
 
@@ -170,7 +193,7 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
       if (h(k) < kNegligibleResponsibility) continue;
       const Component& c = components_[k];
       output_manifold_.log(mean, c.mean_out, delta_.col(k));
-      output_manifold_.transport(c.mean_out, mean, b_.col(k), transported_);
+      transport_regression(k, mean);
       delta_.col(k) += transported_;
       step_ += h(k) * delta_.col(k);
     }
@@ -188,7 +211,7 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
   cov.setZero();
   for (int k = 0; k < k_count; ++k) {
     if (h(k) < kNegligibleResponsibility) continue;
-    output_transport_matrix(components_[k].mean_out, mean);
+    output_transport_matrix(k);
     product_.noalias() = transport_ * components_[k].conditional;
     cov.noalias() += h(k) * product_ * transport_.transpose();
     cov.noalias() += h(k) * delta_.col(k) * delta_.col(k).transpose();

@@ -4,6 +4,10 @@
 // Eq:PT4thcov). Any subset of the model's factors is the input X_II (time, a position, SPD matrices), the
 // remaining factors, in order, are the output X_OO. With only Euclidean factors this is classical GMR.
 //
+// Transport uses the factor E = spd::transport_factor(from, to) of each SPD output factor, U -> E U E^T,
+// computed once per component and iteration and reused for the covariance (T C T^T, T = Mandel matrix of
+// U -> E U E^T, equal to Eq:PT4thcov).
+//
 // Implementation of Eq:SPD_GMRmeanParam: with T_k the block-diagonal transport from Xi_k to
 // X^ = (X_II, Xi^_OO), the transported blocks satisfy S~_OI S~_II^-1 = T_O S_OI S_II^-1 T_I^-1, and
 // T_I^-1 Log_{X_II}(Xi_II,k) = -Log_{Xi_II,k}(X_II) (transport along the geodesic), so
@@ -73,8 +77,10 @@ class Gmr {
     double log_prior = 0.0;
   };
 
-  // Block-diagonal transport matrix of the output manifold from `from` to `to` into transport_.
-  void output_transport_matrix(VectorRef from, VectorRef to);
+  // transported_ = Gamma_{Xi_OO,k -> mean}(b_k), storing the factors E of the SPD output factors.
+  void transport_regression(int k, VectorRef mean);
+  // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors stored for component k.
+  void output_transport_matrix(int k);
 
   std::vector<int> input_factors_, output_factors_;
   spd::ProductManifold input_manifold_, output_manifold_;
@@ -84,6 +90,8 @@ class Gmr {
   // Workspace.
   Eigen::VectorXd log_h_, v_, work_, transported_, step_, next_;
   Eigen::MatrixXd b_, delta_, transport_, product_;
+  std::vector<SymMatrix> factors_;  // E = transport_factor(Xi_OO,k, mean) per component and SPD output factor
+  int spd_outputs_ = 0;
 };
 
 }  // namespace manip::learning

@@ -1,0 +1,240 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "learning_data.hpp"
+#include "manip/error.hpp"
+#include "manip/learning/gmm.hpp"
+#include "manip/learning/gmr.hpp"
+#include "manip/spd/geometry.hpp"
+#include "random_spd.hpp"
+
+namespace manip::learning {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using spd::Factor;
+using spd::ProductManifold;
+
+// A "time x SPD(2)" mixture of three components at t = 0, 1, 2 with correlated time and SPD parts.
+Gmm known_mixture() {
+  std::mt19937 rng(7);
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  Gmm g{m, VectorXd::Constant(3, 1.0 / 3.0), {}, {}};
+  for (int k = 0; k < 3; ++k) {
+    VectorXd mean(5);
+    mean(0) = k;
+    m.set_spd_part(mean, 1, testing::random_spd(rng, 2, 5.0));
+    g.means.push_back(mean);
+    std::normal_distribution<double> n01;
+    const MatrixXd a = MatrixXd::NullaryExpr(4, 4, [&] { return n01(rng); });
+    MatrixXd cov = 0.004 * a * a.transpose() + 0.002 * MatrixXd::Identity(4, 4);
+    const double time_scale = 0.1 / std::sqrt(cov(0, 0));  // time standard deviation 0.1
+    cov.row(0) *= time_scale;
+    cov.col(0) *= time_scale;
+    g.covariances.push_back(cov);
+  }
+  return g;
+}
+
+// Indices of the fitted components sorted by their time mean.
+std::vector<int> by_time(const Gmm& g) {
+  std::vector<int> order(g.components());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&g](int a, int b) { return g.means[a](0) < g.means[b](0); });
+  return order;
+}
+
+void expect_non_decreasing(const std::vector<double>& ll) {
+  ASSERT_GE(ll.size(), 2u);
+  for (std::size_t i = 1; i < ll.size(); ++i) {
+    EXPECT_GE(ll[i], ll[i - 1] - 1e-10 * std::abs(ll[i - 1])) << "EM step " << i;
+  }
+}
+
+TEST(FitGmm, RecoversKnownSpdMixture) {
+  const Gmm truth = known_mixture();
+  std::mt19937 rng(11);
+  const int n = 2000;  // per component
+  const MatrixXd points = testing::sample_mixture(truth, n, rng);
+  for (GmmInit init : {GmmInit::TimeBins, GmmInit::KMeansPlusPlus}) {
+    GmmFitOptions options;
+    options.components = 3;
+    options.init = init;
+    options.seed = 3;
+    const GmmFitResult fit = fit_gmm(truth.manifold, points, options);
+    EXPECT_TRUE(fit.converged);
+    EXPECT_FALSE(fit.regularization_dominated);
+    const std::vector<int> order = by_time(fit.model);
+    for (int k = 0; k < 3; ++k) {
+      const int j = order[k];
+      const MatrixXd& s = truth.covariances[k];
+      // Prior: binomial standard deviation sqrt(p (1 - p) / 3n) ~ 0.006.
+      EXPECT_NEAR(fit.model.priors(j), 1.0 / 3.0, 0.03);
+      // Mean: E||Log_truth(mean^)||^2 = tr(S) / n; allow 4 standard deviations of its norm.
+      VectorXd err(4);
+      truth.manifold.log(truth.means[k], fit.model.means[j], err);
+      EXPECT_LT(err.norm(), 4.0 * std::sqrt(s.trace() / n)) << "component " << k;
+      // Covariance: E||S^ - S||_F^2 = (tr(S)^2 + ||S||_F^2) / n for Gaussian samples.
+      const double cov_tol = 4.0 * std::sqrt((s.trace() * s.trace() + s.squaredNorm()) / n);
+      EXPECT_LT((fit.model.covariances[j] - s).norm(), cov_tol) << "component " << k;
+    }
+  }
+}
+
+TEST(FitGmm, LogLikelihoodNeverDecreases) {
+  std::mt19937 rng(5);
+  const MatrixXd spd_points = testing::sample_mixture(known_mixture(), 150, rng);
+  const ProductManifold spd_m({Factor::euclidean(1), Factor::spd(2)});
+  const MatrixXd demos = testing::ellipsoid_demos(4, 60, 3, rng);
+  const ProductManifold demo_m({Factor::euclidean(1), Factor::spd(3)});
+  MatrixXd euclid = MatrixXd::Random(3, 400);
+  euclid.row(2) = euclid.row(0).array().square() + 0.1 * euclid.row(1).array();
+  const ProductManifold euclid_m({Factor::euclidean(1), Factor::euclidean(2)});
+  GmmFitOptions options;
+  options.tolerance = 1e-12;
+  for (int k : {2, 4, 6}) {
+    options.components = k;
+    for (GmmInit init : {GmmInit::TimeBins, GmmInit::KMeansPlusPlus}) {
+      options.init = init;
+      for (const auto& [m, x] : {std::pair{&spd_m, &spd_points}, {&demo_m, &demos}, {&euclid_m, &euclid}}) {
+        const GmmFitResult fit = fit_gmm(*m, *x, options);
+        ASSERT_EQ(fit.log_likelihood.size(), static_cast<std::size_t>(fit.iterations) + 1);
+        expect_non_decreasing(fit.log_likelihood);
+        EXPECT_NEAR(log_likelihood(fit.model, *x), fit.log_likelihood.back(),
+                    1e-9 * std::abs(fit.log_likelihood.back()));
+      }
+    }
+  }
+}
+
+TEST(FitGmm, SingleEuclideanComponentIsSampleMeanAndCovariance) {
+  const ProductManifold m({Factor::euclidean(2), Factor::euclidean(1)});
+  const MatrixXd x = MatrixXd::Random(3, 50);
+  GmmFitOptions options;
+  options.components = 1;
+  options.regularization = 1e-3;
+  const GmmFitResult fit = fit_gmm(m, x, options);
+  const VectorXd mean = x.rowwise().mean();
+  const MatrixXd centered = x.colwise() - mean;
+  const MatrixXd cov = centered * centered.transpose() / 50.0 + 1e-3 * MatrixXd::Identity(3, 3);
+  EXPECT_LT((fit.model.means[0] - mean).norm(), 1e-12);
+  EXPECT_LT((fit.model.covariances[0] - cov).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(fit.model.priors(0), 1.0);
+}
+
+TEST(FitGmm, KMeansPlusPlusIsSeeded) {
+  std::mt19937 rng(2);
+  const MatrixXd x = testing::sample_mixture(known_mixture(), 100, rng);
+  GmmFitOptions options;
+  options.components = 4;
+  options.init = GmmInit::KMeansPlusPlus;
+  options.seed = 42;
+  const GmmFitResult a = fit_gmm(known_mixture().manifold, x, options);
+  const GmmFitResult b = fit_gmm(known_mixture().manifold, x, options);
+  ASSERT_EQ(a.log_likelihood.size(), b.log_likelihood.size());
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(a.model.means[k], b.model.means[k]);
+}
+
+TEST(FitGmm, BicChoosesTheTrueNumberOfComponents) {
+  std::mt19937 rng(9);
+  const Gmm truth = known_mixture();
+  const MatrixXd x = testing::sample_mixture(truth, 300, rng);
+  const GmmSelection sel = fit_gmm_bic(truth.manifold, x, 1, 5);
+  ASSERT_EQ(sel.components, (std::vector<int>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(sel.best.model.components(), 3);
+  EXPECT_DOUBLE_EQ(sel.bic[2], *std::min_element(sel.bic.begin(), sel.bic.end()));
+  EXPECT_DOUBLE_EQ(sel.bic[2], bic(sel.best.model, sel.best.log_likelihood.back(), 900));
+}
+
+TEST(FitGmm, FewerPointsThanComponentsIsInvalid) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  const MatrixXd x = testing::geodesic_demo(MatrixXd::Identity(2, 2), 2.0 * MatrixXd::Identity(2, 2), 2);
+  GmmFitOptions options;
+  options.components = 3;
+  try {
+    fit_gmm(m, x, options);
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("2 points for 3 components"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FitGmm, IdenticalPointsAreKeptValidByRegularizationAndReported) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  VectorXd p(5);
+  p << 0.5, 2.0, 0.3, 0.3, 1.0;
+  const MatrixXd x = p.replicate(1, 20);
+  for (GmmInit init : {GmmInit::TimeBins, GmmInit::KMeansPlusPlus}) {
+    GmmFitOptions options;
+    options.components = 2;
+    options.init = init;
+    const GmmFitResult fit = fit_gmm(m, x, options);
+    EXPECT_TRUE(fit.regularization_dominated);
+    EXPECT_FALSE(fit.warnings.empty());
+    EXPECT_NO_THROW(validate(fit.model));
+    Gmr gmr(fit.model, {0});
+    VectorXd t(1);
+    t(0) = 0.5;
+    EXPECT_LT((gmr.regress(t).mean - p.tail(4)).norm(), 1e-9);
+    options.regularization = 0.0;
+    EXPECT_THROW(fit_gmm(m, x, options), ComputationError);
+  }
+}
+
+TEST(FitGmm, SpreadDataIsNotReportedAsDominated) {
+  std::mt19937 rng(1);
+  const MatrixXd x = testing::ellipsoid_demos(2, 50, 2, rng);
+  const GmmFitResult fit = fit_gmm(ProductManifold({Factor::euclidean(1), Factor::spd(2)}), x);
+  EXPECT_FALSE(fit.regularization_dominated);
+  EXPECT_TRUE(fit.warnings.empty());
+}
+
+TEST(FitGmm, BadInputIsInvalid) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  std::mt19937 rng(3);
+  MatrixXd x = testing::ellipsoid_demos(1, 20, 2, rng);
+  EXPECT_THROW(fit_gmm(ProductManifold({Factor::euclidean(1), Factor::spd(3)}), x), InvalidInput);
+  MatrixXd bad = x;
+  bad(2, 4) = std::nan("");
+  EXPECT_THROW(fit_gmm(m, bad, {}), InvalidInput);
+  bad = x;
+  bad.col(3).tail(4) << 1.0, 2.0, 2.0, 1.0;  // symmetric, indefinite
+  EXPECT_THROW(fit_gmm(m, bad, {}), InvalidInput);
+  GmmFitOptions options;
+  options.regularization = -1.0;
+  EXPECT_THROW(fit_gmm(m, x, options), InvalidInput);
+  MatrixXd spd_first(5, 20);
+  for (int i = 0; i < 20; ++i) spd_first.col(i) << x.col(i).tail(4), x(0, i);
+  EXPECT_THROW(fit_gmm(ProductManifold({Factor::spd(2), Factor::euclidean(1)}), spd_first, {}), InvalidInput);
+  options = {};
+  options.init = GmmInit::KMeansPlusPlus;
+  EXPECT_NO_THROW(fit_gmm(ProductManifold({Factor::spd(2), Factor::euclidean(1)}), spd_first, options));
+}
+
+TEST(Gmm, ValidateRejectsInconsistentModels) {
+  Gmm g = known_mixture();
+  EXPECT_NO_THROW(validate(g));
+  Gmm bad = g;
+  bad.priors(0) = 0.5;
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = g;
+  bad.covariances[1] = MatrixXd::Identity(3, 3);
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = g;
+  bad.covariances[1](0, 0) = -1.0;
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = g;
+  bad.means[2].tail(4) << 1.0, 2.0, 2.0, 1.0;
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = g;
+  bad.means.pop_back();
+  EXPECT_THROW(validate(bad), InvalidInput);
+}
+
+}  // namespace
+}  // namespace manip::learning
