@@ -36,11 +36,17 @@ std::vector<Field> split(std::string_view line) {
   }
 }
 
-// The field as printed in a message: at most 24 characters, control characters replaced.
+// The field as printed in a message: at most 24 characters, control characters as \xNN.
 std::string shown(std::string_view text) {
-  std::string out(text.substr(0, 24));
-  for (char& c : out) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  std::string out;
+  for (const char c : text.substr(0, 24)) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      const char* hex = "0123456789abcdef";
+      out += {'\\', 'x', hex[byte >> 4], hex[byte & 15]};
+    } else {
+      out += c;
+    }
   }
   return text.size() > 24 ? out + "..." : out;
 }

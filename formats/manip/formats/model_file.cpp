@@ -367,10 +367,15 @@ GmmModel parse_model(std::string_view text, const std::string& source) {
   try {
     root = json::parse(text.begin(), text.end());
   } catch (const json::exception& e) {
+    // Keep "parse error at line L, column C: <what>", dropping the exception id and the raw bytes read.
     std::string message = e.what();
     if (const auto end = message.find("] ");
         message.starts_with("[json.exception") && end != std::string::npos) {
       message.erase(0, end + 2);
+    }
+    if (const auto read = message.find("; last read: '"); read != std::string::npos) {
+      const auto expected = message.find("'; expected ", read);
+      message.erase(read, expected == std::string::npos ? std::string::npos : expected + 1 - read);
     }
     throw FileError(source + ": not valid JSON: " + message);
   }
