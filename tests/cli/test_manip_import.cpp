@@ -1,0 +1,170 @@
+// End-to-end tests of manip-import: real CSV files in, a trajectory file out, and every bad input refused
+// with exit code 2, one line on stderr and no file left behind.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "manip/formats/trajectory_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+class ManipImport : public ::testing::Test {
+ protected:
+  ManipImport() {
+    dir_ = fs::temp_directory_path() /
+           ("manip-import-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+            "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "work");
+    write("demo1.csv", "t,j1,j2,j3\n0,0.1,0.2,0.3\n0.1,0.11,0.21,0.31\n0.2,0.12,0.22,0.32\n");
+    write("demo2.csv", "t,j1,j2,j3\n0,1,2,3\n0.5,1.5,2.5,3.5\n");
+  }
+  ~ManipImport() override { fs::remove_all(dir_); }
+
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / "work" / name) << text;
+  }
+
+  // Runs manip-import with `args` in the work folder, capturing stdout and stderr.
+  Result run(const std::string& args) const {
+    const std::string command = "cd '" + (dir_ / "work").string() + "' && " + MANIP_TOOLS_DIR +
+                                "manip-import " + args + " >'" + (dir_ / "out.txt").string() + "' 2>'" +
+                                (dir_ / "err.txt").string() + "' </dev/null";
+    const int status = std::system(command.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(dir_ / "out.txt"),
+            read_text(dir_ / "err.txt")};
+  }
+
+  std::set<std::string> files() const {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_ / "work")) names.insert(e.path().filename().string());
+    return names;
+  }
+
+  // A failure: exit code 2, exactly the one line "manip-import: <message>" on stderr, nothing on stdout,
+  // and no file other than the inputs.
+  void expect_refused(const std::string& args, const std::string& message) const {
+    const auto before = files();
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, "manip-import: " + message + "\n");
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(files(), before) << "a failed run must leave nothing behind";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ManipImport, ImportsEachCsvAsARun) {
+  const Result r = run("demo1.csv demo2.csv -o demos.h5 --robot panda --tip panda_link8");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(files(), (std::set<std::string>{"demo1.csv", "demo2.csv", "demos.h5"}));
+  const auto tr = manip::formats::read_trajectory(dir_ / "work" / "demos.h5");
+  EXPECT_EQ(tr.meta.robot, "panda");
+  EXPECT_EQ(tr.meta.tip, "panda_link8");
+  EXPECT_EQ(tr.meta.units, "SI");
+  EXPECT_EQ(tr.meta.joint_names, (std::vector<std::string>{"j1", "j2", "j3"}));
+  EXPECT_NE(tr.meta.command.find("manip-import demo1.csv demo2.csv -o demos.h5"), std::string::npos);
+  ASSERT_EQ(tr.runs.size(), 2u);
+  EXPECT_EQ(tr.runs[0].t, (Eigen::Vector3d(0, 0.1, 0.2)));
+  EXPECT_EQ(tr.runs[0].q->row(2), (Eigen::RowVector3d(0.12, 0.22, 0.32)));
+  EXPECT_EQ(tr.runs[1].t, (Eigen::Vector2d(0, 0.5)));
+  EXPECT_EQ(tr.runs[1].q->row(1), (Eigen::RowVector3d(1.5, 2.5, 3.5)));
+  EXPECT_FALSE(tr.runs[0].x || tr.runs[0].M);
+}
+
+TEST_F(ManipImport, SummaryIsOneJsonLine) {
+  const Result r = run("demo1.csv demo2.csv -o demos.h5 --summary json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_EQ(summary["runs"], 2);
+  EXPECT_EQ(summary["steps"], 5);
+  EXPECT_EQ(summary["output"], "demos.h5");
+  EXPECT_EQ(summary["joints"], nlohmann::json({"j1", "j2", "j3"}));
+}
+
+TEST_F(ManipImport, BadNumberIsRefusedWithLineAndColumn) {
+  write("bad.csv", "t,j1,j2,j3\n0,1,2,3\n0.1,1,2x,3\n");
+  expect_refused("demo1.csv bad.csv -o demos.h5",
+                 "bad.csv:3:7: column 'j2': expected a finite number, got '2x'");
+}
+
+TEST_F(ManipImport, TimeNotIncreasingIsRefused) {
+  write("bad.csv", "t,j1,j2,j3\n0,1,2,3\n0,1,2,3\n");
+  expect_refused("bad.csv -o demos.h5", "bad.csv:3:1: time not strictly increasing (0 after 0)");
+}
+
+TEST_F(ManipImport, RowOfTheWrongLengthIsRefused) {
+  write("bad.csv", "t,j1,j2,j3\n0,1,2\n");
+  expect_refused("bad.csv -o demos.h5", "bad.csv:2:6: expected 4 fields (t and 3 joints), got 3");
+}
+
+TEST_F(ManipImport, DifferentJointColumnsAreRefused) {
+  write("other.csv", "t,j1,j2\n0,1,2\n");
+  expect_refused("demo1.csv other.csv -o demos.h5",
+                 "other.csv:1:1: joint columns differ from those of demo1.csv");
+}
+
+TEST_F(ManipImport, MissingInputIsRefused) {
+  expect_refused("demo1.csv none.csv -o demos.h5", "none.csv: no such file");
+}
+
+TEST_F(ManipImport, InputIsNeverOverwritten) {
+  const std::string before = read_text(dir_ / "work" / "demo1.csv");
+  expect_refused("demo1.csv demo2.csv -o ./demo2.csv", "./demo2.csv: refusing to overwrite an input file");
+  EXPECT_EQ(read_text(dir_ / "work" / "demo1.csv"), before);
+}
+
+TEST_F(ManipImport, ExistingOutputSurvivesAFailedRun) {
+  write("demos.h5", "previous result");
+  write("bad.csv", "t,j1\n0,nan\n");
+  expect_refused("bad.csv -o demos.h5", "bad.csv:2:3: column 'j1': expected a finite number, got 'nan'");
+  EXPECT_EQ(read_text(dir_ / "work" / "demos.h5"), "previous result");
+}
+
+TEST_F(ManipImport, Hdf5CannotGoToStdout) {
+  expect_refused("demo1.csv -o -", "-o -: this output is HDF5 and cannot go to stdout");
+}
+
+TEST_F(ManipImport, UsageErrorsExitWithTwo) {
+  expect_refused("-o demos.h5", "csv is required (see --help)");
+  expect_refused("demo1.csv -o demos.h5 --summary yaml", "--summary: yaml not in {json} (see --help)");
+}
+
+TEST_F(ManipImport, HelpAndVersion) {
+  const Result help = run("--help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("-o,--output FILE REQUIRED"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--summary"), std::string::npos);
+  const Result version = run("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_TRUE(std::regex_match(version.out, std::regex("manip-import [0-9]+\\.[0-9]+\\.[0-9]+\n")))
+      << version.out;
+}
+
+}  // namespace
