@@ -97,6 +97,22 @@ TEST_F(ManipImport, ImportsEachCsvAsARun) {
   EXPECT_FALSE(tr.runs[0].x || tr.runs[0].M);
 }
 
+TEST_F(ManipImport, ReproducesTheExampleDemonstrations) {
+  const fs::path examples = fs::path(MANIP_SOURCE_DIR) / "data" / "examples";
+  const Result r = run((examples / "demo1.csv").string() + " " + (examples / "demo2.csv").string() +
+                       " -o demos.h5 --robot data/robots/planar_3dof.urdf --tip ee");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto made = manip::formats::read_trajectory(dir_ / "work" / "demos.h5");
+  const auto committed = manip::formats::read_trajectory(examples / "demos.h5");
+  EXPECT_EQ(made.meta.joint_names, committed.meta.joint_names);
+  EXPECT_EQ(made.meta.tip, committed.meta.tip);
+  ASSERT_EQ(made.runs.size(), committed.runs.size());
+  for (std::size_t i = 0; i < made.runs.size(); ++i) {
+    EXPECT_EQ(made.runs[i].t, committed.runs[i].t);
+    EXPECT_EQ(*made.runs[i].q, *committed.runs[i].q);
+  }
+}
+
 TEST_F(ManipImport, SummaryIsOneJsonLine) {
   const Result r = run("demo1.csv demo2.csv -o demos.h5 --summary json");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -14,18 +13,6 @@ namespace manip::formats {
 namespace {
 
 using nlohmann::json;
-
-// Runs `command` and returns its stdout; fails the test on a non-zero exit status.
-std::string output_of(const std::string& command) {
-  std::string out;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  if (pipe == nullptr) return out;
-  char buffer[4096];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
-  EXPECT_EQ(::pclose(pipe), 0) << command;
-  return out;
-}
 
 // Checks that `dataset` (from h5py) has shape `dims` and the row-major values of `element(i, j, k)`.
 template <class Element>
@@ -77,8 +64,8 @@ TEST(H5pyInterop, PythonReadsShapesValuesAndAttributes) {
   write_trajectory(scratch / "out.h5", tr);
 
   const json dump =
-      json::parse(output_of(std::string(MANIP_PYTHON) + " " + MANIP_SOURCE_DIR +
-                            "/tests/formats/dump_with_h5py.py " + (scratch / "out.h5").string()));
+      json::parse(test::output_of(std::string(MANIP_PYTHON) + " " + MANIP_SOURCE_DIR +
+                                  "/tests/formats/dump_with_h5py.py " + (scratch / "out.h5").string()));
   EXPECT_EQ(dump["attrs"], json({{"format", "manip-trajectory"},
                                  {"version", 1},
                                  {"robot", "panda"},

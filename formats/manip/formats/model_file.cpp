@@ -16,6 +16,7 @@ namespace manip::formats {
 namespace {
 
 using nlohmann::json;
+using nlohmann::ordered_json;  // output keeps the README's field order
 using Problem = std::optional<std::string>;
 
 constexpr int kMaxEuclideanDim = 1000;
@@ -260,26 +261,26 @@ class Parser {
   std::string source_;
 };
 
-json matrix_json(const Eigen::MatrixXd& m) {
-  json rows = json::array();
+ordered_json matrix_json(const Eigen::MatrixXd& m) {
+  ordered_json rows = ordered_json::array();
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    json row = json::array();
+    ordered_json row = ordered_json::array();
     for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
     rows.push_back(row);
   }
   return rows;
 }
 
-json model_json(const GmmModel& m) {
-  json factors = json::array();
+ordered_json model_json(const GmmModel& m) {
+  ordered_json factors = ordered_json::array();
   for (std::size_t i = 0; i < m.factors.size(); ++i) {
     factors.push_back({{"name", m.factor_names[i]},
                        {"kind", m.factors[i].kind == spd::Factor::Kind::Spd ? "spd" : "euclidean"},
                        {"dim", m.factors[i].dim}});
   }
-  json components = json::array();
+  ordered_json components = ordered_json::array();
   for (std::size_t c = 0; c < m.priors.size(); ++c) {
-    json mean = json::object();
+    ordered_json mean = ordered_json::object();
     int offset = 0;
     for (std::size_t i = 0; i < m.factors.size(); ++i) {
       const spd::Factor& f = m.factors[i];
@@ -287,7 +288,7 @@ json model_json(const GmmModel& m) {
         mean[m.factor_names[i]] = matrix_json(spd_block(m.means[c], offset, f.dim));
       } else {
         mean[m.factor_names[i]] =
-            json(std::vector<double>(m.means[c].data() + offset, m.means[c].data() + offset + f.dim));
+            ordered_json(std::vector<double>(m.means[c].data() + offset, m.means[c].data() + offset + f.dim));
       }
       offset += f.point_size();
     }
@@ -305,18 +306,19 @@ json model_json(const GmmModel& m) {
           {"log_likelihood", m.log_likelihood}};
 }
 
-bool is_flat(const json& j) {
-  return std::none_of(j.begin(), j.end(), [](const json& e) { return e.is_structured() && !e.empty(); });
+bool is_flat(const ordered_json& j) {
+  return std::none_of(j.begin(), j.end(),
+                      [](const ordered_json& e) { return e.is_structured() && !e.empty(); });
 }
 
 // Indented JSON in which arrays of scalars (vectors, matrix rows) stay on one line.
-void print(std::ostream& out, const json& j, int indent) {
+void print(std::ostream& out, const ordered_json& j, int indent) {
   const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
   if (j.is_object() && !j.empty()) {
     out << "{\n";
     bool first = true;
     for (const auto& item : j.items()) {
-      out << (first ? "" : ",\n") << pad << json(item.key()).dump() << ": ";
+      out << (first ? "" : ",\n") << pad << ordered_json(item.key()).dump() << ": ";
       print(out, item.value(), indent + 2);
       first = false;
     }
