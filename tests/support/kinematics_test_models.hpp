@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <functional>
 #include <random>
 #include <string>
@@ -26,21 +27,29 @@ struct TestModel {
   std::vector<std::string> tips;
 };
 
+/// prefix followed by the number i ("b3"), built without operator+ (GCC 12 -Wrestrict false positive).
+inline std::string numbered(const char* prefix, int i) {
+  std::string out(prefix);
+  out += std::to_string(i);
+  return out;
+}
+
 /// A seeded random tree of `count` bodies: random parents (so it branches), revolute, prismatic and fixed
 /// joints with random axes and placements, and random positive masses and SPD inertias.
-inline Robot random_tree(unsigned seed, int count = 10) {
+inline Robot random_tree(unsigned seed, int count = 12) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Body> bodies(static_cast<std::size_t>(count));
   bodies[0].name = "b0";
   for (int i = 1; i < count; ++i) {
     Body& b = bodies[static_cast<std::size_t>(i)];
-    b.name = "b" + std::to_string(i);
-    b.joint_name = "j" + std::to_string(i);
-    // Bodies 1..3 form a chain so that some tips are deep; the rest attach anywhere.
-    b.parent = i <= 3 ? i - 1 : static_cast<int>(rng() % static_cast<unsigned>(i));
+    b.name = numbered("b", i);
+    b.joint_name = numbered("j", i);
+    // Bodies 1..5 form a chain of moving joints; the others branch off it or off each other from body 3
+    // on, so that every leaf is moved by several joints.
+    b.parent = i <= 5 ? i - 1 : 3 + static_cast<int>(rng() % static_cast<unsigned>(i - 3));
     const int kind = static_cast<int>(rng() % 10);
-    b.type = kind < 6 ? JointType::Revolute : (kind < 9 ? JointType::Prismatic : JointType::Fixed);
+    b.type = kind < 6 ? JointType::Revolute : (kind < 9 || i <= 5 ? JointType::Prismatic : JointType::Fixed);
     if (i == 1) b.type = JointType::Revolute;
     if (i == 2) b.type = JointType::Prismatic;
     b.axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
@@ -57,14 +66,25 @@ inline Robot random_tree(unsigned seed, int count = 10) {
   return Robot(std::move(bodies), false, "random_tree");
 }
 
-/// Leaves of a robot (bodies without children), the natural tips of a random tree.
+/// Number of moving joints between the root and body b.
+inline int support_depth(const Robot& robot, int b) {
+  int depth = 0;
+  for (; b >= 0; b = robot.body(b).parent) depth += robot.body(b).joint >= 0 ? 1 : 0;
+  return depth;
+}
+
+/// Leaves of a robot (bodies without children), the natural tips of a random tree, deepest first.
 inline std::vector<std::string> leaves(const Robot& robot) {
   std::vector<bool> has_child(static_cast<std::size_t>(robot.num_bodies()), false);
   for (int b = 1; b < robot.num_bodies(); ++b)
     has_child[static_cast<std::size_t>(robot.body(b).parent)] = true;
-  std::vector<std::string> out;
+  std::vector<int> bodies;
   for (int b = 1; b < robot.num_bodies(); ++b)
-    if (!has_child[static_cast<std::size_t>(b)]) out.push_back(robot.body(b).name);
+    if (!has_child[static_cast<std::size_t>(b)]) bodies.push_back(b);
+  std::stable_sort(bodies.begin(), bodies.end(),
+                   [&](int a, int b) { return support_depth(robot, a) > support_depth(robot, b); });
+  std::vector<std::string> out;
+  for (int b : bodies) out.push_back(robot.body(b).name);
   return out;
 }
 

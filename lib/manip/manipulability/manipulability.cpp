@@ -1,0 +1,281 @@
+#include "manip/manipulability/manipulability.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "manip/error.hpp"
+#include "manip/spd/mandel.hpp"
+
+namespace manip {
+namespace {
+
+std::string ints(const std::vector<int>& v) {
+  std::string out = "{";
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + std::to_string(v[i]);
+  return out + "}";
+}
+
+}  // namespace
+
+ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, ManipulabilitySpec spec)
+    : robot_(&robot), spec_(std::move(spec)), n_(robot.num_joints()), data_(robot) {
+  const std::string what = "manipulability spec: ";
+  const int max_row = spec_.center_of_mass ? 3 : 6;
+  rows_ = static_cast<int>(spec_.rows.size());
+  if (rows_ == 0) throw InvalidInput(what + "no task rows");
+  for (std::size_t i = 0; i < spec_.rows.size(); ++i) {
+    const int r = spec_.rows[i];
+    if (r < 0 || r >= max_row)
+      throw InvalidInput(what + "task rows " + ints(spec_.rows) + " must lie in [0, " +
+                         std::to_string(max_row) + ")");
+    for (std::size_t j = 0; j < i; ++j)
+      if (spec_.rows[j] == r)
+        throw InvalidInput(what + "task rows " + ints(spec_.rows) + " repeat " + std::to_string(r));
+  }
+  if (spec_.center_of_mass) {
+    if (!spec_.tips.empty()) throw InvalidInput(what + "give either tips or center_of_mass, not both");
+    if (spec_.grasp.size() != 0)
+      throw InvalidInput(what + "a grasp matrix needs tips, not the centre of mass");
+    if (!(robot.total_mass() > 0.0))
+      throw ModelError(robot.source() + ": the centre-of-mass ellipsoid needs a positive total mass");
+  } else {
+    if (spec_.tips.empty()) throw InvalidInput(what + "no tip link (and center_of_mass not set)");
+    for (const std::string& tip : spec_.tips) tip_bodies_.push_back(robot.body_index(tip));
+  }
+  const int stacked = spec_.center_of_mass ? rows_ : rows_ * static_cast<int>(spec_.tips.size());
+  if (spec_.grasp.size() != 0) {
+    const Eigen::MatrixXd& g = spec_.grasp;
+    if (g.cols() != stacked || g.rows() < 1 || g.rows() > kMaxSpdDim || !g.allFinite())
+      throw InvalidInput(what + "grasp matrix is " + std::to_string(g.rows()) + "x" +
+                         std::to_string(g.cols()) + ", expected D x " + std::to_string(stacked) +
+                         " (D <= 6, tips x rows columns), finite");
+    const Eigen::LLT<Eigen::MatrixXd> ggt(g * g.transpose());
+    if (ggt.info() != Eigen::Success) throw InvalidInput(what + "grasp matrix G does not have full row rank");
+    grasp_map_ = ggt.solve(g);
+    dim_ = static_cast<int>(g.rows());
+  } else {
+    if (stacked != rows_) throw InvalidInput(what + "several tips need a grasp matrix");
+    dim_ = rows_;
+  }
+  if (spec_.weights.size() != 0) {
+    if (spec_.weights.size() != n_ || !spec_.weights.allFinite() || !(spec_.weights.minCoeff() > 0.0))
+      throw InvalidInput(what + "weights must be " + std::to_string(n_) + " positive finite joint limits");
+    omega_ = spec_.weights.array().square();
+    if (spec_.type == ManipulabilityType::Force) omega_ = omega_.cwiseInverse();
+  } else {
+    omega_ = Eigen::VectorXd::Ones(n_);
+  }
+  if (spec_.type == ManipulabilityType::Dynamic) robot.require_dynamics();
+
+  for (int k = 0; k < mandel::size(dim_); ++k) mandel_index_.push_back(mandel::index(dim_, k));
+  qdot_.setZero(n_);
+  jac_.setZero(6, n_);
+  jac_dot_.setZero(6, n_);
+  djac_.setZero(6, n_ * n_);
+  djac_dot_.setZero(6, n_ * n_);
+  for (Eigen::MatrixXd* m : {&jt_, &jt_dot_}) m->setZero(stacked, n_);
+  for (Eigen::MatrixXd* m : {&djt_, &djt_dot_}) m->setZero(stacked, n_ * n_);
+  for (Eigen::MatrixXd* m : {&a0_, &a0_dot_, &a_, &a_dot_, &aw_, &aw_dot_}) m->setZero(dim_, n_);
+  for (Eigen::MatrixXd* m : {&da0_, &da0_dot_, &da_, &da_dot_}) m->setZero(dim_, n_ * n_);
+  for (Eigen::MatrixXd* m : {&inertia_inv_, &inertia_inv_dot_, &nn_, &nn2_}) m->setZero(n_, n_);
+  inertia_llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
+  for (SymMatrix* m : {&m_, &m_dot_, &b_, &x_, &y_}) m->setZero(dim_, dim_);
+  for (Eigen::MatrixXd* m : {&tensor_, &tensor_dot_, &db_}) m->setZero(dim_, dim_ * n_);
+  for (Eigen::MatrixXd* m : {&jm_, &jm_dot_}) m->setZero(mandel::size(dim_), n_);
+}
+
+void ManipulabilityWorkspace::task_terms(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                         const Eigen::VectorXd* qdot) {
+  const Robot& robot = *robot_;
+  forward_kinematics(robot, data_, q);
+  if (spec_.type == ManipulabilityType::Dynamic) {
+    if (qdot)
+      inertia_matrix_time_derivatives(robot, data_, *qdot);
+    else
+      inertia_matrix_derivative(robot, data_);
+  }
+  if (spec_.center_of_mass) {
+    if (qdot)
+      center_of_mass_time_derivatives(robot, data_, *qdot);
+    else
+      center_of_mass_derivative(robot, data_);
+    for (int r = 0; r < rows_; ++r) {
+      const int row = spec_.rows[static_cast<std::size_t>(r)];
+      jt_.row(r) = data_.com_jacobian.row(row);
+      djt_.row(r) = data_.com_jacobian_derivative.row(row);
+      if (qdot) {
+        jt_dot_.row(r) = data_.com_jacobian_dot.row(row);
+        djt_dot_.row(r) = data_.com_jacobian_derivative_dot.row(row);
+      }
+    }
+  } else {
+    for (std::size_t c = 0; c < tip_bodies_.size(); ++c) {
+      tip_jacobian(robot, data_, tip_bodies_[c], jac_);
+      jacobian_joint_derivative(jac_, djac_);
+      if (qdot) {
+        jacobian_time_derivative(djac_, *qdot, jac_dot_);
+        jacobian_joint_derivative_time_derivative(jac_, jac_dot_, djac_dot_);
+      }
+      for (int r = 0; r < rows_; ++r) {
+        const int row = spec_.rows[static_cast<std::size_t>(r)];
+        const Eigen::Index out = static_cast<Eigen::Index>(c) * rows_ + r;
+        jt_.row(out) = jac_.row(row);
+        djt_.row(out) = djac_.row(row);
+        if (qdot) {
+          jt_dot_.row(out) = jac_dot_.row(row);
+          djt_dot_.row(out) = djac_dot_.row(row);
+        }
+      }
+    }
+  }
+  if (grasp_map_.size() != 0) {
+    a0_.noalias() = grasp_map_ * jt_;
+    da0_.noalias() = grasp_map_ * djt_;
+    if (qdot) {
+      a0_dot_.noalias() = grasp_map_ * jt_dot_;
+      da0_dot_.noalias() = grasp_map_ * djt_dot_;
+    }
+  } else {
+    a0_ = jt_;
+    da0_ = djt_;
+    if (qdot) {
+      a0_dot_ = jt_dot_;
+      da0_dot_ = djt_dot_;
+    }
+  }
+}
+
+void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
+  const Eigen::Index n = n_, d = dim_;
+  if (spec_.type == ManipulabilityType::Dynamic) {
+    // Upsilon = A_0 Lambda^-1 and its derivatives (Eq:DynManipJacobian).
+    inertia_llt_.compute(data_.inertia);
+    if (inertia_llt_.info() != Eigen::Success)
+      throw ComputationError("dynamic manipulability: the joint-space inertia is not positive definite at q");
+    inertia_inv_.setIdentity();
+    inertia_llt_.solveInPlace(inertia_inv_);
+    a_.noalias() = a0_ * inertia_inv_;
+    if (derivative) {
+      nn_.noalias() = data_.inertia_dot * inertia_inv_;
+      inertia_inv_dot_.noalias() = -inertia_inv_ * nn_;
+      a_dot_.noalias() = a0_dot_ * inertia_inv_;
+      a_dot_.noalias() += a0_ * inertia_inv_dot_;
+    }
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto dlambda = data_.inertia_derivative.middleCols(k * n, n);
+      nn_.noalias() = dlambda * inertia_inv_;  // dLambda_k Lambda^-1
+      auto da = da_.middleCols(k * n, n);
+      da.noalias() = da0_.middleCols(k * n, n) * inertia_inv_;
+      da.noalias() -= a_ * nn_;
+      if (derivative) {
+        auto da_dot = da_dot_.middleCols(k * n, n);
+        nn2_.noalias() = data_.inertia_derivative_dot.middleCols(k * n, n) * inertia_inv_;
+        nn2_.noalias() += dlambda * inertia_inv_dot_;
+        da_dot.noalias() = da0_dot_.middleCols(k * n, n) * inertia_inv_;
+        da_dot.noalias() += da0_.middleCols(k * n, n) * inertia_inv_dot_;
+        da_dot.noalias() -= a_dot_ * nn_;
+        da_dot.noalias() -= a_ * nn2_;
+      }
+    }
+  } else {
+    a_ = a0_;
+    da_ = da0_;
+    if (derivative) {
+      a_dot_ = a0_dot_;
+      da_dot_ = da0_dot_;
+    }
+  }
+
+  aw_.noalias() = a_ * omega_.asDiagonal();
+  b_.noalias() = a_ * aw_.transpose();
+  const bool force = spec_.type == ManipulabilityType::Force;
+  if (force) {
+    b_llt_.compute(b_);
+    if (b_llt_.info() != Eigen::Success)
+      throw ComputationError("force manipulability: J W^-1 J^T is singular at q (a kinematic singularity)");
+    m_ = b_llt_.solve(SymMatrix::Identity(d, d));
+    m_ = (0.5 * (m_ + m_.transpose())).eval();
+  } else {
+    m_ = b_;
+  }
+  // dB_k = dA_k W A^T + (.)^T (Eq:VelocityManipJacobian and its weighted/dynamic twins).
+  for (Eigen::Index k = 0; k < n; ++k) {
+    x_.noalias() = da_.middleCols(k * n, n) * aw_.transpose();
+    auto block = tensor_.middleCols(k * d, d);
+    if (force) {
+      auto db = db_.middleCols(k * d, d);
+      db = x_ + x_.transpose();
+      y_.noalias() = db * m_;
+      x_.noalias() = -m_ * y_;  // Eq:InvDeriv
+      block = 0.5 * (x_ + x_.transpose());
+    } else {
+      block = x_ + x_.transpose();
+    }
+  }
+  to_mandel(tensor_, jm_);
+  if (!derivative) return;
+
+  m_dot_.setZero();
+  for (Eigen::Index k = 0; k < n; ++k) m_dot_ += qdot_(k) * tensor_.middleCols(k * d, d);
+  aw_dot_.noalias() = a_dot_ * omega_.asDiagonal();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer).
+    x_.noalias() = da_dot_.middleCols(k * n, n) * aw_.transpose();
+    x_.noalias() += da_.middleCols(k * n, n) * aw_dot_.transpose();
+    auto block = tensor_dot_.middleCols(k * d, d);
+    if (force) {
+      // d/dt (-M dB_k M) = -M_dot dB_k M - M dB_dot_k M - M dB_k M_dot.
+      const auto db = db_.middleCols(k * d, d);
+      y_ = x_ + x_.transpose();
+      x_.noalias() = y_ * m_;
+      y_.noalias() = m_ * x_;
+      x_.noalias() = db * m_;
+      y_.noalias() += m_dot_ * x_;
+      x_.noalias() = db * m_dot_;
+      y_.noalias() += m_ * x_;
+      block = -0.5 * (y_ + y_.transpose());
+    } else {
+      block = x_ + x_.transpose();
+    }
+  }
+  to_mandel(tensor_dot_, jm_dot_);
+}
+
+void ManipulabilityWorkspace::to_mandel(const Eigen::MatrixXd& tensor, Eigen::MatrixXd& out) const {
+  const Eigen::Index d = dim_;
+  for (Eigen::Index k = 0; k < n_; ++k)
+    for (std::size_t i = 0; i < mandel_index_.size(); ++i) {
+      const auto [r, c] = mandel_index_[i];
+      out(static_cast<Eigen::Index>(i), k) = (r == c ? 1.0 : std::sqrt(2.0)) * tensor(r, k * d + c);
+    }
+}
+
+void ManipulabilityWorkspace::compute(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  task_terms(q, nullptr);
+  ellipsoid_terms(false);
+}
+
+void ManipulabilityWorkspace::compute_derivative(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  if (qdot.size() != n_ || !qdot.allFinite())
+    throw InvalidInput("compute_derivative: qdot must have " + std::to_string(n_) + " finite entries");
+  qdot_ = qdot;
+  task_terms(q, &qdot_);
+  ellipsoid_terms(true);
+}
+
+SymMatrix manipulability(const Robot& robot, const ManipulabilitySpec& spec,
+                         const Eigen::Ref<const Eigen::VectorXd>& q) {
+  ManipulabilityWorkspace ws(robot, spec);
+  ws.compute(q);
+  return ws.manipulability();
+}
+
+Eigen::MatrixXd manipulability_jacobian(const Robot& robot, const ManipulabilitySpec& spec,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q) {
+  ManipulabilityWorkspace ws(robot, spec);
+  ws.compute(q);
+  return ws.manipulability_jacobian();
+}
+
+}  // namespace manip
