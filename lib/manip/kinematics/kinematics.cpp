@@ -300,7 +300,8 @@ void inertia_matrix_time_derivatives(const Robot& robot, Data& data,
     const Vector3d omega = jac.bottomRows<3>() * qdot;
     ydot.topRows<3>() = mass * jac_dot.topRows<3>();
     for (Eigen::Index i = 0; i < n; ++i) cross.col(i).head<3>() = omega.cross(Vector3d(jac.col(i).tail<3>()));
-    ydot.bottomRows<3>().noalias() = inertia_w * (jac_dot.bottomRows<3>() - cross.topRows<3>());
+    cross.topRows<3>() = jac_dot.bottomRows<3>() - cross.topRows<3>();
+    ydot.bottomRows<3>().noalias() = inertia_w * cross.topRows<3>();
     for (Eigen::Index i = 0; i < n; ++i) ydot.col(i).tail<3>() += omega.cross(Vector3d(y.col(i).tail<3>()));
     for (Eigen::Index k = 0; k < n; ++k) {
       // d/dt [Y^T dJ_k + J_w^T (w_k x Y_w)]
