@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of tests/fuzz with clang (AddressSanitizer + UBSan) in build-fuzz/ and runs
+# each for a fixed time from a seed corpus copied from data/examples/. Exits non-zero on a crash, a
+# sanitizer report or a leak (libFuzzer's exit code).
+#   scripts/fuzz.sh [SECONDS_PER_TARGET]    default 20
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$root/build-fuzz
+seconds=${1:-20}
+
+CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMANIP_BUILD_FUZZ=ON \
+  -DMANIP_SANITIZE=ON -DMANIP_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link >/dev/null
+cmake --build "$build" -j "$(nproc)" --target fuzz_model_reader fuzz_csv_import
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+run() {  # run TARGET SEED_GLOB
+  local target=$1 corpus=$work/$1
+  mkdir -p "$corpus"
+  cp $2 "$corpus"/
+  echo "fuzz.sh: $target for ${seconds}s" >&2
+  (cd "$work" && "$build/tests/fuzz/$target" -max_total_time="$seconds" -max_len=8192 -print_final_stats=1 \
+    "$corpus" 2>"$work/$target.log") || { tail -n 60 "$work/$target.log" >&2; exit 1; }
+  grep -E "^(stat::number_of_executed_runs|Done)" "$work/$target.log" >&2 || true
+}
+run fuzz_model_reader "$root/data/examples/*.json"
+run fuzz_csv_import "$root/data/examples/*.csv"
+echo "fuzz.sh: no crash, no sanitizer report" >&2
