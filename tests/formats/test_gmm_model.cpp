@@ -66,7 +66,7 @@ TEST(GmmModel, FileRoundTripKeepsTheMixtureAndItsRegression) {
 
 TEST(GmmModel, HandEditedPriorsAreRenormalised) {
   GmmModel file = to_model_file(fitted(), {"t", "M"}, {"t"}, {"M"}, nlohmann::json::object(), 0.0);
-  file.priors = {0.333333, 0.333333, 0.333333};
+  file.priors = {0.3333334, 0.3333334, 0.3333334};
   const learning::Gmm model = from_model_file(file, "edited.json");
   EXPECT_NEAR(model.priors.sum(), 1.0, 1e-15);
   EXPECT_NEAR(model.priors(0), 1.0 / 3.0, 1e-15);
