@@ -1,5 +1,6 @@
 #include "manip/kinematics/kinematics.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "manip/error.hpp"
@@ -76,9 +77,15 @@ void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const E
       data.axis.col(body.joint) = frame.linear() * body.axis;
       data.origin.col(body.joint) = frame.translation();
       const double qj = q(body.joint);
-      if (body.type == JointType::Revolute)
+      if (body.type == JointType::Revolute && body.axis == Vector3d::UnitZ()) {
+        // The common URDF/DH case: R Rot_z(q) only mixes R's first two columns.
+        const double c = std::cos(qj), s = std::sin(qj);
+        const Vector3d x = frame.linear().col(0), y = frame.linear().col(1);
+        frame.linear().col(0) = c * x + s * y;
+        frame.linear().col(1) = c * y - s * x;
+      } else if (body.type == JointType::Revolute) {
         frame.linear() = frame.linear() * Eigen::AngleAxisd(qj, body.axis).toRotationMatrix();
-      else
+      } else
         frame.translation() += data.axis.col(body.joint) * qj;
     }
     data.pose[static_cast<std::size_t>(b)] = frame;

@@ -82,6 +82,8 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   for (SymMatrix* m : {&m_, &m_dot_, &b_, &x_, &y_}) m->setZero(dim_, dim_);
   for (Eigen::MatrixXd* m : {&tensor_, &tensor_dot_, &db_}) m->setZero(dim_, dim_ * n_);
   for (Eigen::MatrixXd* m : {&jm_, &jm_dot_}) m->setZero(mandel::size(dim_), n_);
+  da_stack_.setZero(dim_ * n_, n_);
+  x_stack_.setZero(dim_ * n_, dim_);
 }
 
 void ManipulabilityWorkspace::task_terms(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -199,8 +201,11 @@ void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
     m_ = b_;
   }
   // dB_k = dA_k W A^T + (.)^T (Eq:VelocityManipJacobian and its weighted/dynamic twins).
+  // All n products dA_k W A^T as one (D n x n) x (n x D) product of the vertically stacked dA_k.
+  stack(da_, da_stack_);
+  x_stack_.noalias() = da_stack_ * aw_.transpose();
   for (Eigen::Index k = 0; k < n; ++k) {
-    x_.noalias() = da_.middleCols(k * n, n) * aw_.transpose();
+    x_ = x_stack_.middleRows(k * d, d);
     auto block = tensor_.middleCols(k * d, d);
     if (force) {
       auto db = db_.middleCols(k * d, d);
@@ -218,10 +223,12 @@ void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
   m_dot_.setZero();
   for (Eigen::Index k = 0; k < n; ++k) m_dot_ += qdot_(k) * tensor_.middleCols(k * d, d);
   aw_dot_.noalias() = a_dot_ * omega_.asDiagonal();
+  // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer), stacked over k.
+  x_stack_.noalias() = da_stack_ * aw_dot_.transpose();
+  stack(da_dot_, da_stack_);
+  x_stack_.noalias() += da_stack_ * aw_.transpose();
   for (Eigen::Index k = 0; k < n; ++k) {
-    // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer).
-    x_.noalias() = da_dot_.middleCols(k * n, n) * aw_.transpose();
-    x_.noalias() += da_.middleCols(k * n, n) * aw_dot_.transpose();
+    x_ = x_stack_.middleRows(k * d, d);
     auto block = tensor_dot_.middleCols(k * d, d);
     if (force) {
       // d/dt (-M dB_k M) = -M_dot dB_k M - M dB_dot_k M - M dB_k M_dot.
@@ -239,6 +246,11 @@ void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
     }
   }
   to_mandel(tensor_dot_, jm_dot_);
+}
+
+void ManipulabilityWorkspace::stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const {
+  const Eigen::Index d = dim_;
+  for (Eigen::Index k = 0; k < n_; ++k) out.middleRows(k * d, d) = side_by_side.middleCols(k * n_, n_);
 }
 
 void ManipulabilityWorkspace::to_mandel(const Eigen::MatrixXd& tensor, Eigen::MatrixXd& out) const {

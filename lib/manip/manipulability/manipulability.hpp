@@ -91,6 +91,7 @@ class ManipulabilityWorkspace {
  private:
   void task_terms(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::VectorXd* qdot);
   void ellipsoid_terms(bool derivative);
+  void stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const;
   void to_mandel(const Eigen::MatrixXd& tensor, Eigen::MatrixXd& out) const;
 
   const Robot* robot_;
@@ -114,6 +115,7 @@ class ManipulabilityWorkspace {
   Eigen::LLT<SymMatrix> b_llt_;
   SymMatrix m_, m_dot_, b_, x_, y_;
   Eigen::MatrixXd tensor_, tensor_dot_, db_, jm_, jm_dot_;
+  Eigen::MatrixXd da_stack_, x_stack_;  // dA_k stacked vertically (D n x n), and dA_k W A^T (D n x D)
 };
 
 /// Convenience (allocating): M at q for spec.
