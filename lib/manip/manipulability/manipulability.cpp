@@ -137,59 +137,55 @@ void ManipulabilityWorkspace::task_terms(const Eigen::Ref<const Eigen::VectorXd>
       a0_dot_.noalias() = grasp_map_ * jt_dot_;
       da0_dot_.noalias() = grasp_map_ * djt_dot_;
     }
-  } else {
-    a0_ = jt_;
-    da0_ = djt_;
-    if (qdot) {
-      a0_dot_ = jt_dot_;
-      da0_dot_ = djt_dot_;
-    }
   }
 }
 
 void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
   const Eigen::Index n = n_, d = dim_;
-  if (spec_.type == ManipulabilityType::Dynamic) {
+  // Without a grasp map A_0 is J_t itself; without dynamics A is A_0 (no copies).
+  const bool mapped = grasp_map_.size() != 0, dynamic = spec_.type == ManipulabilityType::Dynamic;
+  const Eigen::MatrixXd& a0 = mapped ? a0_ : jt_;
+  const Eigen::MatrixXd& da0 = mapped ? da0_ : djt_;
+  const Eigen::MatrixXd& a0_dot = mapped ? a0_dot_ : jt_dot_;
+  const Eigen::MatrixXd& da0_dot = mapped ? da0_dot_ : djt_dot_;
+  const Eigen::MatrixXd& a = dynamic ? a_ : a0;
+  const Eigen::MatrixXd& da = dynamic ? da_ : da0;
+  const Eigen::MatrixXd& a_dot = dynamic ? a_dot_ : a0_dot;
+  const Eigen::MatrixXd& da_dot = dynamic ? da_dot_ : da0_dot;
+  if (dynamic) {
     // Upsilon = A_0 Lambda^-1 and its derivatives (Eq:DynManipJacobian).
     inertia_llt_.compute(data_.inertia);
     if (inertia_llt_.info() != Eigen::Success)
       throw ComputationError("dynamic manipulability: the joint-space inertia is not positive definite at q");
     inertia_inv_.setIdentity();
     inertia_llt_.solveInPlace(inertia_inv_);
-    a_.noalias() = a0_ * inertia_inv_;
+    a_.noalias() = a0 * inertia_inv_;
     if (derivative) {
       nn_.noalias() = data_.inertia_dot * inertia_inv_;
       inertia_inv_dot_.noalias() = -inertia_inv_ * nn_;
-      a_dot_.noalias() = a0_dot_ * inertia_inv_;
-      a_dot_.noalias() += a0_ * inertia_inv_dot_;
+      a_dot_.noalias() = a0_dot * inertia_inv_;
+      a_dot_.noalias() += a0 * inertia_inv_dot_;
     }
     for (Eigen::Index k = 0; k < n; ++k) {
       const auto dlambda = data_.inertia_derivative.middleCols(k * n, n);
       nn_.noalias() = dlambda * inertia_inv_;  // dLambda_k Lambda^-1
-      auto da = da_.middleCols(k * n, n);
-      da.noalias() = da0_.middleCols(k * n, n) * inertia_inv_;
-      da.noalias() -= a_ * nn_;
+      auto da_k = da_.middleCols(k * n, n);
+      da_k.noalias() = da0.middleCols(k * n, n) * inertia_inv_;
+      da_k.noalias() -= a_ * nn_;
       if (derivative) {
-        auto da_dot = da_dot_.middleCols(k * n, n);
+        auto da_dot_k = da_dot_.middleCols(k * n, n);
         nn2_.noalias() = data_.inertia_derivative_dot.middleCols(k * n, n) * inertia_inv_;
         nn2_.noalias() += dlambda * inertia_inv_dot_;
-        da_dot.noalias() = da0_dot_.middleCols(k * n, n) * inertia_inv_;
-        da_dot.noalias() += da0_.middleCols(k * n, n) * inertia_inv_dot_;
-        da_dot.noalias() -= a_dot_ * nn_;
-        da_dot.noalias() -= a_ * nn2_;
+        da_dot_k.noalias() = da0_dot.middleCols(k * n, n) * inertia_inv_;
+        da_dot_k.noalias() += da0.middleCols(k * n, n) * inertia_inv_dot_;
+        da_dot_k.noalias() -= a_dot_ * nn_;
+        da_dot_k.noalias() -= a_ * nn2_;
       }
-    }
-  } else {
-    a_ = a0_;
-    da_ = da0_;
-    if (derivative) {
-      a_dot_ = a0_dot_;
-      da_dot_ = da0_dot_;
     }
   }
 
-  aw_.noalias() = a_ * omega_.asDiagonal();
-  b_.noalias() = a_ * aw_.transpose();
+  aw_.noalias() = a * omega_.asDiagonal();
+  b_.noalias() = a * aw_.transpose();
   const bool force = spec_.type == ManipulabilityType::Force;
   if (force) {
     b_llt_.compute(b_);
@@ -202,7 +198,7 @@ void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
   }
   // dB_k = dA_k W A^T + (.)^T (Eq:VelocityManipJacobian and its weighted/dynamic twins).
   // All n products dA_k W A^T as one (D n x n) x (n x D) product of the vertically stacked dA_k.
-  stack(da_, da_stack_);
+  stack(da, da_stack_);
   x_stack_.noalias() = da_stack_ * aw_.transpose();
   for (Eigen::Index k = 0; k < n; ++k) {
     x_ = x_stack_.middleRows(k * d, d);
@@ -222,10 +218,10 @@ void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
 
   m_dot_.setZero();
   for (Eigen::Index k = 0; k < n; ++k) m_dot_ += qdot_(k) * tensor_.middleCols(k * d, d);
-  aw_dot_.noalias() = a_dot_ * omega_.asDiagonal();
+  aw_dot_.noalias() = a_dot * omega_.asDiagonal();
   // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer), stacked over k.
   x_stack_.noalias() = da_stack_ * aw_dot_.transpose();
-  stack(da_dot_, da_stack_);
+  stack(da_dot, da_stack_);
   x_stack_.noalias() += da_stack_ * aw_.transpose();
   for (Eigen::Index k = 0; k < n; ++k) {
     x_ = x_stack_.middleRows(k * d, d);

@@ -77,10 +77,14 @@ class ManipulabilityWorkspace {
   int num_joints() const { return n_; }
   const ManipulabilitySpec& spec() const { return spec_; }
 
-  const SymMatrix& manipulability() const { return m_; }            ///< M, D x D
-  const Eigen::MatrixXd& task_jacobian() const { return jt_; }      ///< J_t (stacked selected rows), r x n
-  const Eigen::MatrixXd& ellipsoid_jacobian() const { return a_; }  ///< A (A_0, or Upsilon), D x n
-  const Eigen::MatrixXd& tensor() const { return tensor_; }         ///< dM/dq, D x D*n (block k = dM/dq_k)
+  const SymMatrix& manipulability() const { return m_; }        ///< M, D x D
+  const Eigen::MatrixXd& task_jacobian() const { return jt_; }  ///< J_t (stacked selected rows), r x n
+  /// A (A_0, or Upsilon for dynamic ellipsoids), D x n.
+  const Eigen::MatrixXd& ellipsoid_jacobian() const {
+    if (spec_.type == ManipulabilityType::Dynamic) return a_;
+    return grasp_map_.size() != 0 ? a0_ : jt_;
+  }
+  const Eigen::MatrixXd& tensor() const { return tensor_; }  ///< dM/dq, D x D*n (block k = dM/dq_k)
   const Eigen::MatrixXd& manipulability_jacobian() const { return jm_; }  ///< J_m, D~ x n
   const SymMatrix& manipulability_dot() const { return m_dot_; }          ///< dM/dt (compute_derivative)
   const Eigen::MatrixXd& tensor_dot() const { return tensor_dot_; }       ///< d/dt dM/dq, D x D*n
