@@ -21,7 +21,7 @@ void require_lower_factor(MatrixRef l, const char* what) {
 }  // namespace
 
 SymMatrix cholesky(MatrixRef s) {
-  const detail::Whitener w(s, "spd::cholesky");
+  const detail::Whitener<> w(s, "spd::cholesky");
   return w.llt().matrixL();
 }
 

@@ -9,9 +9,13 @@
 
 namespace manip::spd {
 
+using detail::Size;
 using detail::Whitener;
+using detail::with_size;
 
-void require_spd(MatrixRef s, const char* what) { Whitener(s, what); }
+void require_spd(MatrixRef s, const char* what) {
+  with_size(s.rows(), [&]<int N>(Size<N>) { Whitener<N>(s, what); });
+}
 
 void require_symmetric(MatrixRef u, const char* what) { detail::check_symmetric(u, what); }
 
@@ -34,58 +38,77 @@ void require_same_size(MatrixRef a, MatrixRef b, const char* what) {
   }
 }
 
+// The checks every map of a base and a second matrix starts with, in this order: the base is SPD, the
+// second matrix symmetric, both of one size. Returns the base's Whitener.
+template <int N>
+Whitener<N> whitener(MatrixRef base, MatrixRef other, const char* base_what, const char* other_what,
+                     const char* what) {
+  Whitener<N> w(base, base_what);
+  detail::check_symmetric<N>(other, other_what);
+  require_same_size(base, other, what);
+  return w;
+}
+
+// f(l) applied to base^-1/2 x base^-1/2 in the whitened coordinates, x an SPD point.
+template <int N, class F>
+SymMatrix map_point(MatrixRef base, MatrixRef x, const char* base_what, const char* x_what, const char* what,
+                    F f) {
+  const auto w = whitener<N>(base, x, base_what, x_what, what);
+  const auto e = detail::eigen<N>(w.whiten(x));
+  detail::require_positive(e, x_what);
+  return w.unwhiten(detail::apply(e, f));
+}
+
 }  // namespace
 
 SymMatrix log(MatrixRef base, MatrixRef x) {
-  const Whitener w(base, "spd::log: base");
-  detail::check_symmetric(x, "spd::log: point");
-  require_same_size(base, x, "spd::log");
-  const auto e = detail::eigen(w.whiten(x));
-  detail::require_positive(e, "spd::log: point");
-  return w.unwhiten(detail::apply(e, [](double l) { return std::log(l); }));
+  return with_size(base.rows(), [&]<int N>(Size<N>) {
+    return map_point<N>(base, x, "spd::log: base", "spd::log: point", "spd::log",
+                        [](double l) { return std::log(l); });
+  });
 }
 
 SymMatrix exp(MatrixRef base, MatrixRef u) {
-  const Whitener w(base, "spd::exp: base");
-  detail::check_symmetric(u, "spd::exp: tangent vector");
-  require_same_size(base, u, "spd::exp");
-  const auto e = detail::eigen(w.whiten(u));
-  return w.unwhiten(detail::apply(e, [](double l) { return std::exp(l); }));
+  return with_size(base.rows(), [&]<int N>(Size<N>) -> SymMatrix {
+    const auto w = whitener<N>(base, u, "spd::exp: base", "spd::exp: tangent vector", "spd::exp");
+    const auto e = detail::eigen<N>(w.whiten(u));
+    return w.unwhiten(detail::apply(e, [](double l) { return std::exp(l); }));
+  });
 }
 
 double distance(MatrixRef a, MatrixRef b) {
-  const Whitener w(a, "spd::distance: first point");
-  detail::check_symmetric(b, "spd::distance: second point");
-  require_same_size(a, b, "spd::distance");
-  const auto e = detail::eigen(w.whiten(b));
-  detail::require_positive(e, "spd::distance: second point");
-  return std::sqrt(e.values.array().log().square().sum());
+  return with_size(a.rows(), [&]<int N>(Size<N>) {
+    const auto w =
+        whitener<N>(a, b, "spd::distance: first point", "spd::distance: second point", "spd::distance");
+    const auto e = detail::eigen<N>(w.whiten(b));
+    detail::require_positive(e, "spd::distance: second point");
+    return std::sqrt(e.values.array().log().square().sum());
+  });
 }
 
 double inner(MatrixRef base, MatrixRef u, MatrixRef v) {
-  const Whitener w(base, "spd::inner: base");
-  detail::check_symmetric(u, "spd::inner: first tangent vector");
-  detail::check_symmetric(v, "spd::inner: second tangent vector");
-  require_same_size(base, u, "spd::inner");
-  require_same_size(base, v, "spd::inner");
-  return w.whiten(u).cwiseProduct(w.whiten(v)).sum();
+  return with_size(base.rows(), [&]<int N>(Size<N>) {
+    const Whitener<N> w(base, "spd::inner: base");
+    detail::check_symmetric<N>(u, "spd::inner: first tangent vector");
+    detail::check_symmetric<N>(v, "spd::inner: second tangent vector");
+    require_same_size(base, u, "spd::inner");
+    require_same_size(base, v, "spd::inner");
+    return w.whiten(u).cwiseProduct(w.whiten(v)).sum();
+  });
 }
 
 double norm(MatrixRef base, MatrixRef u) {
-  const Whitener w(base, "spd::norm: base");
-  detail::check_symmetric(u, "spd::norm: tangent vector");
-  require_same_size(base, u, "spd::norm");
-  return w.whiten(u).norm();
+  return with_size(base.rows(), [&]<int N>(Size<N>) {
+    return whitener<N>(base, u, "spd::norm: base", "spd::norm: tangent vector", "spd::norm").whiten(u).norm();
+  });
 }
 
 SymMatrix geodesic(MatrixRef a, MatrixRef b, double t) {
   if (!std::isfinite(t)) throw InvalidInput("spd::geodesic: parameter t is not finite");
-  const Whitener w(a, "spd::geodesic: start");
-  detail::check_symmetric(b, "spd::geodesic: end");
-  require_same_size(a, b, "spd::geodesic");
-  const auto e = detail::eigen(w.whiten(b));
-  detail::require_positive(e, "spd::geodesic: end");
-  return w.unwhiten(detail::apply(e, [t](double l) { return std::pow(l, t); }));
+  return with_size(a.rows(), [&]<int N>(Size<N>) {
+    return map_point<N>(a, b, "spd::geodesic: start", "spd::geodesic: end", "spd::geodesic",
+                        [t](double l) { return std::pow(l, t); });
+  });
 }
 
 namespace {
@@ -93,39 +116,45 @@ namespace {
 // Transport from `from` = A A^T to `to` in the coordinates whitened by A: with Y = A^-1 to A^-T,
 // E = A Y^(1/2) A^-1, so E u E^T = A Y^(1/2) (A^-1 u A^-T) Y^(1/2) A^T. Evaluating it in this order
 // avoids forming E, whose entries cancel badly when `from` is ill-conditioned.
+template <int N>
 class Transporter {
  public:
-  Transporter(MatrixRef from, MatrixRef to) : w_(from, "spd::transport: start point") {
-    detail::check_symmetric(to, "spd::transport: end point");
-    require_same_size(from, to, "spd::transport");
-    const auto e = detail::eigen(w_.whiten(to));
+  Transporter(MatrixRef from, MatrixRef to)
+      : w_(whitener<N>(from, to, "spd::transport: start point", "spd::transport: end point",
+                       "spd::transport")) {
+    const auto e = detail::eigen<N>(w_.whiten(to));
     detail::require_positive(e, "spd::transport: end point");
     root_ = detail::apply(e, [](double l) { return std::sqrt(l); });
   }
-  SymMatrix operator()(MatrixRef u) const { return w_.unwhiten(root_ * w_.whiten(u) * root_); }
-  SymMatrix factor() const {
-    const SymMatrix a_root = w_.llt().matrixL() * root_;
+  detail::Square<N> operator()(MatrixRef u) const { return w_.unwhiten(root_ * w_.whiten(u) * root_); }
+  detail::Square<N> factor() const {
+    const detail::Square<N> a_root = w_.factor() * root_;
     return w_.llt().matrixU().solve(a_root.transpose()).transpose();  // a_root A^-1 = (A^-T a_root^T)^T
   }
 
  private:
-  detail::Whitener w_;
-  SymMatrix root_;
+  Whitener<N> w_;
+  detail::Square<N> root_;
 };
 
 }  // namespace
 
-SymMatrix transport_factor(MatrixRef from, MatrixRef to) { return Transporter(from, to).factor(); }
+SymMatrix transport_factor(MatrixRef from, MatrixRef to) {
+  return with_size(from.rows(),
+                   [&]<int N>(Size<N>) -> SymMatrix { return Transporter<N>(from, to).factor(); });
+}
 
 SymMatrix transport(MatrixRef from, MatrixRef to, MatrixRef u) {
   detail::check_symmetric(u, "spd::transport: tangent vector");
   require_same_size(from, u, "spd::transport");
-  return Transporter(from, to)(u);
+  return with_size(from.rows(), [&]<int N>(Size<N>) -> SymMatrix { return Transporter<N>(from, to)(u); });
 }
 
 MandelMatrix transport_mandel(MatrixRef from, MatrixRef to) {
-  const Transporter t(from, to);
-  return mandel::matrix_of(static_cast<int>(from.rows()), t);
+  return with_size(from.rows(), [&]<int N>(Size<N>) {
+    const Transporter<N> t(from, to);
+    return mandel::matrix_of(static_cast<int>(from.rows()), [&](const SymMatrix& u) { return t(u); });
+  });
 }
 
 MandelMatrix transport_covariance(MatrixRef from, MatrixRef to, MatrixRef cov) {
@@ -141,25 +170,33 @@ MandelMatrix transport_covariance(MatrixRef from, MatrixRef to, MatrixRef cov) {
   return 0.5 * (out + out.transpose());
 }
 
+namespace {
+
+// f of a symmetric matrix s (SPD if `spd`).
+template <class F>
+SymMatrix sym_function(MatrixRef s, const char* what, bool spd, F f) {
+  detail::check_symmetric(s, what);
+  return with_size(s.rows(), [&]<int N>(Size<N>) -> SymMatrix {
+    const auto e = detail::eigen<N>(detail::view<N>(s));
+    if (spd) detail::require_positive(e, what);
+    return detail::apply(e, f);
+  });
+}
+
+}  // namespace
+
 SymMatrix sym_log(MatrixRef s) {
-  detail::check_symmetric(s, "spd::sym_log");
-  const auto e = detail::eigen(s);
-  detail::require_positive(e, "spd::sym_log");
-  return detail::apply(e, [](double l) { return std::log(l); });
+  return sym_function(s, "spd::sym_log", true, [](double l) { return std::log(l); });
 }
 
 SymMatrix sym_exp(MatrixRef u) {
-  detail::check_symmetric(u, "spd::sym_exp");
-  return detail::apply(detail::eigen(u), [](double l) { return std::exp(l); });
+  return sym_function(u, "spd::sym_exp", false, [](double l) { return std::exp(l); });
 }
 
 SymMatrix sym_sqrt(MatrixRef s) { return sym_pow(s, 0.5); }
 
 SymMatrix sym_pow(MatrixRef s, double p) {
-  detail::check_symmetric(s, "spd::sym_pow");
-  const auto e = detail::eigen(s);
-  detail::require_positive(e, "spd::sym_pow");
-  return detail::apply(e, [p](double l) { return std::pow(l, p); });
+  return sym_function(s, "spd::sym_pow", true, [p](double l) { return std::pow(l, p); });
 }
 
 }  // namespace manip::spd

@@ -37,23 +37,28 @@ MeanResult mean(std::span<const SymMatrix> points, std::span<const double> weigh
   MeanResult result;
   result.mean = SymMatrix::Zero(d, d);
   for (Eigen::Index i = 0; i < n; ++i) {
-    spd::detail::Whitener(points[i], ("spd::mean: point " + std::to_string(i)).c_str());
+    spd::detail::Whitener<>(points[i], ("spd::mean: point " + std::to_string(i)).c_str());
     result.mean += weight(i) * points[i];
   }
   // Fixed point M <- Exp_M(sum_i w_i Log_M(X_i)), evaluated in the coordinates whitened at M.
-  for (result.iterations = 1; result.iterations <= options.max_iterations; ++result.iterations) {
-    const detail::Whitener w(result.mean, "spd::mean: iterate");
-    SymMatrix step = SymMatrix::Zero(d, d);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double wi = weight(i);
-      if (wi == 0.0) continue;
-      step += wi * detail::apply(detail::eigen(w.whiten(points[i])), [](double l) { return std::log(l); });
+  const bool converged = detail::with_size(d, [&]<int N>(detail::Size<N>) {
+    for (result.iterations = 1; result.iterations <= options.max_iterations; ++result.iterations) {
+      const detail::Whitener<N> w(result.mean, "spd::mean: iterate");
+      detail::Square<N> step = detail::Square<N>::Zero(d, d);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double wi = weight(i);
+        if (wi == 0.0) continue;
+        step +=
+            wi * detail::apply(detail::eigen<N>(w.whiten(points[i])), [](double l) { return std::log(l); });
+      }
+      result.mean = w.unwhiten(detail::apply(detail::eigen<N>(step), [](double l) { return std::exp(l); }));
+      if (step.norm() < options.tolerance) return true;
     }
-    result.mean = w.unwhiten(detail::apply(detail::eigen(step), [](double l) { return std::exp(l); }));
-    if (step.norm() < options.tolerance) {
-      result.converged = true;
-      return result;
-    }
+    return false;
+  });
+  if (converged) {
+    result.converged = true;
+    return result;
   }
   result.iterations = options.max_iterations;
   return result;
