@@ -1,0 +1,120 @@
+#pragma once
+// The tracking task shared by manip-track and manip-compare: its options (flags, or keys of a JSON task
+// file given with --config: key = long flag name without "--", flags override the file), their
+// resolution into robot, ellipsoid spec, initial configurations, references and controller settings, and
+// the batch simulation (tbb::parallel_for over the cases, results in input order).
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/tool.hpp"
+#include "manip/control/pseudo_inverse.hpp"
+#include "manip/control/simulation.hpp"
+#include "manip/control/state.hpp"
+#include "manip/control/velocity.hpp"
+#include "manip/formats/trajectory_file.hpp"
+#include "manip/kinematics/robot.hpp"
+#include "manip/manipulability/manipulability.hpp"
+
+namespace manip::tool {
+
+/// Every option of a tracking task as given (strings, parsed by resolve()). Empty = not given.
+struct TrackOptions {
+  std::string config, robot, tip, manipulability = "velocity", task_rows;
+  std::vector<std::string> q0;
+  std::string q0_file;
+  std::string reference;
+  std::vector<int> reference_run;
+  std::vector<std::string> path;
+  std::string target_M, target_q, direction;
+  bool hold_position = false, pair = false;
+  std::string controller, priority = "main", order = "velocity";
+  double gain_M = 1.0, gain_x = 1.0, gain_Md = 2.0, gain_xd = 2.0;
+  std::string gain_M_diag, gain_M_precision;
+  double dt = 0.0;  ///< 0: the reference's time step
+  int steps = -1;   ///< -1: the reference's length - 1
+  std::string damping = "adaptive";
+  double damping_lambda = 0.05, damping_threshold = 0.05;
+  std::string q_min, q_max, qdot_max, posture, posture_gain;
+  int threads = 0;
+};
+
+/// Registers the options of TrackOptions (and --config) on app, with units and defaults in the help.
+void add_track_options(CLI::App& app, TrackOptions& options);
+
+/// Applies the JSON task file `path` to app's options that were not given on the command line. Values:
+/// a string, number or boolean is one value; an array of numbers is one comma-separated list ("q0":
+/// [0.1, 0.2]); an array of strings or of arrays gives one value per element (a repeatable option:
+/// "q0": [[0.1, 0.2], [0.3, 0.4]], "path": ["a.csv", "b.csv"]). Throws FileError / InvalidInput naming
+/// the file and key.
+void apply_config(CLI::App& app, const std::string& path);
+
+/// Which law produces the joint command.
+enum class ControllerKind {
+  Geometric,
+  Euclidean,
+  Cholesky,
+  CholeskyJacobian,
+  Stein,
+  Volume,
+  LogVolume,
+  Compatibility,
+  Position
+};
+
+/// One simulated case: an initial configuration and a reference (with its own steps and time origin).
+struct TrackCase {
+  Eigen::VectorXd q0;
+  control::Reference reference;
+  control::SimulationSettings simulation;
+  double t0 = 0.0;
+  nlohmann::ordered_json settings;  ///< the fully resolved options of this case (a valid --config task file)
+};
+
+/// A resolved tracking task: an immutable robot and spec shared by all cases.
+struct TrackProblem {
+  std::unique_ptr<Robot> robot;
+  ManipulabilitySpec spec;
+  std::string robot_name;  ///< --robot as given
+  std::vector<std::string> joint_names;
+  ControllerKind controller = ControllerKind::Geometric;
+  control::Priority priority = control::Priority::Main;
+  bool acceleration = false;
+  std::optional<control::Gain> gain_M;  ///< K_M for the manipulability controllers
+  double alpha = 1.0;                   ///< step gain of the gradient baselines (--gain-M)
+  control::Gain gain_x = control::Gain::scalar(1.0);
+  control::Gain gain_Md = control::Gain::scalar(2.0), gain_xd = control::Gain::scalar(2.0);
+  control::Damping damping;
+  Eigen::VectorXd posture, posture_gain;
+  std::vector<TrackCase> cases;  ///< in input order
+};
+
+/// Reads the inputs and checks every dimension (robot against q0, reference, targets); registers input
+/// files on ctx. Throws InvalidInput / FileError / ModelError naming the option, file, field and index.
+TrackProblem resolve(const TrackOptions& options, ToolContext& ctx);
+
+/// The controller of `problem` for its dimensions (one per case: controllers hold workspaces).
+std::unique_ptr<control::Controller> make_controller(const TrackProblem& problem,
+                                                     const control::Dimensions& dims);
+
+/// Simulates every case on `threads` threads (0: all cores); results in case order, independent of the
+/// thread count. The first failing case (in case order) is rethrown, its message prefixed "run <i>: ".
+std::vector<control::Trajectory> simulate_all(const TrackProblem& problem, int threads);
+
+/// The trajectory file of the results: one run per case (t, q, x, M, diagnostics distance,
+/// position_error, joint_speed, step_change, limited), file metadata from the problem, each run's
+/// command the resolved command line reproducing it alone (output `output`).
+formats::Trajectory to_trajectory(const TrackProblem& problem,
+                                  const std::vector<control::Trajectory>& results, const std::string& command,
+                                  const std::string& output);
+
+/// Per run: initial and final affine-invariant distance (null without an ellipsoid target), final
+/// position error (null without a position target), maximal joint speed, largest single-step change of q.
+nlohmann::json run_summary(const control::Trajectory& result);
+
+}  // namespace manip::tool
