@@ -192,7 +192,8 @@ class Parser {
     if (format != kModelFormat)
       fail("/format", "expected '" + std::string(kModelFormat) + "', got '" + format + "'");
     const json& version = field(root, "", "version");
-    if (!version.is_number_integer() || version.get<std::int64_t>() != kModelVersion) {
+    if (!version.is_number_integer()) fail("/version", "expected an integer format version");
+    if (version.get<std::int64_t>() != kModelVersion) {
       fail("/version", "unsupported format version " + version.dump() + " (this build reads version " +
                            std::to_string(kModelVersion) + ")");
     }
