@@ -1,0 +1,158 @@
+#include "common/comparison.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "manip/error.hpp"
+#include "manip/spd/geometry.hpp"
+
+namespace manip::tool {
+
+namespace {
+
+Eigen::Index sample(Eigen::Index t, Eigen::Index size) { return std::min(t, size - 1); }
+
+}  // namespace
+
+RunMeasures measure(const formats::Run& run, const formats::Run* reference, double tolerance,
+                    const std::string& label) {
+  RunMeasures m;
+  m.label = label;
+  const Eigen::Index n = run.t.size();
+  m.steps = static_cast<int>(n - 1);
+
+  Eigen::VectorXd distance;
+  if (reference && reference->M && run.M) {
+    const auto& ref = *reference->M;
+    if (ref.front().rows() != run.M->front().rows()) {
+      throw InvalidInput(label + ": ellipsoids are " + std::to_string(run.M->front().rows()) + "x" +
+                         std::to_string(run.M->front().rows()) + " but the reference's are " +
+                         std::to_string(ref.front().rows()) + "x" + std::to_string(ref.front().rows()));
+    }
+    distance.resize(n);
+    for (Eigen::Index t = 0; t < n; ++t) {
+      distance(t) = spd::distance((*run.M)[t], ref[sample(t, static_cast<Eigen::Index>(ref.size()))]);
+    }
+  } else if (auto it = run.diagnostics.find("distance"); it != run.diagnostics.end()) {
+    distance = it->second;
+  }
+  if (distance.size() > 0) {
+    m.initial_distance = distance(0);
+    m.final_distance = distance(n - 1);
+    for (Eigen::Index t = 0; t < n; ++t) {
+      if (distance(t) <= tolerance) {
+        m.steps_to_tolerance = static_cast<int>(t);
+        break;
+      }
+    }
+  }
+
+  if (run.q && n > 1) {
+    m.max_step_change = (run.q->bottomRows(n - 1) - run.q->topRows(n - 1)).cwiseAbs().maxCoeff();
+  }
+
+  Eigen::VectorXd position_error;
+  if (reference && reference->x && run.x) {
+    const Eigen::MatrixXd& rx = *reference->x;
+    if (rx.cols() != run.x->cols()) {
+      throw InvalidInput(label + ": positions have " + std::to_string(run.x->cols()) +
+                         " coordinates but the reference's have " + std::to_string(rx.cols()));
+    }
+    position_error.resize(n);
+    for (Eigen::Index t = 0; t < n; ++t) {
+      position_error(t) = (run.x->row(t) - rx.row(sample(t, rx.rows()))).norm();
+    }
+  } else if (auto it = run.diagnostics.find("position_error"); it != run.diagnostics.end()) {
+    position_error = it->second;
+  } else if (run.x) {
+    position_error = (run.x->rowwise() - run.x->row(0)).rowwise().norm();
+  }
+  if (position_error.size() > 0) {
+    m.position_drift = position_error.maxCoeff();
+    m.final_position_error = position_error(n - 1);
+  }
+  if (auto it = run.diagnostics.find("step_time"); it != run.diagnostics.end() && n > 1) {
+    m.time_per_step = it->second.tail(n - 1).mean();  // sample 0 is the initial state, no step
+  }
+  return m;
+}
+
+namespace {
+
+std::string cell(const std::optional<double>& v, const char* format = "%.4g") {
+  if (!v) return "n/a";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, *v);
+  return buffer;
+}
+
+std::string cell(const std::optional<int>& v) { return v ? std::to_string(*v) : "n/a"; }
+
+std::vector<std::string> cells(const RunMeasures& r) {
+  return {r.label,
+          std::to_string(r.steps),
+          cell(r.initial_distance),
+          cell(r.final_distance),
+          cell(r.steps_to_tolerance),
+          cell(r.max_step_change),
+          cell(r.position_drift),
+          cell(r.final_position_error),
+          r.time_per_step ? cell(*r.time_per_step * 1e6, "%.3g") : "n/a"};
+}
+
+template <class T>
+nlohmann::json value(const std::optional<T>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+std::string format_table(const std::vector<RunMeasures>& rows, TableFormat format, double tolerance) {
+  char tol[32];
+  std::snprintf(tol, sizeof tol, "%g", tolerance);
+  const std::vector<std::string> header = {"run",
+                                           "steps",
+                                           "initial distance",
+                                           "final distance",
+                                           std::string("steps to d <= ") + tol,
+                                           "max step change of q [rad]",
+                                           "max position error [m]",
+                                           "final position error [m]",
+                                           "time per step [us]"};
+  std::string out;
+  if (format == TableFormat::Json) {
+    nlohmann::json table = nlohmann::json::array();
+    for (const auto& r : rows) {
+      table.push_back({{"run", r.label},
+                       {"steps", r.steps},
+                       {"initial_distance", value(r.initial_distance)},
+                       {"final_distance", value(r.final_distance)},
+                       {"tolerance", tolerance},
+                       {"steps_to_tolerance", value(r.steps_to_tolerance)},
+                       {"max_step_change", value(r.max_step_change)},
+                       {"max_position_error", value(r.position_drift)},
+                       {"final_position_error", value(r.final_position_error)},
+                       {"time_per_step", value(r.time_per_step)}});
+    }
+    return table.dump() + "\n";
+  }
+  const bool csv = format == TableFormat::Csv;
+  auto line = [&](const std::vector<std::string>& items) {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      if (csv) {
+        out += (i ? "," : "") + (items[i].find(',') != std::string::npos ? "\"" + items[i] + "\"" : items[i]);
+      } else {
+        out += "| " + items[i] + " ";
+      }
+    }
+    out += csv ? "\n" : "|\n";
+  };
+  line(header);
+  if (!csv) line(std::vector<std::string>(header.size(), "---"));
+  for (const auto& r : rows) line(cells(r));
+  return out;
+}
+
+}  // namespace manip::tool

@@ -1,0 +1,38 @@
+#pragma once
+// The measures manip-compare tabulates for one tracking run (paper, "Importance of geometry-awareness /
+// Tracking", Table TrackingComp): initial and final affine-invariant distance to the reference, steps to
+// reach a distance tolerance, the largest single-step change of q ("sudden change"), position drift, and
+// the controller's time per step when the run recorded it.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "manip/formats/trajectory_file.hpp"
+
+namespace manip::tool {
+
+struct RunMeasures {
+  std::string label;  ///< the name the user gave the file, with "#run" for multi-run files
+  int steps = 0;      ///< control updates N (samples - 1)
+  std::optional<double> initial_distance, final_distance;  ///< d(M_0, M_hat_0), d(M_N, M_hat_N)
+  std::optional<int> steps_to_tolerance;                   ///< first t with distance <= tolerance
+  std::optional<double> max_step_change;                   ///< max_t max_i |q_t,i - q_t-1,i|
+  std::optional<double> position_drift;                    ///< max_t position error (or |x_t - x_0|)
+  std::optional<double> final_position_error;              ///< position error at t = N
+  std::optional<double> time_per_step;                     ///< mean of diagnostics/step_time, s
+};
+
+/// Measures of `run`. The distance comes from `reference` (sample min(t, size - 1), as manip-track
+/// samples references) when given, else from the run's diagnostics/distance; the position error likewise
+/// from the reference's x, else diagnostics/position_error, else the drift |x_t - x_0|. Throws
+/// InvalidInput naming `label` when the reference's ellipsoids do not match the run's.
+RunMeasures measure(const formats::Run& run, const formats::Run* reference, double tolerance,
+                    const std::string& label);
+
+enum class TableFormat { Markdown, Csv, Json };
+
+/// The side-by-side table of `rows` in the chosen format (JSON: an array of objects, null for n/a).
+std::string format_table(const std::vector<RunMeasures>& rows, TableFormat format, double tolerance);
+
+}  // namespace manip::tool
