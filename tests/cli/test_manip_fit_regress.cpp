@@ -1,0 +1,444 @@
+// End-to-end tests of manip-fit and manip-regress: synthetic demonstrations (2x2 ellipsoids along a
+// geodesic, a C-shaped path) -> model files -> reference profile, and every degenerate input refused with
+// exit code 2, one line on stderr and no file left behind (or, for identical points, accepted with a
+// warning).
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "manip/formats/gmm_model.hpp"
+#include "manip/formats/model_file.hpp"
+#include "manip/formats/trajectory_file.hpp"
+#include "manip/spd/geometry.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace formats = manip::formats;
+using nlohmann::json;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+constexpr int kSteps = 41;
+constexpr double kDuration = 2.0;
+
+// The demonstrated mean at time t: the geodesic from A to B, traversed over [0, kDuration].
+Eigen::MatrixXd mean_ellipsoid(double t) {
+  Eigen::Matrix2d a, b;
+  a << 1.0, 0.0, 0.0, 4.0;
+  b << 5.0, 1.5, 1.5, 1.0;
+  return manip::spd::geodesic(a, b, t / kDuration);
+}
+
+// A point of the C-shaped path (a half circle of radius 0.3 m opening to +x) at time t.
+Eigen::RowVector2d mean_position(double t) {
+  const double angle = std::numbers::pi * (0.5 + t / kDuration);
+  return {0.3 * std::cos(angle), 0.3 * std::sin(angle)};
+}
+
+// Four demonstrations: the mean ellipsoid scaled by exp(+-0.05), exp(+-0.1) (their Karcher mean is the
+// mean ellipsoid) and the C path shifted by +-1, +-2 cm (their mean is the C path).
+formats::Trajectory demonstrations() {
+  formats::Trajectory demos;
+  demos.meta.robot = "planar-2";
+  demos.meta.tip = "tip";
+  demos.meta.manipulability = "velocity";
+  demos.meta.task_rows = {0, 1};
+  const double offsets[] = {-0.1, -0.05, 0.05, 0.1};
+  for (const double offset : offsets) {
+    formats::Run profile;
+    profile.t = Eigen::VectorXd::LinSpaced(kSteps, 0.0, kDuration);
+    profile.x.emplace(kSteps, 2);
+    profile.M.emplace();
+    for (int i = 0; i < kSteps; ++i) {
+      profile.x->row(i) = mean_position(profile.t(i)) + Eigen::RowVector2d(0.2 * offset, -0.2 * offset);
+      profile.M->push_back(std::exp(offset) * mean_ellipsoid(profile.t(i)));
+    }
+    demos.runs.push_back(std::move(profile));
+  }
+  return demos;
+}
+
+bool is_spd(const Eigen::MatrixXd& m) {
+  return m.isApprox(m.transpose(), 1e-12) &&
+         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues()(0) > 0;
+}
+
+class FitRegress : public ::testing::Test {
+ protected:
+  FitRegress() {
+    dir_ =
+        fs::temp_directory_path() /
+        ("manip-fit-regress-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+         "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "work");
+    formats::write_trajectory(work("demos.h5"), demonstrations());
+  }
+  ~FitRegress() override { fs::remove_all(dir_); }
+
+  fs::path work(const std::string& name) const { return dir_ / "work" / name; }
+
+  // Runs `tool args` in the work folder, capturing stdout and stderr.
+  Result run(const std::string& tool, const std::string& args) const {
+    const std::string command = "cd '" + (dir_ / "work").string() + "' && " + MANIP_TOOLS_DIR + tool + " " +
+                                args + " >'" + (dir_ / "out.txt").string() + "' 2>'" +
+                                (dir_ / "err.txt").string() + "' </dev/null";
+    const int status = std::system(command.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(dir_ / "out.txt"),
+            read_text(dir_ / "err.txt")};
+  }
+
+  // Runs a tool that must succeed and returns its --summary json.
+  json succeed(const std::string& tool, const std::string& args) const {
+    const Result r = run(tool, args + " --summary json");
+    EXPECT_EQ(r.code, 0) << tool << " " << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    return r.code == 0 ? json::parse(r.out) : json();
+  }
+
+  std::set<std::string> files() const {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_ / "work")) names.insert(e.path().filename().string());
+    return names;
+  }
+
+  // A failure: exit code 2, exactly the one line "<tool>: <message>" on stderr, nothing on stdout, and no
+  // new file.
+  void expect_refused(const std::string& tool, const std::string& args, const std::string& message) const {
+    const auto before = files();
+    const Result r = run(tool, args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, tool + ": " + message + "\n");
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(files(), before) << "a failed run must leave nothing behind";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(FitRegress, DemonstrationsToModelsToReference) {
+  const json fit = succeed("manip-fit", "demos.h5 -o model.json --channel x,M -K 6");
+  EXPECT_EQ(fit["outputs"], json({"model-x.json", "model-M.json"}));
+  ASSERT_EQ(fit["models"].size(), 2u);
+  for (const auto& model : fit["models"]) {
+    EXPECT_EQ(model["K"], 6);
+    EXPECT_EQ(model["runs"], 4);
+    EXPECT_EQ(model["points"], 4 * kSteps);
+    EXPECT_TRUE(model["log_likelihood"].is_number());
+    EXPECT_TRUE(model["bic"].is_number());
+    EXPECT_EQ(model["bic_per_K"].size(), 1u);
+    // EM either met the tolerance or ran into the iteration cap, which is then a warning.
+    if (model["converged"].get<bool>()) {
+      EXPECT_LT(model["iterations"].get<int>(), 200);
+      EXPECT_EQ(model["warnings"], json::array());
+    } else {
+      EXPECT_EQ(model["iterations"], 200);
+      EXPECT_EQ(model["warnings"],
+                json({"EM stopped at --max-iterations 200 before the log-likelihood changed by less than "
+                      "--tolerance 1e-08 of its value"}));
+    }
+  }
+  EXPECT_EQ(fit["models"][0]["channel"], "x");
+  EXPECT_EQ(fit["models"][1]["channel"], "M");
+
+  const formats::GmmModel m = formats::read_model(work("model-M.json"));
+  EXPECT_EQ(m.factors,
+            (std::vector<manip::spd::Factor>{manip::spd::Factor::euclidean(1), manip::spd::Factor::spd(2)}));
+  EXPECT_EQ(m.input, std::vector<std::string>{"t"});
+  EXPECT_EQ(m.output, std::vector<std::string>{"M"});
+  EXPECT_EQ(m.training["method"], "gmm");
+  EXPECT_EQ(m.training["components"], 6);
+  EXPECT_EQ(m.training["input_range"]["t"], json({{"min", {0.0}}, {"max", {kDuration}}}));
+  EXPECT_NE(m.training["command"].get<std::string>().find("manip-fit demos.h5 -o model.json"),
+            std::string::npos);
+  EXPECT_EQ(m.log_likelihood, fit["models"][1]["log_likelihood"].get<double>());
+
+  const json regress =
+      succeed("manip-regress", "model-x.json model-M.json -o reference.h5 --count " + std::to_string(kSteps));
+  EXPECT_EQ(regress["channels"], json({"x", "M"}));
+  EXPECT_EQ(regress["steps"], kSteps);
+  EXPECT_EQ(regress["extrapolated_steps"], 0);
+  EXPECT_EQ(regress["demonstrated_range"]["t"], json({0.0, kDuration}));
+
+  const formats::Trajectory ref = formats::read_trajectory(work("reference.h5"));
+  EXPECT_EQ(ref.meta.robot, "planar-2");
+  EXPECT_EQ(ref.meta.tip, "tip");
+  EXPECT_EQ(ref.meta.manipulability, "velocity");
+  EXPECT_EQ(ref.meta.task_rows, (std::vector<int>{0, 1}));
+  ASSERT_EQ(ref.runs.size(), 1u);
+  const formats::Run& profile = ref.runs[0];
+  ASSERT_EQ(profile.t.size(), kSteps);
+  ASSERT_TRUE(profile.x && profile.x_cov && profile.M && profile.M_cov);
+  EXPECT_EQ(profile.x->cols(), 2);
+  EXPECT_EQ(profile.diagnostics.at("extrapolated"), Eigen::VectorXd::Zero(kSteps));
+  double worst_m = 0, worst_x = 0;
+  for (int i = 0; i < kSteps; ++i) {
+    EXPECT_NEAR(profile.t(i), kDuration * i / (kSteps - 1), 1e-12);
+    const Eigen::MatrixXd& mi = (*profile.M)[static_cast<std::size_t>(i)];
+    EXPECT_TRUE(is_spd(mi)) << i;
+    EXPECT_EQ((*profile.M_cov)[static_cast<std::size_t>(i)].rows(), 3);
+    EXPECT_EQ((*profile.x_cov)[static_cast<std::size_t>(i)].rows(), 2);
+    worst_m = std::max(worst_m, manip::spd::distance(mi, mean_ellipsoid(profile.t(i))));
+    worst_x = std::max(worst_x, (profile.x->row(i) - mean_position(profile.t(i))).norm());
+  }
+  // The ends of the geodesic are ~2.4 apart; the C path has a radius of 0.3 m.
+  EXPECT_LT(worst_m, 0.02);
+  EXPECT_LT(worst_x, 0.01);
+}
+
+TEST_F(FitRegress, ExtrapolationIsAllowedAndStated) {
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 3").code, 0);
+  const Result r =
+      run("manip-regress", "model.json -o reference.h5 --start -1 --stop 3 --step 0.5 --summary json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err,
+            "manip-regress: warning: 4 of 9 steps lie outside the demonstrated input range (extrapolated)\n");
+  const json summary = json::parse(r.out);
+  EXPECT_EQ(summary["extrapolated_steps"], 4);
+  EXPECT_EQ(summary["channels"], json({"M"}));
+  const formats::Run profile = formats::read_trajectory(work("reference.h5")).runs.at(0);
+  EXPECT_EQ(profile.t, Eigen::VectorXd::LinSpaced(9, -1.0, 3.0));
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(9);
+  expected << 1, 1, 0, 0, 0, 0, 0, 1, 1;
+  EXPECT_EQ(profile.diagnostics.at("extrapolated"), expected);
+  EXPECT_FALSE(profile.x);
+  for (const auto& m : *profile.M) EXPECT_TRUE(is_spd(m));
+
+  const Result quiet = run("manip-regress", "model.json -o quiet.h5 --start -1 --stop 3 --quiet");
+  EXPECT_EQ(quiet.code, 0);
+  EXPECT_EQ(quiet.err, "");
+}
+
+TEST_F(FitRegress, InputsFromATrajectoryFileGiveOneRunEach) {
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json --channel x -K 3").code, 0);
+  const json summary = succeed("manip-regress", "model.json -o reference.h5 --inputs demos.h5");
+  EXPECT_EQ(summary["runs"], 4);
+  EXPECT_EQ(summary["steps"], 4 * kSteps);
+  const formats::Trajectory ref = formats::read_trajectory(work("reference.h5"));
+  ASSERT_EQ(ref.runs.size(), 4u);
+  EXPECT_EQ(ref.runs[2].t, Eigen::VectorXd::LinSpaced(kSteps, 0.0, kDuration));
+  EXPECT_TRUE(ref.runs[2].x && ref.runs[2].x_cov && !ref.runs[2].M);
+}
+
+TEST_F(FitRegress, BicChoosesKFromARange) {
+  const json fit = succeed("manip-fit", "demos.h5 -o model.json --channel x --K-range 1:5");
+  const json& model = fit["models"][0];
+  ASSERT_EQ(model["bic_per_K"].size(), 5u);
+  int best = 0;
+  double lowest = INFINITY;
+  for (const auto& entry : model["bic_per_K"]) {
+    if (entry["bic"].get<double>() < lowest) {
+      lowest = entry["bic"].get<double>();
+      best = entry["K"].get<int>();
+    }
+  }
+  EXPECT_EQ(model["K"], best);
+  EXPECT_EQ(model["bic"].get<double>(), lowest);
+  EXPECT_GT(best, 1) << "a curved path needs more than one Gaussian";
+  EXPECT_EQ(formats::read_model(work("model.json")).priors.size(), static_cast<std::size_t>(best));
+}
+
+TEST_F(FitRegress, CholeskyBaselineIsMarkedAndRegressesToSpd) {
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 4 --baseline cholesky").code, 0);
+  const formats::GmmModel m = formats::read_model(work("model.json"));
+  EXPECT_EQ(m.training["method"], "cholesky");
+  EXPECT_EQ(m.factor_names, (std::vector<std::string>{"t", "M_cholesky"}));
+  EXPECT_EQ(m.factors[1], manip::spd::Factor::euclidean(3));
+  const json summary = succeed("manip-regress", "model.json -o reference.h5 --count 21");
+  EXPECT_EQ(summary["channels"], json({"M"}));
+  const formats::Run profile = formats::read_trajectory(work("reference.h5")).runs.at(0);
+  EXPECT_FALSE(profile.M_cov) << "the baseline's covariance is in Cholesky coordinates, not Mandel";
+  for (int i = 0; i < 21; ++i) {
+    const Eigen::MatrixXd& mi = (*profile.M)[static_cast<std::size_t>(i)];
+    EXPECT_TRUE(is_spd(mi));
+    EXPECT_LT(manip::spd::distance(mi, mean_ellipsoid(profile.t(i))), 0.3) << i;
+  }
+}
+
+TEST_F(FitRegress, FewerPointsThanComponentsIsRefused) {
+  formats::Trajectory few = demonstrations();
+  few.runs.resize(1);
+  few.runs[0].t = few.runs[0].t.head(3).eval();
+  few.runs[0].x = few.runs[0].x->topRows(3).eval();
+  few.runs[0].M->resize(3);
+  formats::write_trajectory(work("few.h5"), few);
+  expect_refused("manip-fit", "few.h5 -o model.json -K 5",
+                 "few.h5: 3 points (t, M) in 1 run(s), fewer than the 5 components asked for; need at least "
+                 "one point per component");
+  expect_refused("manip-fit", "few.h5 -o model.json --channel x,M --K-range 2:4",
+                 "few.h5: 3 points (t, x) in 1 run(s), fewer than the 4 components asked for; need at least "
+                 "one point per component");
+}
+
+TEST_F(FitRegress, IdenticalPointsAreKeptValidByRegularisationAndSaySo) {
+  formats::Trajectory same;
+  for (int r = 0; r < 4; ++r) {
+    formats::Run profile;
+    profile.t = Eigen::VectorXd::Zero(1);
+    profile.M.emplace(1, mean_ellipsoid(1.0));
+    same.runs.push_back(std::move(profile));
+  }
+  formats::write_trajectory(work("same.h5"), same);
+  const Result r = run("manip-fit", "same.h5 -o model.json -K 2 --summary json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("manip-fit: warning: M model: component 0: data spread"), std::string::npos) << r.err;
+  const json summary = json::parse(r.out);
+  EXPECT_TRUE(summary["models"][0]["regularization_dominated"].get<bool>());
+  EXPECT_FALSE(summary["warnings"].empty());
+  EXPECT_EQ(formats::read_model(work("model.json")).training["warnings"], summary["models"][0]["warnings"]);
+
+  const json regress = succeed("manip-regress", "model.json -o reference.h5 --count 1 --quiet");
+  EXPECT_EQ(regress["extrapolated_steps"], 0);
+  const formats::Run profile = formats::read_trajectory(work("reference.h5")).runs.at(0);
+  EXPECT_LT(manip::spd::distance(profile.M->at(0), mean_ellipsoid(1.0)), 1e-6);
+}
+
+TEST_F(FitRegress, ModelWithWrongFactorDimensionsIsRefused) {
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 2").code, 0);
+  json edited = json::parse(read_text(work("model.json")));
+  edited["factors"][1]["dim"] = 3;
+  edited["tangent_coordinates"] = json(formats::tangent_coordinates(
+      {manip::spd::Factor::euclidean(1), manip::spd::Factor::spd(3)}, {"t", "M"}));
+  std::ofstream(work("edited.json")) << edited.dump(2);
+  expect_refused("manip-regress", "edited.json -o reference.h5",
+                 "edited.json: /components/0/mean/M: expected 3 entries, got 2");
+}
+
+// A model of M given the position x (factors x in R^2, M in SPD(2)), as a hand-made file.
+void write_position_model(const fs::path& path) {
+  formats::GmmModel m;
+  m.factors = {manip::spd::Factor::euclidean(2), manip::spd::Factor::spd(2)};
+  m.factor_names = {"x", "M"};
+  m.input = {"x"};
+  m.output = {"M"};
+  m.priors = {1.0};
+  Eigen::VectorXd mean(6);
+  mean << 0.1, 0.2, 2.0, 0.5, 0.5, 1.0;
+  m.means = {mean};
+  m.covariances = {Eigen::MatrixXd::Identity(5, 5)};
+  formats::write_model(path, m);
+}
+
+TEST_F(FitRegress, InputsThatDoNotMatchTheModelAreRefused) {
+  write_position_model(work("position.json"));
+  expect_refused("manip-regress", "position.json -o reference.h5",
+                 "position.json: the model conditions on 'x'; a time grid needs a model with input 't' (use "
+                 "--inputs FILE)");
+  formats::Trajectory no_x = demonstrations();
+  for (auto& r : no_x.runs) r.x.reset();
+  formats::write_trajectory(work("no-x.h5"), no_x);
+  expect_refused("manip-regress", "position.json -o reference.h5 --inputs no-x.h5",
+                 "no-x.h5: /runs/0000/x: missing channel (model position.json conditions on 'x')");
+  formats::Trajectory wide = demonstrations();
+  for (auto& r : wide.runs) r.x = Eigen::MatrixXd::Zero(kSteps, 3);
+  formats::write_trajectory(work("wide.h5"), wide);
+  expect_refused(
+      "manip-regress", "position.json -o reference.h5 --inputs wide.h5",
+      "wide.h5: /runs/0000/x: 3 columns, but model position.json conditions on 'x' of dimension 2");
+
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 2").code, 0);
+  expect_refused("manip-regress", "model.json position.json -o reference.h5",
+                 "position.json: inputs (x) differ from those of model.json (t)");
+  expect_refused("manip-regress", "model.json model.json -o reference.h5",
+                 "model.json: predicts M as model.json does; two models must predict different channels");
+}
+
+TEST_F(FitRegress, PositionModelRegressesOverInputsFromAFile) {
+  write_position_model(work("position.json"));
+  const Result r = run("manip-regress", "position.json -o reference.h5 --inputs demos.h5 --summary json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err,
+            "manip-regress: warning: a model file does not state its demonstrated input range "
+            "(training.input_range); extrapolation is not checked\n");
+  EXPECT_EQ(json::parse(r.out)["extrapolated_steps"], nullptr);
+  const formats::Run profile = formats::read_trajectory(work("reference.h5")).runs.at(0);
+  Eigen::Matrix2d mean;
+  mean << 2.0, 0.5, 0.5, 1.0;
+  EXPECT_TRUE(profile.M->at(7).isApprox(mean, 1e-12)) << "one component: GMR returns its output mean";
+  EXPECT_EQ(profile.diagnostics.count("extrapolated"), 0u);
+}
+
+TEST_F(FitRegress, MissingFilesAreRefused) {
+  expect_refused("manip-fit", "none.h5 -o model.json", "none.h5: no such file");
+  expect_refused("manip-regress", "none.json -o reference.h5", "none.json: no such file");
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 2").code, 0);
+  expect_refused("manip-regress", "model.json -o reference.h5 --inputs none.h5", "none.h5: no such file");
+}
+
+TEST_F(FitRegress, DemonstrationWithoutTheChannelIsRefused) {
+  formats::Trajectory no_m = demonstrations();
+  no_m.runs[2].M.reset();
+  formats::write_trajectory(work("no-m.h5"), no_m);
+  expect_refused("manip-fit", "no-m.h5 -o model.json",
+                 "no-m.h5: /runs/0002/M: missing channel (--channel M needs it in every run)");
+}
+
+TEST_F(FitRegress, NonSpdDemonstrationIsRefused) {
+  // The writer refuses a non-SPD M, so the test breaks one in place with h5py.
+  const std::string script =
+      "import h5py; f = h5py.File('demos.h5', 'r+'); f['runs/0001/M'][5] = [[1, 2], [2, 1]]";
+  ASSERT_EQ(std::system(
+                ("cd '" + (dir_ / "work").string() + "' && /usr/bin/python3 -c \"" + script + "\"").c_str()),
+            0);
+  expect_refused("manip-fit", "demos.h5 -o model.json",
+                 "demos.h5: /runs/0001/M[5]: not symmetric positive definite");
+}
+
+TEST_F(FitRegress, OptionsAreChecked) {
+  expect_refused("manip-fit", "demos.h5 -o model.json --K-range 4:2",
+                 "--K-range: expected MIN:MAX with 1 <= MIN <= MAX, got '4:2'");
+  expect_refused("manip-fit", "demos.h5 -o model.json --channel x --baseline cholesky",
+                 "--baseline cholesky: models channel M, which --channel does not include");
+  expect_refused("manip-fit", "demos.h5 -o - --channel x,M",
+                 "-o -: several channels write several files; give a file name");
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 2").code, 0);
+  expect_refused("manip-regress", "model.json -o reference.h5 --start 2 --stop 1",
+                 "--stop 1.0 is before --start 2.0");
+}
+
+TEST_F(FitRegress, ModelCanGoToStdout) {
+  const Result r = run("manip-fit", "demos.h5 -o - -K 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(formats::parse_model(r.out, "stdout").priors.size(), 2u);
+  EXPECT_EQ(files(), std::set<std::string>{"demos.h5"});
+}
+
+TEST_F(FitRegress, HelpStatesUnitsAndDefaults) {
+  const Result fit = run("manip-fit", "--help");
+  EXPECT_EQ(fit.code, 0);
+  for (const char* text : {"-K,--components INT:POSITIVE=5", "--init TEXT:{time-bins,kmeans++}=time-bins",
+                           "--regularization FLOAT:NONNEGATIVE=1e-08", "--max-iterations INT:NONNEGATIVE=200",
+                           "--K-range MIN:MAX", "--baseline"}) {
+    EXPECT_NE(fit.out.find(text), std::string::npos) << text << "\n" << fit.out;
+  }
+  const Result regress = run("manip-regress", "--help");
+  EXPECT_EQ(regress.code, 0);
+  for (const char* text :
+       {"--start FLOAT", "First time of the grid, s", "--count", "default: 100", "--inputs FILE"}) {
+    EXPECT_NE(regress.out.find(text), std::string::npos) << text << "\n" << regress.out;
+  }
+}
+
+}  // namespace

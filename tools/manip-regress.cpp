@@ -1,0 +1,488 @@
+// manip-regress: model file(s) -> reference profile (trajectory file with means and covariances) by GMR.
+//   manip-regress model-M.json -o reference.h5 --count 200
+//   manip-regress model-x.json model-M.json -o reference.h5 --start 0 --stop 12 --step 0.01
+//   manip-regress model-M.json -o reference.h5 --inputs student.h5
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/tool.hpp"
+#include "manip/error.hpp"
+#include "manip/formats/gmm_model.hpp"
+#include "manip/formats/model_file.hpp"
+#include "manip/formats/trajectory_file.hpp"
+#include "manip/learning/cholesky_baseline.hpp"
+#include "manip/learning/gmr.hpp"
+#include "manip/spd/mandel.hpp"
+
+namespace {
+
+using manip::InvalidInput;
+using nlohmann::json;
+namespace formats = manip::formats;
+namespace learning = manip::learning;
+namespace spd = manip::spd;
+
+std::string run_path(std::size_t i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/runs/%04zu", i);
+  return name;
+}
+
+// Shortest text that reads back as x.
+std::string text_of(double x) { return json(x).dump(); }
+
+// Where a factor's values come from (inputs) or go to (outputs) in a trajectory run.
+enum class Channel { T, X, M };
+
+struct Factor {
+  std::string name;
+  Channel channel;
+  int dim;  // Euclidean dimension or D of D x D matrices
+};
+
+// The demonstrated range of one Euclidean input factor (training.input_range), for extrapolation.
+struct Range {
+  Eigen::VectorXd min, max;
+};
+
+// One model file ready for GMR: its input factors (in factor order, as Gmr takes them) and outputs.
+struct Model {
+  std::string path;
+  formats::GmmModel file;
+  std::vector<Factor> inputs, outputs;
+  std::vector<std::optional<Range>> ranges;  // per input; empty if the file does not state it
+  bool cholesky = false;
+  std::unique_ptr<learning::Gmr> gmr;
+  std::unique_ptr<learning::CholeskyGmr> cholesky_gmr;
+};
+
+Range parse_range(const json& j, const std::string& where, int dim) {
+  auto values = [&](const char* key) {
+    const auto it = j.find(key);
+    if (it == j.end() || !it->is_array() || it->size() != static_cast<std::size_t>(dim) ||
+        !std::all_of(it->begin(), it->end(), [](const json& v) { return v.is_number(); })) {
+      throw InvalidInput(where + "/" + key + ": expected an array of " + std::to_string(dim) + " numbers");
+    }
+    Eigen::VectorXd v(dim);
+    for (int i = 0; i < dim; ++i) v(i) = (*it)[static_cast<std::size_t>(i)].get<double>();
+    return v;
+  };
+  if (!j.is_object()) throw InvalidInput(where + ": expected an object {\"min\": [...], \"max\": [...]}");
+  return {values("min"), values("max")};
+}
+
+Model load_model(const std::string& path) {
+  Model m{path, formats::read_model(path), {}, {}, {}, false, nullptr, nullptr};
+  const formats::GmmModel& f = m.file;
+  const json& training = f.training;
+  if (const auto it = training.find("method"); it != training.end()) {
+    if (!it->is_string() || (*it != "gmm" && *it != "cholesky")) {
+      throw InvalidInput(path + ": /training/method: expected \"gmm\" or \"cholesky\", got " + it->dump());
+    }
+    m.cholesky = *it == "cholesky";
+  }
+  // GMR conditions on the input factors (in factor order) and predicts all others.
+  std::vector<int> input_index = formats::factor_indices(f, f.input, path);
+  std::sort(input_index.begin(), input_index.end());
+  if (input_index.empty()) throw InvalidInput(path + ": /input: expected at least one input factor");
+  std::vector<spd::Factor> original = f.factors;  // the Cholesky baseline's factors back on their manifold
+  for (std::size_t i = 0; i < f.factors.size(); ++i) {
+    const spd::Factor& factor = f.factors[i];
+    const std::string& name = f.factor_names[i];
+    const bool is_input = std::binary_search(input_index.begin(), input_index.end(), static_cast<int>(i));
+    const bool euclidean = factor.kind == spd::Factor::Kind::Euclidean;
+    if (!is_input && std::find(f.output.begin(), f.output.end(), name) == f.output.end()) {
+      throw InvalidInput(path + ": /output: factor '" + name + "' is neither an input nor an output");
+    }
+    std::optional<Factor> mapped;
+    if (name == "t" && euclidean && factor.dim == 1 && is_input) mapped = Factor{name, Channel::T, 1};
+    if (name == "x" && euclidean) mapped = Factor{name, Channel::X, factor.dim};
+    if (name == "M" && !euclidean && !m.cholesky) mapped = Factor{name, Channel::M, factor.dim};
+    if (name == "M_cholesky" && euclidean && m.cholesky && !is_input) {
+      const int d = static_cast<int>(std::lround((std::sqrt(8.0 * factor.dim + 1.0) - 1.0) / 2.0));
+      if (d * (d + 1) / 2 != factor.dim || d > manip::kMaxSpdDim) {
+        throw InvalidInput(path + ": /factors/" + std::to_string(i) +
+                           "/dim: M_cholesky needs D(D+1)/2 entries for some D <= 6, got " +
+                           std::to_string(factor.dim));
+      }
+      mapped = Factor{"M", Channel::M, d};
+      original[i] = spd::Factor::spd(d);
+    }
+    if (!mapped) {
+      throw InvalidInput(path + ": /factors/" + std::to_string(i) + ": cannot map factor '" + name + "' (" +
+                         (euclidean ? "euclidean" : "spd") + ", dim " + std::to_string(factor.dim) + ") to " +
+                         (is_input ? "an input channel: expected t (dim 1), x or M"
+                                   : "an output channel: expected x (euclidean) or M (spd)") +
+                         (m.cholesky ? ", or M_cholesky for the Cholesky baseline" : ""));
+    }
+    if (!is_input) {
+      m.outputs.push_back(*mapped);
+      continue;
+    }
+    m.inputs.push_back(*mapped);
+    const auto ranges = training.find("input_range");
+    if (ranges == training.end() || !euclidean || !ranges->is_object() || !ranges->contains(name)) {
+      m.ranges.emplace_back();
+    } else {
+      m.ranges.push_back(parse_range((*ranges)[name], path + ": /training/input_range/" + name, factor.dim));
+    }
+  }
+  const learning::Gmm gmm = formats::from_model_file(f, path);
+  try {
+    if (m.cholesky) {
+      m.cholesky_gmr =
+          std::make_unique<learning::CholeskyGmr>(spd::ProductManifold(original), gmm, input_index);
+    } else {
+      m.gmr = std::make_unique<learning::Gmr>(gmm, input_index);
+    }
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(path + ": " + e.what());
+  }
+  return m;
+}
+
+bool same_inputs(const Model& a, const Model& b) {
+  if (a.inputs.size() != b.inputs.size()) return false;
+  for (std::size_t i = 0; i < a.inputs.size(); ++i) {
+    if (a.inputs[i].name != b.inputs[i].name || a.inputs[i].dim != b.inputs[i].dim) return false;
+  }
+  return true;
+}
+
+std::string names_of(const std::vector<Factor>& factors) {
+  std::string text;
+  for (const auto& f : factors) text += (text.empty() ? "" : ", ") + f.name;
+  return text;
+}
+
+// The input points (one column per step) of a run for the model's input factors, in factor order.
+Eigen::MatrixXd inputs_of(const formats::Run& run, const Model& model, const std::string& where) {
+  int size = 0;
+  for (const auto& f : model.inputs) size += f.channel == Channel::M ? f.dim * f.dim : f.dim;
+  const Eigen::Index n = run.t.size();
+  Eigen::MatrixXd points(size, n);
+  int offset = 0;
+  for (const auto& f : model.inputs) {
+    const std::string channel = where + "/" + f.name;
+    const std::string expected = "model " + model.path + " conditions on '" + f.name + "'";
+    if (f.channel == Channel::T) {
+      points.row(offset) = run.t.transpose();
+    } else if (f.channel == Channel::X) {
+      if (!run.x) throw InvalidInput(channel + ": missing channel (" + expected + ")");
+      if (run.x->cols() != f.dim) {
+        throw InvalidInput(channel + ": " + std::to_string(run.x->cols()) + " columns, but " + expected +
+                           " of dimension " + std::to_string(f.dim));
+      }
+      points.middleRows(offset, f.dim) = run.x->transpose();
+    } else {
+      if (!run.M) throw InvalidInput(channel + ": missing channel (" + expected + ")");
+      if (run.M->front().rows() != f.dim) {
+        throw InvalidInput(channel + ": " + std::to_string(run.M->front().rows()) + " x " +
+                           std::to_string(run.M->front().rows()) + " matrices, but " + expected + " of " +
+                           std::to_string(f.dim) + " x " + std::to_string(f.dim));
+      }
+      for (Eigen::Index i = 0; i < n; ++i)
+        points.col(i).segment(offset, f.dim * f.dim) = (*run.M)[static_cast<std::size_t>(i)].reshaped();
+    }
+    offset += f.channel == Channel::M ? f.dim * f.dim : f.dim;
+  }
+  return points;
+}
+
+// 1 where some Euclidean input lies outside a model's demonstrated range (relative slack 1e-9 of the
+// range's width, for grids whose ends are rounded), else 0.
+Eigen::VectorXd extrapolated(const Eigen::MatrixXd& points, const Model& model) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(points.cols());
+  int offset = 0;
+  for (std::size_t i = 0; i < model.inputs.size(); ++i) {
+    const Factor& f = model.inputs[i];
+    if (const auto& range = model.ranges[i]) {
+      for (int c = 0; c < f.dim; ++c) {
+        const double lo = range->min(c), hi = range->max(c), slack = 1e-9 * std::max(1.0, hi - lo);
+        for (Eigen::Index s = 0; s < points.cols(); ++s) {
+          const double v = points(offset + c, s);
+          if (v < lo - slack || v > hi + slack) out(s) = 1.0;
+        }
+      }
+    }
+    offset += f.channel == Channel::M ? f.dim * f.dim : f.dim;
+  }
+  return out;
+}
+
+// GMR of every step into the run's output channels (x, x_cov; M, M_cov except for the Cholesky baseline,
+// whose covariance lives in Cholesky coordinates).
+void regress(Model& model, const Eigen::MatrixXd& points, formats::Run& run, Eigen::Index& unconverged) {
+  const Eigen::Index n = points.cols();
+  for (const auto& f : model.outputs) {
+    if (f.channel == Channel::X) {
+      run.x.emplace(n, f.dim);
+      run.x_cov.emplace(static_cast<std::size_t>(n));
+    } else {
+      run.M.emplace(static_cast<std::size_t>(n));
+      if (!model.cholesky) run.M_cov.emplace(static_cast<std::size_t>(n));
+    }
+  }
+  for (Eigen::Index s = 0; s < n; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    Eigen::VectorXd mean;
+    const learning::GmrPrediction* p = nullptr;
+    if (model.cholesky) {
+      mean = model.cholesky_gmr->regress(points.col(s));
+      p = &model.cholesky_gmr->prediction();
+    } else {
+      p = &model.gmr->regress(points.col(s));
+      mean = p->mean;
+    }
+    if (!p->converged) ++unconverged;
+    int point = 0, tangent = 0;
+    for (const auto& f : model.outputs) {
+      // The baseline's mean is on the original manifold (D x D), its covariance in Cholesky coordinates.
+      const int point_size = f.channel == Channel::M ? f.dim * f.dim : f.dim;
+      const int tangent_size = f.channel == Channel::M ? f.dim * (f.dim + 1) / 2 : f.dim;
+      const Eigen::MatrixXd cov = p->covariance.block(tangent, tangent, tangent_size, tangent_size);
+      const Eigen::MatrixXd symmetric = 0.5 * (cov + cov.transpose());
+      if (f.channel == Channel::X) {
+        run.x->row(s) = mean.segment(point, f.dim).transpose();
+        (*run.x_cov)[i] = symmetric;
+      } else {
+        const Eigen::MatrixXd m = mean.segment(point, point_size).reshaped(f.dim, f.dim);
+        (*run.M)[i] = 0.5 * (m + m.transpose());
+        if (run.M_cov) (*run.M_cov)[i] = symmetric;
+      }
+      point += point_size;
+      tangent += tangent_size;
+    }
+  }
+}
+
+// Robot, tip, manipulability type and task rows from the first model whose training.metadata has them.
+formats::Metadata metadata_of(const std::vector<Model>& models) {
+  formats::Metadata meta;
+  for (const auto& model : models) {
+    const auto it = model.file.training.find("metadata");
+    if (it == model.file.training.end() || !it->is_object()) continue;
+    const std::string where = model.path + ": /training/metadata/";
+    auto text = [&](const char* key, std::string& field) {
+      if (!field.empty() || !it->contains(key)) return;
+      if (!(*it)[key].is_string()) throw InvalidInput(where + key + ": expected a string");
+      field = (*it)[key].get<std::string>();
+    };
+    text("robot", meta.robot);
+    text("tip", meta.tip);
+    text("manipulability", meta.manipulability);
+    if (meta.task_rows.empty() && it->contains("task_rows")) {
+      const json& rows = (*it)["task_rows"];
+      if (!rows.is_array() || !std::all_of(rows.begin(), rows.end(), [](const json& r) {
+            return r.is_number_integer() && r.get<int>() >= 0 && r.get<int>() <= 5;
+          })) {
+        throw InvalidInput(where + "task_rows: expected an array of rows in 0..5");
+      }
+      meta.task_rows = rows.get<std::vector<int>>();
+    }
+  }
+  return meta;
+}
+
+struct Grid {
+  std::optional<double> start, stop, step;
+  std::optional<int> count;
+};
+
+// The demonstrated time range over all models (training.input_range.t).
+std::optional<std::pair<double, double>> time_range(const std::vector<Model>& models) {
+  std::optional<std::pair<double, double>> range;
+  for (const auto& model : models) {
+    const auto& r = model.ranges.front();
+    if (!r) return std::nullopt;
+    range = range ? std::pair{std::min(range->first, r->min(0)), std::max(range->second, r->max(0))}
+                  : std::pair{r->min(0), r->max(0)};
+  }
+  return range;
+}
+
+Eigen::VectorXd time_grid(const Grid& g, const std::vector<Model>& models) {
+  const Model& first = models.front();
+  if (first.inputs.size() != 1 || first.inputs.front().channel != Channel::T) {
+    throw InvalidInput(first.path + ": the model conditions on '" + names_of(first.inputs) +
+                       "'; a time grid needs a model with input 't' (use --inputs FILE)");
+  }
+  const auto range = time_range(models);
+  if ((!g.start || !g.stop) && !range) {
+    throw InvalidInput(first.path +
+                       ": /training/input_range/t: the demonstrated time range is not stated; give "
+                       "--start and --stop");
+  }
+  const double start = g.start ? *g.start : range->first, stop = g.stop ? *g.stop : range->second;
+  if (!(stop >= start)) {
+    throw InvalidInput("--stop " + text_of(stop) + " is before --start " + text_of(start));
+  }
+  if (g.step) {
+    if (!(*g.step > 0)) throw InvalidInput("--step: expected a positive number of seconds");
+    const double steps = std::floor((stop - start) / *g.step + 1e-9);
+    if (steps > 1e7) throw InvalidInput("--step: more than 10^7 time steps");
+    Eigen::VectorXd t(static_cast<Eigen::Index>(steps) + 1);
+    for (Eigen::Index i = 0; i < t.size(); ++i) t(i) = start + static_cast<double>(i) * *g.step;
+    return t;
+  }
+  const int count = g.count.value_or(100);
+  if (count > 1 && stop == start) throw InvalidInput("--count > 1 needs --stop after --start");
+  Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(count, start, stop);
+  if (count == 1) t(0) = start;
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Regresses a reference profile from model files by Gaussian mixture regression (paper, 'Gaussian "
+      "Mixture Regression on SPD manifolds'): for each input step, the conditional mean and covariance of x "
+      "(x, x_cov) and/or M (M, M_cov in Mandel coordinates). Two models (e.g. of x and of M) with the same "
+      "inputs fill one run. Inputs outside the demonstrated range are extrapolated and reported."};
+  std::vector<std::string> model_paths;
+  std::string output, inputs_path;
+  Grid grid;
+  double start = 0, stop = 0, step = 0;
+  int count = 0;
+  app.add_option("models", model_paths,
+                 "Model files (JSON) from manip-fit; one or two, with distinct outputs")
+      ->required()
+      ->expected(1, 2)
+      ->type_name("FILE");
+  app.add_option("-o,--output", output, "Reference trajectory file to write (HDF5)")
+      ->required()
+      ->type_name("FILE");
+  auto* start_option =
+      app.add_option("--start", start, "First time of the grid, s; default: demonstrated start");
+  auto* stop_option = app.add_option("--stop", stop, "Last time of the grid, s; default: demonstrated end");
+  auto* step_option = app.add_option("--step", step, "Time step of the grid, s (instead of --count)");
+  auto* count_option =
+      app.add_option("--count", count, "Number of grid times from start to stop; default: 100")
+          ->check(CLI::PositiveNumber)
+          ->excludes(step_option);
+  app.add_option("--inputs", inputs_path,
+                 "Trajectory file whose runs give the inputs (t, or the model's x/M channels) instead of a "
+                 "time grid; one output run per run")
+      ->type_name("FILE")
+      ->excludes(start_option)
+      ->excludes(stop_option)
+      ->excludes(step_option)
+      ->excludes(count_option);
+
+  return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
+    const bool quiet = app.count("--quiet") > 0;
+    if (app.count("--start")) grid.start = start;
+    if (app.count("--stop")) grid.stop = stop;
+    if (app.count("--step")) grid.step = step;
+    if (app.count("--count")) grid.count = count;
+    for (const auto& path : model_paths) ctx.add_input(path);
+    if (!inputs_path.empty()) ctx.add_input(inputs_path);
+    auto out = ctx.output(output, manip::tool::OutputKind::Binary);
+
+    std::vector<Model> models;
+    for (const auto& path : model_paths) models.push_back(load_model(path));
+    if (models.size() == 2) {
+      if (!same_inputs(models[0], models[1])) {
+        throw InvalidInput(models[1].path + ": inputs (" + names_of(models[1].inputs) +
+                           ") differ from those of " + models[0].path + " (" + names_of(models[0].inputs) +
+                           ")");
+      }
+      for (const auto& a : models[0].outputs) {
+        for (const auto& b : models[1].outputs) {
+          if (a.channel == b.channel) {
+            throw InvalidInput(models[1].path + ": predicts " + b.name + " as " + models[0].path +
+                               " does; two models must predict different channels");
+          }
+        }
+      }
+    }
+
+    formats::Trajectory reference;
+    reference.meta = metadata_of(models);
+    reference.meta.units = "SI";
+    reference.meta.command = ctx.command_line();
+    std::vector<formats::Run> sources;
+    if (inputs_path.empty()) {
+      formats::Run run;
+      run.t = time_grid(grid, models);
+      sources.push_back(std::move(run));
+    } else {
+      sources = formats::read_trajectory(inputs_path).runs;
+    }
+
+    // Extrapolation is checked when every Euclidean input of every model states its demonstrated range.
+    bool checked = true;
+    for (const auto& model : models) {
+      for (std::size_t i = 0; i < model.inputs.size(); ++i)
+        checked = checked && (model.ranges[i] || model.inputs[i].channel == Channel::M);
+    }
+    Eigen::Index steps = 0, extrapolated_steps = 0, unconverged = 0;
+    for (std::size_t r = 0; r < sources.size(); ++r) {
+      const std::string where =
+          (inputs_path.empty() ? std::string("grid") : inputs_path + ": " + run_path(r));
+      formats::Run run;
+      run.t = sources[r].t;
+      Eigen::VectorXd outside = Eigen::VectorXd::Zero(run.t.size());
+      for (auto& model : models) {
+        const Eigen::MatrixXd points = inputs_of(sources[r], model, where);
+        outside = outside.cwiseMax(extrapolated(points, model));
+        regress(model, points, run, unconverged);
+      }
+      if (checked) run.diagnostics["extrapolated"] = outside;
+      steps += run.t.size();
+      extrapolated_steps += static_cast<Eigen::Index>(outside.sum());
+      reference.runs.push_back(std::move(run));
+      ctx.progress("regressing", r + 1, sources.size());
+    }
+    formats::write_trajectory(out.file(), reference);
+    out.commit();
+
+    json warnings = json::array();
+    if (!checked) {
+      warnings.push_back(
+          "a model file does not state its demonstrated input range (training.input_range); "
+          "extrapolation is not checked");
+    } else if (extrapolated_steps > 0) {
+      warnings.push_back(std::to_string(extrapolated_steps) + " of " + std::to_string(steps) +
+                         " steps lie outside the demonstrated input range (extrapolated)");
+    }
+    if (unconverged > 0) {
+      warnings.push_back(std::to_string(unconverged) +
+                         " regressions stopped at the iteration cap before the conditional mean converged");
+    }
+    if (!quiet) {
+      for (const auto& w : warnings)
+        std::cerr << ctx.name() << ": warning: " << w.get<std::string>() << std::endl;
+    }
+    json channels = json::array();
+    for (const auto& model : models) {
+      for (const auto& f : model.outputs) channels.push_back(f.name);
+    }
+    json input_range = nullptr;
+    if (models.front().inputs.front().channel == Channel::T) {
+      if (const auto range = time_range(models)) input_range = {{"t", {range->first, range->second}}};
+    }
+    json input_names = json::array();
+    for (const auto& f : models.front().inputs) input_names.push_back(f.name);
+    ctx.summary() = {{"tool", ctx.name()},
+                     {"output", output},
+                     {"models", model_paths},
+                     {"inputs", input_names},
+                     {"channels", channels},
+                     {"runs", reference.runs.size()},
+                     {"steps", steps},
+                     {"demonstrated_range", input_range},
+                     {"extrapolated_steps", checked ? json(extrapolated_steps) : json(nullptr)},
+                     {"unconverged_steps", unconverged},
+                     {"warnings", warnings}};
+  });
+}
