@@ -39,7 +39,8 @@ void AccelerationTracking::compute(const TrackingState& state, const Target& tar
   const SymMatrix log = spd::log(state.M, target.M);
   work_ = mandel::vec(log);
   settings_.stiffness_M.apply(work_, reference_);
-  work_.noalias() = -(state.Jm * state.qdot);
+  work_.setZero();
+  work_.noalias() -= state.Jm * state.qdot;
   if (target.M_dot.size() > 0) {
     if (target.M_dot.rows() != d || target.M_dot.cols() != d || !target.M_dot.allFinite())
       throw InvalidInput("target: expected a finite desired ellipsoid velocity of size " + std::to_string(d));
@@ -60,7 +61,8 @@ void AccelerationTracking::compute(const TrackingState& state, const Target& tar
       throw InvalidInput("target: expected a finite desired task position of size " + std::to_string(r));
     tx_ = target.x - state.x;
     settings_.stiffness_x.apply(tx_, ax_);
-    tx_.noalias() = -(state.Jx * state.qdot);
+    tx_.setZero();
+    tx_.noalias() -= state.Jx * state.qdot;
     if (target.x_dot.size() > 0) {
       if (target.x_dot.size() != r || !target.x_dot.allFinite())
         throw InvalidInput("target: expected a finite desired task velocity of size " + std::to_string(r));

@@ -164,7 +164,7 @@ void GradientTracking::compute(const TrackingState& state, const Target& target,
       if (target.direction.size() != d || !target.direction.allFinite() || !(target.direction.norm() > 0.0))
         throw InvalidInput("target: expected a finite non-zero direction of size " + std::to_string(d));
       using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSpdDim, 1>;
-      const Vec u = target.direction.normalized();
+      const Vec u = target.direction / target.direction.norm();
       const Vec w = Eigen::LLT<SymMatrix>(state.M).solve(u);  // M^-1 u
       const double s = u.dot(w);
       value_ = 1.0 / std::sqrt(s);

@@ -1,0 +1,100 @@
+// Acceleration controller (Eq:ManipSecDeriv, Eq:InvManipAcc, Eq:RefManipAcc) and the double integrator.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "manip/control/acceleration.hpp"
+#include "manip/control/simulation.hpp"
+#include "manip/error.hpp"
+#include "manip/spd/geometry.hpp"
+#include "manip/spd/mandel.hpp"
+#include "test_support.hpp"
+
+namespace manip::control {
+namespace {
+
+TEST(AccelerationTracking, ProviderJacobianDerivativeMatchesFiniteDifference) {
+  // Jm_dot is an input of Eq:ManipSecDeriv: check the test provider's one along q + t qdot.
+  const Robot robot = parse_planar_chain("n=4;length=1");
+  test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
+  std::mt19937 rng(3);
+  const Eigen::VectorXd q = test::random_q(4, rng), qdot = test::random_q(4, rng, 1.0);
+  const TrackingState s = test::state_at(provider, q, qdot);
+  const double h = 1e-6;
+  const Eigen::MatrixXd fd =
+      (test::state_at(provider, q + h * qdot).Jm - test::state_at(provider, q - h * qdot).Jm) / (2 * h);
+  EXPECT_LT((s.Jm_dot - fd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + fd.cwiseAbs().maxCoeff()));
+}
+
+TEST(AccelerationTracking, StepMatchesEquation) {
+  std::mt19937 rng(5);
+  const Dimensions dims{5, 2, 2};
+  const Robot robot = parse_planar_chain("n=5;length=1");
+  test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
+  const TrackingState s = test::state_at(provider, test::random_q(5, rng), test::random_q(5, rng, 1.0));
+  Target t;
+  t.M = test::state_at(provider, test::random_q(5, rng)).M;
+  t.M_dot = SymMatrix::Identity(2, 2) * 0.3;
+  t.x = s.x + Eigen::Vector2d(0.1, 0.2);
+  t.x_dot = Eigen::Vector2d(0.05, -0.1);
+  t.x_ddot = Eigen::Vector2d(0.2, 0.0);
+  for (Priority p : {Priority::Main, Priority::Secondary}) {
+    AccelerationSettings cfg;
+    cfg.priority = p;
+    cfg.stiffness_M = Gain::scalar(4.0);
+    cfg.damping_M = Gain::diagonal(Eigen::Vector3d(1.0, 2.0, 3.0));
+    cfg.stiffness_x = Gain::scalar(9.0);
+    cfg.damping_x = Gain::scalar(6.0);
+    cfg.damping.rule = Damping::Rule::None;
+    AccelerationTracking c(dims, cfg);
+    Eigen::VectorXd qddot(5);
+    c.compute(s, t, qddot);
+    const SymMatrix log = spd::log(s.M, t.M);
+    const SymMatrix mdot_hat = t.M_dot;
+    const MandelVector ref =
+        4.0 * mandel::vec(log) +
+        Eigen::Vector3d(1.0, 2.0, 3.0).cwiseProduct(mandel::vec(mdot_hat) - s.Jm * s.qdot);
+    EXPECT_LT((c.reference_acceleration() - ref).norm(), 1e-12);
+    const Eigen::MatrixXd pm = test::reference_pinv(s.Jm);
+    Eigen::VectorXd expected = pm * (ref - s.Jm_dot * s.qdot);
+    if (p == Priority::Secondary) {
+      const Eigen::MatrixXd px = test::reference_pinv(s.Jx);
+      const Eigen::VectorXd ax =
+          t.x_ddot + 6.0 * (t.x_dot - s.Jx * s.qdot) + 9.0 * (t.x - s.x) - s.Jx_dot * s.qdot;
+      expected = px * ax + (Eigen::MatrixXd::Identity(5, 5) - px * s.Jx) * expected;
+    }
+    EXPECT_LT((qddot - expected).norm(), 1e-8 * (1.0 + expected.norm())) << static_cast<int>(p);
+  }
+}
+
+TEST(AccelerationTracking, ConvergesAsMainTask) {
+  const Robot robot = parse_planar_chain("n=4;length=4");
+  test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
+  const Eigen::Vector4d q0(0.4, 0.6, -0.8, 0.9), qd(0.1, 0.9, -0.4, 0.5);
+  Reference ref;
+  ref.M.push_back(test::state_at(provider, qd).M);
+  SimulationSettings sim;
+  sim.dt = 1e-3;
+  sim.steps = 4000;
+  AccelerationSettings cfg;
+  cfg.stiffness_M = Gain::scalar(9.0);  // critically damped: K_d = 2 sqrt(K_p)
+  cfg.damping_M = Gain::scalar(6.0);
+  AccelerationTracking main_task(provider.dimensions(), cfg);
+  const Trajectory a = simulate(provider, main_task, ref, q0, sim);
+  EXPECT_LT(a.distance(sim.steps), 1e-3 * a.distance(0));
+  EXPECT_GT(a.joint_speed.maxCoeff(), 0.0);
+}
+
+TEST(AccelerationTracking, RequiresTheDerivatives) {
+  TrackingState s(Dimensions{4, 2, 0});
+  s.Jm_dot.resize(0, 0);
+  Target t;
+  t.M = SymMatrix::Identity(2, 2);
+  AccelerationTracking c(s.dims, AccelerationSettings{});
+  Eigen::VectorXd qddot(4);
+  EXPECT_THROW(c.compute(s, t, qddot), InvalidInput);
+}
+
+}  // namespace
+}  // namespace manip::control

@@ -1,0 +1,104 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "manip/control/gain.hpp"
+#include "manip/control/pseudo_inverse.hpp"
+#include "manip/control/state.hpp"
+#include "manip/error.hpp"
+#include "test_support.hpp"
+
+namespace manip::control {
+namespace {
+
+TEST(PseudoInverse, UndampedEqualsMoorePenroseWideAndTall) {
+  std::mt19937 rng(1);
+  for (auto [m, n] : {std::pair{3, 4}, std::pair{3, 7}, std::pair{21, 7}, std::pair{6, 6}}) {
+    const Eigen::MatrixXd j = Eigen::MatrixXd::Random(m, n);
+    PseudoInverse p(m, n);
+    p.compute(j, {Damping::Rule::None});
+    EXPECT_LT((p.matrix() - test::reference_pinv(j)).cwiseAbs().maxCoeff(), 1e-8) << m << "x" << n;
+    EXPECT_EQ(p.damping(), 0.0);
+  }
+}
+
+TEST(PseudoInverse, ConstantDampingIsDampedLeastSquares) {
+  const Eigen::MatrixXd j = Eigen::MatrixXd::Random(3, 5);
+  PseudoInverse p(3, 5);
+  p.compute(j, {Damping::Rule::Constant, 0.3});
+  const Eigen::MatrixXd expected =
+      j.transpose() * (j * j.transpose() + 0.09 * Eigen::MatrixXd::Identity(3, 3)).inverse();
+  EXPECT_LT((p.matrix() - expected).cwiseAbs().maxCoeff(), 1e-10);
+}
+
+TEST(PseudoInverse, AdaptiveDampingActsOnlyNearSingularity) {
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2, 3);
+  j(0, 0) = 2.0;
+  j(1, 1) = 0.5;
+  PseudoInverse p(2, 3);
+  const Damping rule{Damping::Rule::Adaptive, 0.1, 0.2};
+  p.compute(j, rule);
+  EXPECT_EQ(p.damping(), 0.0);
+  EXPECT_LT((p.matrix() - test::reference_pinv(j)).cwiseAbs().maxCoeff(), 1e-12);
+  j(1, 1) = 0.1;  // sigma_min = 0.1 < 0.2: lambda^2 = 0.01 (1 - 0.25)
+  p.compute(j, rule);
+  EXPECT_NEAR(p.damping(), std::sqrt(0.0075), 1e-12);
+  EXPECT_NEAR(p.matrix()(1, 1), 0.1 / (0.01 + 0.0075), 1e-10);
+  j(1, 1) = 0.0;  // exactly singular: finite, the missing direction dropped
+  p.compute(j, rule);
+  EXPECT_TRUE(p.matrix().allFinite());
+  EXPECT_NEAR(p.matrix()(1, 1), 0.0, 1e-12);
+}
+
+TEST(PseudoInverse, RejectsBadInput) {
+  PseudoInverse p(2, 3);
+  EXPECT_THROW(p.compute(Eigen::MatrixXd::Zero(3, 2), {}), InvalidInput);
+  Eigen::MatrixXd j = Eigen::MatrixXd::Ones(2, 3);
+  j(0, 0) = std::nan("");
+  EXPECT_THROW(p.compute(j, {}), InvalidInput);
+  EXPECT_THROW(PseudoInverse(22, 22), InvalidInput);
+  EXPECT_THROW(validate(Damping{Damping::Rule::Adaptive, 0.1, 0.0}), InvalidInput);
+}
+
+TEST(Gain, PrecisionIsScaledInverseCovariance) {
+  Eigen::MatrixXd a = Eigen::MatrixXd::Random(3, 3);
+  const Eigen::MatrixXd cov = a * a.transpose() + 0.5 * Eigen::MatrixXd::Identity(3, 3);
+  const Eigen::VectorXd e = Eigen::VectorXd::Random(3);
+  Eigen::VectorXd out(3);
+  Gain::precision(cov, 2.0, false).apply(e, out);
+  EXPECT_LT((out - 2.0 * cov.inverse() * e).cwiseAbs().maxCoeff(), 1e-10);
+  const Gain diag = Gain::precision(cov, 2.0, true);
+  EXPECT_EQ(diag.kind(), Gain::Kind::Diagonal);
+  diag.apply(e, out);
+  EXPECT_LT((out - (2.0 * cov.inverse().diagonal()).cwiseProduct(e)).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_NEAR(Gain::full(cov).min_eigenvalue(),
+              Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(cov).eigenvalues()(0), 1e-12);
+  EXPECT_THROW(Gain::precision(-cov, 1.0, false), InvalidInput);
+  EXPECT_THROW(Gain::scalar(0.0), InvalidInput);
+  Eigen::VectorXd wrong(4);
+  EXPECT_THROW(diag.apply(Eigen::VectorXd::Ones(4), wrong), InvalidInput);
+}
+
+TEST(Limits, VelocityScaledUniformlyThenPositionsClamped) {
+  JointLimits limits;
+  limits.velocity = Eigen::Vector3d(1.0, 1.0, 1.0);
+  Eigen::VectorXd qdot = Eigen::Vector3d(4.0, -2.0, 1.0);
+  EXPECT_TRUE(enforce_limits(limits, Eigen::Vector3d::Zero(), 0.1, qdot));
+  EXPECT_LT((qdot - Eigen::Vector3d(1.0, -0.5, 0.25)).norm(), 1e-15);  // direction kept
+  limits.lower = Eigen::Vector3d(-1.0, -1.0, -1.0);
+  limits.upper = Eigen::Vector3d(1.0, 1.0, 1.0);
+  const Eigen::Vector3d q(0.95, -0.99, 1.5);  // joint 2 already outside: may only move back
+  qdot = Eigen::Vector3d(1.0, -1.0, 0.5);
+  EXPECT_TRUE(enforce_limits(limits, q, 0.1, qdot));
+  const Eigen::VectorXd next = q + 0.1 * qdot;
+  EXPECT_LE(next(0), 1.0 + 1e-15);
+  EXPECT_GE(next(1), -1.0 - 1e-15);
+  EXPECT_LE(qdot(2), 0.0);
+  Eigen::VectorXd free = Eigen::Vector3d(0.1, 0.1, -0.1);
+  EXPECT_FALSE(enforce_limits(limits, Eigen::Vector3d::Zero(), 0.1, free));
+  limits.upper(0) = -2.0;
+  EXPECT_THROW(validate(limits, 3), InvalidInput);
+}
+
+}  // namespace
+}  // namespace manip::control
