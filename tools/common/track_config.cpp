@@ -756,7 +756,9 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<contr
     for (const auto& [key, value] : c.settings.items()) {
       args.push_back("--" + key);
       if (value.is_boolean()) continue;
-      args.push_back(value.is_string() ? value.get<std::string>() : value.dump());
+      args.push_back(value.is_string()         ? value.get<std::string>()
+                     : value.is_number_float() ? number_text(value.get<double>())
+                                               : value.dump());
     }
     args.insert(args.end(), {"-o", output});
     std::vector<const char*> argv;
