@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Configures and builds the project: scripts/build.sh [BUILD_DIR] [extra cmake arguments...]
-# BUILD_DIR defaults to build/. Installs missing Debian packages first.
+# BUILD_DIR defaults to build/; MANIP_TARGET=NAME builds one target instead of all. Installs missing
+# Debian packages first.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 shift || true
 "$root/scripts/install-deps.sh"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-cmake --build "$build" -j "$(nproc)"
+cmake --build "$build" -j "$(nproc)" ${MANIP_TARGET:+--target "$MANIP_TARGET"}

@@ -18,7 +18,8 @@ if [ "${1:-}" = "--quick" ]; then
   exit 0
 fi
 
-"$root/scripts/build.sh" "$root/build-sanitize" -DMANIP_SANITIZE=ON -DMANIP_BUILD_BENCHMARKS=OFF
+MANIP_TARGET=unit_tests "$root/scripts/build.sh" "$root/build-sanitize" -DMANIP_SANITIZE=ON \
+  -DMANIP_BUILD_BENCHMARKS=OFF
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure -j "$jobs" -L unit
 

@@ -89,12 +89,12 @@ def finish(ax, title, xlabel="x [m]", ylabel="y [m]", equal=True):
         ax.legend(unique.values(), unique.keys(), fontsize=8, loc="best")
 
 
-def plot_paths_with_ellipses(ax, runs, color, label, scale, every=10, lw=1.5):
+def plot_paths_with_ellipses(ax, runs, color, label, scale, every=None, lw=1.5):
     for k, r in enumerate(runs):
         x = r["x"]
         ax.plot(x[:, 0], x[:, 1], color=color, lw=lw, label=label if k == 0 else None)
         if "M" in r:
-            for i in range(0, len(x), every):
+            for i in range(0, len(x), every or max(1, len(x) // 15)):
                 draw_ellipse(ax, x[i], r["M"][i], scale, color, alpha=0.15)
 
 

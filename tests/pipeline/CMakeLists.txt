@@ -1,0 +1,5 @@
+# The transfer pipeline (scripts/transfer.sh) on the built tools, checking its outcome.
+add_test(NAME pipeline.transfer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_transfer.sh ${PROJECT_BINARY_DIR}/tools
+          ${CMAKE_CURRENT_BINARY_DIR}/transfer)
+set_tests_properties(pipeline.transfer PROPERTIES LABELS pipeline TIMEOUT 600)
