@@ -18,7 +18,9 @@ using manip::spd::Factor;
 using manip::spd::ProductManifold;
 
 // Arguments: D, and 1 for the fast settings (LL tolerance 1e-4, one mean update per M-step) or 0 for the
-// defaults with LL tolerance 1e-6.
+// defaults with LL tolerance 1e-6 (K = 5, time-bin init, regularization 1e-8, up to 20 mean updates per
+// M-step to mean_tolerance 1e-10). The em_iterations counter reports the EM iterations run; on the 2x2 data
+// EM converges slowly because many iterated-mean updates are rejected by the generalised-EM check (gmm.cpp).
 void BM_FitTimeSpd(benchmark::State& state) {
   const int d = static_cast<int>(state.range(0));
   const bool fast = state.range(1) != 0;

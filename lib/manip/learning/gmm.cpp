@@ -53,9 +53,9 @@ void check_points(const ProductManifold& m, const MatrixXd& points, const std::s
   }
 }
 
-// Tangent vectors Log_mean(x_i) of all points (tangent_size x N).
+// Tangent vectors Log_mean(x_i) of all points (tangent_size x N), the points validated by check_points.
 void compute_tangents(const ProductManifold& m, const VectorXd& mean, const MatrixXd& points, MatrixXd& out) {
-  for (Eigen::Index i = 0; i < points.cols(); ++i) m.log(mean, points.col(i), out.col(i));
+  m.log_many(mean, points, out);
 }
 
 // Sum over points of log sum_k pi_k N(Log_{Xi_k}(x_i) | 0, S_k) (Eq:SPD_GMM); fills the responsibilities

@@ -21,6 +21,7 @@
 
 #include "manip/learning/gaussian.hpp"
 #include "manip/learning/gmm.hpp"
+#include "manip/spd/chart.hpp"
 #include "manip/spd/product.hpp"
 
 namespace manip::learning {
@@ -79,6 +80,8 @@ class Gmr {
 
   // transported_ = Gamma_{Xi_OO,k -> mean}(b_k), storing the factors E of the SPD output factors.
   void transport_regression(int k, VectorRef mean);
+  // delta_.col(k) = Log_mean(Xi_OO,k) with the charts at mean of the SPD output factors.
+  void log_at_mean(int k, VectorRef mean);
   // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors stored for component k.
   void output_transport_matrix(int k);
 
@@ -91,6 +94,8 @@ class Gmr {
   Eigen::VectorXd log_h_, v_, work_, transported_, step_, next_;
   Eigen::MatrixXd b_, delta_, transport_, product_;
   std::vector<SymMatrix> factors_;  // E = transport_factor(Xi_OO,k, mean) per component and SPD output factor
+  std::vector<spd::Chart> mean_charts_;      // Chart at Xi_OO,k per component and SPD output factor
+  std::vector<spd::Chart> estimate_charts_;  // Chart at the current estimate per SPD output factor
   int spd_outputs_ = 0;
 };
 

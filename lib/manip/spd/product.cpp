@@ -3,6 +3,7 @@
 #include <string>
 
 #include "manip/error.hpp"
+#include "manip/spd/chart.hpp"
 #include "manip/spd/geometry.hpp"
 #include "manip/spd/mandel.hpp"
 
@@ -52,6 +53,27 @@ void ProductManifold::log(VectorRef base, VectorRef x, Eigen::Ref<Eigen::VectorX
     } else {
       const ConstSquare b(base.data() + p, f.dim, f.dim), m(x.data() + p, f.dim, f.dim);
       out.segment(t, f.tangent_size()) = mandel::vec(spd::log(b, m));
+    }
+  }
+}
+
+void ProductManifold::log_many(VectorRef base, const Eigen::MatrixXd& points,
+                               Eigen::Ref<Eigen::MatrixXd> out) const {
+  require_size(base.size(), point_size_, "log_many: base");
+  require_size(points.rows(), point_size_, "log_many: points");
+  require_size(out.rows(), tangent_size_, "log_many: output rows");
+  require_size(out.cols(), static_cast<int>(points.cols()), "log_many: output columns");
+  for (std::size_t i = 0; i < factors_.size(); ++i) {
+    const Factor& f = factors_[i];
+    const int p = point_offsets_[i], t = tangent_offsets_[i];
+    if (f.kind == Factor::Kind::Euclidean) {
+      out.middleRows(t, f.dim) = points.middleRows(p, f.dim).colwise() - base.segment(p, f.dim);
+    } else {
+      const Chart chart(ConstSquare(base.data() + p, f.dim, f.dim));
+      for (Eigen::Index j = 0; j < points.cols(); ++j) {
+        chart.log_mandel(ConstSquare(points.col(j).data() + p, f.dim, f.dim),
+                         out.col(j).segment(t, f.tangent_size()));
+      }
     }
   }
 }

@@ -36,6 +36,10 @@ class ProductManifold {
 
   /// out = Log_base(x), factor by factor (x - base for Euclidean factors, Eq:SPDmaps for SPD ones).
   void log(VectorRef base, VectorRef x, Eigen::Ref<Eigen::VectorXd> out) const;
+  /// Column i of out (tangent_size x N) = Log_base(column i of points (point_size x N)), each SPD factor of
+  /// base factorised once (spd::Chart), the same values as log(). The points must be validated already
+  /// (finite, SPD factors symmetric; e.g. once at data entry): only positive definiteness is rechecked.
+  void log_many(VectorRef base, const Eigen::MatrixXd& points, Eigen::Ref<Eigen::MatrixXd> out) const;
   /// out = Exp_base(u).
   void exp(VectorRef base, VectorRef u, Eigen::Ref<Eigen::VectorXd> out) const;
   /// out = transport of u from T_from to T_to (identity on Euclidean factors, Eq:spdPT on SPD ones).

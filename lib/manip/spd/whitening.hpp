@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <type_traits>
 
@@ -75,6 +76,61 @@ void check_symmetric(MatrixRef m, const char* what) {
   check_symmetric(m, what);
 }
 
+/// A^-1 x A^-T for a lower-triangular factor a; x must be symmetric and of a's size. Plain forward
+/// substitution, on the columns (A^-1 x) and then on the rows (y A^-T), which fixed sizes fully unroll.
+template <int N>
+Square<N> whiten(const Square<N>& a, MatrixRef x) {
+  Square<N> y = view<N>(x);
+  const Eigen::Index d = y.rows();
+  for (Eigen::Index j = 0; j < d; ++j) {
+    for (Eigen::Index i = 0; i < d; ++i) {
+      double s = y(i, j);
+      for (Eigen::Index k = 0; k < i; ++k) s -= a(i, k) * y(k, j);
+      y(i, j) = s / a(i, i);
+    }
+  }
+  for (Eigen::Index r = 0; r < d; ++r) {
+    for (Eigen::Index i = 0; i < d; ++i) {
+      double s = y(r, i);
+      for (Eigen::Index k = 0; k < i; ++k) s -= a(i, k) * y(r, k);
+      y(r, i) = s / a(i, i);
+    }
+  }
+  return 0.5 * (y + y.transpose());
+}
+
+/// A y A^T, symmetrised.
+template <int N>
+Square<N> unwhiten(const Square<N>& a, const Square<N>& y) {
+  const Square<N> x = a * y * a.transpose();
+  return 0.5 * (x + x.transpose());
+}
+
+/// Writes the Mandel coordinates of a symmetric s (mandel.hpp ordering) to out[0 .. N(N+1)/2).
+template <int N>
+void to_mandel(const Square<N>& s, double* out) {
+  const Eigen::Index d = s.rows();
+  int k = 0;
+  for (Eigen::Index i = 0; i < d; ++i) out[k++] = s(i, i);
+  for (Eigen::Index offset = 1; offset < d; ++offset) {
+    for (Eigen::Index i = 0; i + offset < d; ++i)
+      out[k++] = std::numbers::sqrt2 * 0.5 * (s(i, i + offset) + s(i + offset, i));
+  }
+}
+
+/// The symmetric matrix of the Mandel coordinates in[0 .. d(d+1)/2), d = N or `dim` when N is Dynamic.
+template <int N>
+Square<N> from_mandel(const double* in, Eigen::Index dim) {
+  Square<N> s(dim, dim);
+  int k = 0;
+  for (Eigen::Index i = 0; i < dim; ++i) s(i, i) = in[k++];
+  for (Eigen::Index offset = 1; offset < dim; ++offset) {
+    for (Eigen::Index i = 0; i + offset < dim; ++i)
+      s(i, i + offset) = s(i + offset, i) = in[k++] / std::numbers::sqrt2;
+  }
+  return s;
+}
+
 /// Cholesky factor A of a base point; whiten(X) = A^-1 X A^-T, unwhiten(Y) = A Y A^T.
 template <int N = Eigen::Dynamic>
 class Whitener {
@@ -89,20 +145,9 @@ class Whitener {
     a_ = llt_.matrixL();
   }
   int dim() const { return static_cast<int>(llt_.rows()); }
-  // Column by column and with A as a plain matrix, so that fixed sizes take Eigen's unrolled kernels
-  // rather than its blocked triangular ones.
   /// x must be symmetric and of the base's size.
-  Square<N> whiten(MatrixRef x) const {
-    Square<N> y = view<N>(x);
-    for (Eigen::Index j = 0; j < y.cols(); ++j) llt_.matrixL().solveInPlace(y.col(j));
-    y.transposeInPlace();
-    for (Eigen::Index j = 0; j < y.cols(); ++j) llt_.matrixL().solveInPlace(y.col(j));
-    return 0.5 * (y + y.transpose());
-  }
-  Square<N> unwhiten(const Square<N>& y) const {
-    const Square<N> x = a_ * y * a_.transpose();
-    return 0.5 * (x + x.transpose());
-  }
+  Square<N> whiten(MatrixRef x) const { return detail::whiten<N>(a_, x); }
+  Square<N> unwhiten(const Square<N>& y) const { return detail::unwhiten<N>(a_, y); }
   /// The factor A, zero above the diagonal.
   const Square<N>& factor() const { return a_; }
   const Eigen::LLT<Square<N>>& llt() const { return llt_; }

@@ -1,0 +1,86 @@
+#include "manip/spd/chart.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "manip/error.hpp"
+#include "manip/spd/whitening.hpp"
+
+namespace manip::spd {
+
+using detail::Size;
+using detail::Square;
+using detail::with_size;
+
+namespace {
+
+void require_size(MatrixRef x, int d, const char* what) {
+  if (x.rows() != d || x.cols() != d) {
+    throw InvalidInput(std::string(what) + ": expected a " + std::to_string(d) + "x" + std::to_string(d) +
+                       " matrix, got " + std::to_string(x.rows()) + "x" + std::to_string(x.cols()));
+  }
+}
+
+}  // namespace
+
+Chart::Chart(MatrixRef base) { reset(base); }
+
+void Chart::reset(MatrixRef base) {
+  with_size(base.rows(),
+            [&]<int N>(Size<N>) { factor_ = detail::Whitener<N>(base, "spd::Chart: base").factor(); });
+}
+
+SymMatrix Chart::log(MatrixRef x) const {
+  detail::check_symmetric(x, "spd::Chart::log: point");
+  require_size(x, dim(), "spd::Chart::log");
+  return with_size(dim(), [&]<int N>(Size<N>) -> SymMatrix {
+    const Square<N> a = detail::view<N>(factor_);
+    const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
+    detail::require_positive(e, "spd::Chart::log: point");
+    return detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::log(l); }));
+  });
+}
+
+SymMatrix Chart::exp(MatrixRef u) const {
+  detail::check_symmetric(u, "spd::Chart::exp: tangent vector");
+  require_size(u, dim(), "spd::Chart::exp");
+  return with_size(dim(), [&]<int N>(Size<N>) -> SymMatrix {
+    const Square<N> a = detail::view<N>(factor_);
+    const auto e = detail::eigen<N>(detail::whiten<N>(a, u));
+    return detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::exp(l); }));
+  });
+}
+
+void Chart::log_mandel(MatrixRef x, Eigen::Ref<Eigen::VectorXd> out) const {
+  with_size(dim(), [&]<int N>(Size<N>) {
+    const Square<N> a = detail::view<N>(factor_);
+    const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
+    detail::require_positive(e, "spd::Chart::log_mandel: point");
+    detail::to_mandel<N>(detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::log(l); })),
+                         out.data());
+  });
+}
+
+void Chart::exp_mandel(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) const {
+  with_size(dim(), [&]<int N>(Size<N>) {
+    const Square<N> a = detail::view<N>(factor_);
+    const Square<N> u = detail::from_mandel<N>(v.data(), dim());
+    const auto e = detail::eigen<N>(detail::whiten<N>(a, u));
+    out = detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::exp(l); }));
+  });
+}
+
+SymMatrix Chart::transport_factor(MatrixRef to) const {
+  detail::check_symmetric(to, "spd::Chart::transport_factor: end point");
+  require_size(to, dim(), "spd::Chart::transport_factor");
+  return with_size(dim(), [&]<int N>(Size<N>) -> SymMatrix {
+    const Square<N> a = detail::view<N>(factor_);
+    const auto e = detail::eigen<N>(detail::whiten<N>(a, to));
+    detail::require_positive(e, "spd::Chart::transport_factor: end point");
+    const Square<N> a_root = a * detail::apply(e, [](double l) { return std::sqrt(l); });
+    // a_root A^-1 = (A^-T a_root^T)^T
+    return a.template triangularView<Eigen::Lower>().transpose().solve(a_root.transpose()).transpose();
+  });
+}
+
+}  // namespace manip::spd

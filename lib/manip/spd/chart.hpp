@@ -1,0 +1,44 @@
+#pragma once
+// The tangent space at one base point, for many Log/Exp maps at that base (the E-step and the iterated
+// means of a GMM, the conditional mean of GMR). The base is validated and factorised (S = A A^T) once;
+// each map then costs one whitening and one symmetric eigendecomposition, computed exactly as spd::log and
+// spd::exp do (Eq:SPDmaps, through the Cholesky factor; geometry.hpp), so the results are the same.
+
+#include <Eigen/Core>
+
+#include "manip/spd/types.hpp"
+
+namespace manip::spd {
+
+class Chart {
+ public:
+  /// An empty chart (dim() == 0); reset() it before use.
+  Chart() = default;
+  /// Throws InvalidInput unless base is SPD (square, D <= 6, finite, symmetric, positive definite).
+  explicit Chart(MatrixRef base);
+  /// Re-bases the chart (no allocation); throws InvalidInput as the constructor does.
+  void reset(MatrixRef base);
+
+  int dim() const { return static_cast<int>(factor_.rows()); }
+  /// Lower Cholesky factor A of the base, base = A A^T.
+  const SymMatrix& factor() const { return factor_; }
+
+  /// Log_base(x) (Eq:SPDmaps); throws InvalidInput unless x is SPD of the base's size.
+  SymMatrix log(MatrixRef x) const;
+  /// Exp_base(u) (Eq:SPDmaps); throws InvalidInput unless u is symmetric of the base's size.
+  SymMatrix exp(MatrixRef u) const;
+  /// Mandel coordinates (Eq:MandelVector) of Log_base(x) into out (length D(D+1)/2). For points already
+  /// validated (finite, symmetric, of the base's size): only positive definiteness is checked again, as a
+  /// by-product of the eigendecomposition (InvalidInput). Allocates nothing.
+  void log_mandel(MatrixRef x, Eigen::Ref<Eigen::VectorXd> out) const;
+  /// Exp_base(mat(v)) for Mandel coordinates v (length D(D+1)/2, finite) into out (D x D). Allocates nothing.
+  void exp_mandel(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) const;
+  /// E = (to base^-1)^(1/2) of spd::transport_factor(base, to); throws InvalidInput unless to is SPD of the
+  /// base's size.
+  SymMatrix transport_factor(MatrixRef to) const;
+
+ private:
+  SymMatrix factor_;
+};
+
+}  // namespace manip::spd

@@ -1,0 +1,88 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "manip/error.hpp"
+#include "manip/spd/chart.hpp"
+#include "manip/spd/geometry.hpp"
+#include "manip/spd/mandel.hpp"
+#include "manip/spd/product.hpp"
+#include "random_spd.hpp"
+
+namespace manip::spd {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Chart maps at one base equal the one-shot maps, for every size and for ill-conditioned points.
+TEST(SpdChart, MapsEqualSpdLogExpAndTransportFactor) {
+  std::mt19937 rng(21);
+  for (int d = 1; d <= 6; ++d) {
+    for (double condition : {10.0, 1e8}) {
+      const MatrixXd base = testing::random_spd(rng, d, condition);
+      const Chart chart(base);
+      ASSERT_EQ(chart.dim(), d);
+      for (int trial = 0; trial < 3; ++trial) {
+        const MatrixXd x = testing::random_spd(rng, d, condition);
+        const MatrixXd u = testing::random_symmetric(rng, d);
+        const MatrixXd log_ref = spd::log(base, x), exp_ref = spd::exp(base, u);
+        const double scale = log_ref.norm() + 1.0;
+        EXPECT_LT((chart.log(x) - log_ref).norm(), 1e-12 * scale) << "D = " << d;
+        VectorXd v(mandel::size(d));
+        chart.log_mandel(x, v);
+        EXPECT_LT((v - mandel::vec(log_ref)).norm(), 1e-12 * scale) << "D = " << d;
+        EXPECT_LT((chart.exp(u) - exp_ref).norm(), 1e-12 * exp_ref.norm()) << "D = " << d;
+        MatrixXd e(d, d);
+        chart.exp_mandel(mandel::vec(u), e);
+        EXPECT_LT((e - exp_ref).norm(), 1e-12 * exp_ref.norm()) << "D = " << d;
+        const MatrixXd t_ref = spd::transport_factor(base, x);
+        EXPECT_LT((chart.transport_factor(x) - t_ref).norm(), 1e-12 * t_ref.norm()) << "D = " << d;
+      }
+    }
+  }
+}
+
+TEST(SpdChart, BadInputIsAnError) {
+  MatrixXd not_spd = MatrixXd::Identity(2, 2);
+  not_spd(1, 1) = -1.0;
+  EXPECT_THROW(Chart{not_spd}, InvalidInput);
+  const Chart chart(MatrixXd::Identity(2, 2));
+  EXPECT_THROW(chart.log(not_spd), InvalidInput);
+  VectorXd v(3);
+  EXPECT_THROW(chart.log_mandel(not_spd, v), InvalidInput);
+  EXPECT_THROW(chart.log(MatrixXd::Identity(3, 3)), InvalidInput);
+  EXPECT_THROW(chart.transport_factor(not_spd), InvalidInput);
+}
+
+TEST(ProductManifold, LogManyEqualsLogColumnByColumn) {
+  std::mt19937 rng(22);
+  for (int d : {2, 3, 4}) {
+    const ProductManifold m({Factor::euclidean(2), Factor::spd(d), Factor::spd(2)});
+    VectorXd base(m.point_size());
+    MatrixXd points(m.point_size(), 7);
+    for (int j = -1; j < points.cols(); ++j) {
+      VectorXd p(m.point_size());
+      p.head(2) = VectorXd::Random(2);
+      m.set_spd_part(p, 1, testing::random_spd(rng, d, 1e4));
+      m.set_spd_part(p, 2, testing::random_spd(rng, 2));
+      if (j < 0) {
+        base = p;
+      } else {
+        points.col(j) = p;
+      }
+    }
+    MatrixXd many(m.tangent_size(), points.cols());
+    m.log_many(base, points, many);
+    VectorXd one(m.tangent_size());
+    for (int j = 0; j < points.cols(); ++j) {
+      m.log(base, points.col(j), one);
+      EXPECT_LT((many.col(j) - one).norm(), 1e-12 * (one.norm() + 1.0)) << "D = " << d << ", column " << j;
+    }
+    MatrixXd wrong(m.tangent_size(), points.cols() - 1);
+    EXPECT_THROW(m.log_many(base, points, wrong), InvalidInput);
+  }
+}
+
+}  // namespace
+}  // namespace manip::spd
