@@ -4,8 +4,6 @@
 // warning).
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -17,6 +15,7 @@
 #include <set>
 #include <sstream>
 
+#include "cli_runner.hpp"
 #include "manip/formats/gmm_model.hpp"
 #include "manip/formats/model_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
@@ -28,17 +27,8 @@ namespace fs = std::filesystem;
 namespace formats = manip::formats;
 using nlohmann::json;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
-
-struct Result {
-  int code;
-  std::string out, err;
-};
+using manip::testing::read_text;
+using Result = manip::testing::ToolResult;
 
 constexpr int kSteps = 41;
 constexpr double kDuration = 2.0;
@@ -85,30 +75,9 @@ bool is_spd(const Eigen::MatrixXd& m) {
          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues()(0) > 0;
 }
 
-class FitRegress : public ::testing::Test {
+class FitRegress : public manip::testing::CliTest {
  protected:
-  FitRegress() {
-    dir_ =
-        fs::temp_directory_path() /
-        ("manip-fit-regress-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-         "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "work");
-    formats::write_trajectory(work("demos.h5"), demonstrations());
-  }
-  ~FitRegress() override { fs::remove_all(dir_); }
-
-  fs::path work(const std::string& name) const { return dir_ / "work" / name; }
-
-  // Runs `tool args` in the work folder, capturing stdout and stderr.
-  Result run(const std::string& tool, const std::string& args) const {
-    const std::string command = "cd '" + (dir_ / "work").string() + "' && " + MANIP_TOOLS_DIR + tool + " " +
-                                args + " >'" + (dir_ / "out.txt").string() + "' 2>'" +
-                                (dir_ / "err.txt").string() + "' </dev/null";
-    const int status = std::system(command.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(dir_ / "out.txt"),
-            read_text(dir_ / "err.txt")};
-  }
+  FitRegress() { formats::write_trajectory(work("demos.h5"), demonstrations()); }
 
   // Runs a tool that must succeed and returns its --summary json.
   json succeed(const std::string& tool, const std::string& args) const {
@@ -118,24 +87,11 @@ class FitRegress : public ::testing::Test {
     return r.code == 0 ? json::parse(r.out) : json();
   }
 
-  std::set<std::string> files() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_ / "work")) names.insert(e.path().filename().string());
-    return names;
-  }
-
   // A failure: exit code 2, exactly the one line "<tool>: <message>" on stderr, nothing on stdout, and no
   // new file.
   void expect_refused(const std::string& tool, const std::string& args, const std::string& message) const {
-    const auto before = files();
-    const Result r = run(tool, args);
-    EXPECT_EQ(r.code, 2) << args;
-    EXPECT_EQ(r.err, tool + ": " + message + "\n");
-    EXPECT_EQ(r.out, "");
-    EXPECT_EQ(files(), before) << "a failed run must leave nothing behind";
+    EXPECT_EQ(refused(tool, args).err, tool + ": " + message + "\n");
   }
-
-  fs::path dir_;
 };
 
 TEST_F(FitRegress, DemonstrationsToModelsToReference) {
@@ -399,8 +355,7 @@ TEST_F(FitRegress, NonSpdDemonstrationIsRefused) {
   // The writer refuses a non-SPD M, so the test breaks one in place with h5py.
   const std::string script =
       "import h5py; f = h5py.File('demos.h5', 'r+'); f['runs/0001/M'][5] = [[1, 2], [2, 1]]";
-  ASSERT_EQ(std::system(
-                ("cd '" + (dir_ / "work").string() + "' && /usr/bin/python3 -c \"" + script + "\"").c_str()),
+  ASSERT_EQ(std::system(("cd '" + work().string() + "' && /usr/bin/python3 -c \"" + script + "\"").c_str()),
             0);
   expect_refused("manip-fit", "demos.h5 -o model.json",
                  "demos.h5: /runs/0001/M[5]: not symmetric positive definite");

@@ -2,8 +2,6 @@
 // with exit code 2, one line on stderr and no file left behind.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -13,69 +11,30 @@
 #include <set>
 #include <sstream>
 
+#include "cli_runner.hpp"
 #include "manip/formats/trajectory_file.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using manip::testing::read_text;
+using Result = manip::testing::ToolResult;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-class ManipImport : public ::testing::Test {
+class ManipImport : public manip::testing::CliTest {
  protected:
   ManipImport() {
-    dir_ = fs::temp_directory_path() /
-           ("manip-import-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-            "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "work");
     write("demo1.csv", "t,j1,j2,j3\n0,0.1,0.2,0.3\n0.1,0.11,0.21,0.31\n0.2,0.12,0.22,0.32\n");
     write("demo2.csv", "t,j1,j2,j3\n0,1,2,3\n0.5,1.5,2.5,3.5\n");
   }
-  ~ManipImport() override { fs::remove_all(dir_); }
 
-  void write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / "work" / name) << text;
-  }
-
-  // Runs manip-import with `args` in the work folder, capturing stdout and stderr.
-  Result run(const std::string& args) const {
-    const std::string command = "cd '" + (dir_ / "work").string() + "' && " + MANIP_TOOLS_DIR +
-                                "manip-import " + args + " >'" + (dir_ / "out.txt").string() + "' 2>'" +
-                                (dir_ / "err.txt").string() + "' </dev/null";
-    const int status = std::system(command.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(dir_ / "out.txt"),
-            read_text(dir_ / "err.txt")};
-  }
-
-  std::set<std::string> files() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_ / "work")) names.insert(e.path().filename().string());
-    return names;
-  }
+  Result run(const std::string& args) const { return CliTest::run("manip-import", args); }
 
   // A failure: exit code 2, exactly the one line "manip-import: <message>" on stderr, nothing on stdout,
   // and no file other than the inputs.
   void expect_refused(const std::string& args, const std::string& message) const {
-    const auto before = files();
-    const Result r = run(args);
-    EXPECT_EQ(r.code, 2) << args;
-    EXPECT_EQ(r.err, "manip-import: " + message + "\n");
-    EXPECT_EQ(r.out, "");
-    EXPECT_EQ(files(), before) << "a failed run must leave nothing behind";
+    EXPECT_EQ(refused("manip-import", args).err, "manip-import: " + message + "\n");
   }
-
-  fs::path dir_;
 };
 
 TEST_F(ManipImport, ImportsEachCsvAsARun) {
@@ -83,7 +42,7 @@ TEST_F(ManipImport, ImportsEachCsvAsARun) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(files(), (std::set<std::string>{"demo1.csv", "demo2.csv", "demos.h5"}));
-  const auto tr = manip::formats::read_trajectory(dir_ / "work" / "demos.h5");
+  const auto tr = manip::formats::read_trajectory(work() / "demos.h5");
   EXPECT_EQ(tr.meta.robot, "panda");
   EXPECT_EQ(tr.meta.tip, "panda_link8");
   EXPECT_EQ(tr.meta.units, "SI");
@@ -102,7 +61,7 @@ TEST_F(ManipImport, ReproducesTheExampleDemonstrations) {
   const Result r = run((examples / "demo1.csv").string() + " " + (examples / "demo2.csv").string() +
                        " -o demos.h5 --robot data/robots/planar_3dof.urdf --tip ee");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto made = manip::formats::read_trajectory(dir_ / "work" / "demos.h5");
+  const auto made = manip::formats::read_trajectory(work() / "demos.h5");
   const auto committed = manip::formats::read_trajectory(examples / "demos.h5");
   EXPECT_EQ(made.meta.joint_names, committed.meta.joint_names);
   EXPECT_EQ(made.meta.tip, committed.meta.tip);
@@ -151,16 +110,16 @@ TEST_F(ManipImport, MissingInputIsRefused) {
 }
 
 TEST_F(ManipImport, InputIsNeverOverwritten) {
-  const std::string before = read_text(dir_ / "work" / "demo1.csv");
+  const std::string before = read_text(work() / "demo1.csv");
   expect_refused("demo1.csv demo2.csv -o ./demo2.csv", "./demo2.csv: refusing to overwrite an input file");
-  EXPECT_EQ(read_text(dir_ / "work" / "demo1.csv"), before);
+  EXPECT_EQ(read_text(work() / "demo1.csv"), before);
 }
 
 TEST_F(ManipImport, ExistingOutputSurvivesAFailedRun) {
   write("demos.h5", "previous result");
   write("bad.csv", "t,j1\n0,nan\n");
   expect_refused("bad.csv -o demos.h5", "bad.csv:2:3: column 'j1': expected a finite number, got 'nan'");
-  EXPECT_EQ(read_text(dir_ / "work" / "demos.h5"), "previous result");
+  EXPECT_EQ(read_text(work() / "demos.h5"), "previous result");
 }
 
 TEST_F(ManipImport, Hdf5CannotGoToStdout) {

@@ -4,8 +4,6 @@
 // code 2, one line on stderr and no file left behind.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "cli_runner.hpp"
 #include "manip/formats/trajectory_file.hpp"
 #include "manip/kinematics/kinematics.hpp"
 #include "manip/kinematics/robot.hpp"
@@ -26,60 +25,18 @@ using manip::formats::read_trajectory;
 
 const std::string kData = std::string(MANIP_SOURCE_DIR) + "/data/";
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using manip::testing::read_text;
+using Result = manip::testing::ToolResult;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-class ManipTrack : public ::testing::Test {
+class ManipTrack : public manip::testing::CliTest {
  protected:
-  ManipTrack() {
-    dir_ = fs::temp_directory_path() /
-           ("manip-track-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-            "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "work");
-  }
-  ~ManipTrack() override { fs::remove_all(dir_); }
+  fs::path path(const std::string& name) const { return work(name); }
 
-  void write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / "work" / name) << text;
-  }
-  fs::path path(const std::string& name) const { return dir_ / "work" / name; }
-
-  // Runs manip-track with `args` in the work folder, capturing stdout and stderr.
-  Result run(const std::string& args) const {
-    const std::string command = "cd '" + (dir_ / "work").string() + "' && " + MANIP_TOOLS_DIR +
-                                "manip-track " + args + " >'" + (dir_ / "out.txt").string() + "' 2>'" +
-                                (dir_ / "err.txt").string() + "' </dev/null";
-    const int status = std::system(command.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(dir_ / "out.txt"),
-            read_text(dir_ / "err.txt")};
-  }
-
-  std::set<std::string> files() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_ / "work")) names.insert(e.path().filename().string());
-    return names;
-  }
+  Result run(const std::string& args) const { return CliTest::run("manip-track", args); }
 
   // Exit code 2, one line "manip-track: <...message...>" on stderr, nothing on stdout, no new file.
   void expect_refused(const std::string& args, const std::string& message) const {
-    const auto before = files();
-    const Result r = run(args);
-    EXPECT_EQ(r.code, 2) << args;
-    EXPECT_EQ(r.err.rfind("manip-track: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(r.out, "");
-    EXPECT_EQ(files(), before) << "a failed run must leave nothing behind";
+    EXPECT_NE(refused("manip-track", args).err.find(message), std::string::npos) << args;
   }
 
   // A reference for the 5-DoF planar student (links of 5): hold the tip of q0 and take the ellipsoid of
@@ -118,8 +75,6 @@ class ManipTrack : public ::testing::Test {
     return (Eigen::VectorXd(5) << 1.57, -0.52, -0.78, -0.78, 0.3).finished();
   }
   static std::string student_q0_text() { return "1.57,-0.52,-0.78,-0.78,0.3"; }
-
-  fs::path dir_;
 };
 
 TEST_F(ManipTrack, TeacherFollowsTheCShapedPath) {

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -40,8 +41,9 @@ class CliTest : public ::testing::Test {
   }
   ~CliTest() override { fs::remove_all(dir_); }
 
-  /// The folder the tools run in.
+  /// The folder the tools run in, and a file in it.
   fs::path work() const { return dir_ / "work"; }
+  fs::path work(const std::string& name) const { return work() / name; }
   void write(const std::string& name, const std::string& text) const { std::ofstream(work() / name) << text; }
   /// Names of the files in work(), to assert that a failed run left nothing behind.
   std::set<std::string> files() const {
@@ -57,6 +59,19 @@ class CliTest : public ::testing::Test {
     const int status = std::system(command.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(dir_ / "out.txt"),
             read_text(dir_ / "err.txt")};
+  }
+
+  /// Runs `tool args` expecting a refusal: exit code 2, one line "<tool>: ..." on stderr, nothing on
+  /// stdout, and no file left behind. Returns the result for checks of the message.
+  ToolResult refused(const std::string& tool, const std::string& args) const {
+    const auto before = files();
+    ToolResult r = run(tool, args);
+    EXPECT_EQ(r.code, 2) << tool << " " << args;
+    EXPECT_EQ(r.err.rfind(tool + ": ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(files(), before) << "a failed run must leave nothing behind";
+    return r;
   }
 
  private:
