@@ -1,76 +1,14 @@
-// A control step allocates nothing (GUIDE sections 3 and 7): global operator new and, on glibc without
-// sanitizers, malloc are replaced to count allocations inside a scope (Eigen allocates through malloc).
-
-// operator delete below frees what the replaced operator new took from malloc; GCC cannot see that pairing.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
+// A control step allocates nothing (GUIDE sections 3 and 7), counted by the replaced allocator of
+// counting_allocator.hpp.
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
+#include "counting_allocator.hpp"
 #include "manip/control/acceleration.hpp"
 #include "manip/control/velocity.hpp"
 #include "test_support.hpp"
-
-namespace {
-
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-
-void note_allocation() {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-}
-
-#if defined(__SANITIZE_ADDRESS__)
-#define MANIP_CONTROL_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || __has_feature(thread_sanitizer)
-#define MANIP_CONTROL_SANITIZED 1
-#endif
-#endif
-
-#if defined(__GLIBC__) && !defined(MANIP_CONTROL_SANITIZED)
-#define MANIP_CONTROL_COUNT_MALLOC 1
-#endif
-
-}  // namespace
-
-#ifdef MANIP_CONTROL_COUNT_MALLOC
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  note_allocation();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  note_allocation();
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  note_allocation();
-  return __libc_realloc(p, n);
-}
-}
-#endif
-
-void* operator new(std::size_t n) {
-  note_allocation();
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace manip::control {
 namespace {
@@ -123,22 +61,18 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
   Eigen::VectorXd command = Eigen::VectorXd::Zero(dims.joints);
   const Eigen::VectorXd qdot = Eigen::VectorXd::Constant(dims.joints, 0.1);
   for (Controller* c : controllers) c->compute(state, target, command);  // warm-up (lazy statics)
-  long count = 0;
-  {
-    counting = true;
-    allocations = 0;
+  const long count = manip::testing::count_allocations([&] {
     for (int step = 0; step < 3; ++step) {
       provider.update(q, qdot, true, state);
       for (Controller* c : controllers) c->compute(state, target, command);
     }
-    counting = false;
-    count = allocations.load();
-  }
+  });
   EXPECT_TRUE(command.allFinite());
   return count;
 }
 
 TEST(Allocation, PlanarControlStepAllocatesNothing) {
+  if (!manip::testing::kCountsAllocations) GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's";
   const Robot robot = parse_planar_chain("n=4;length=4");
   EXPECT_EQ(count_step_allocations(robot, "ee", {0, 1}, {0, 1}, Eigen::Vector4d(0.4, 0.6, -0.8, 0.9),
                                    Eigen::Vector4d(-0.3, 1.2, 0.5, -0.6)),
@@ -146,6 +80,7 @@ TEST(Allocation, PlanarControlStepAllocatesNothing) {
 }
 
 TEST(Allocation, PandaControlStepAllocatesNothing) {
+  if (!manip::testing::kCountsAllocations) GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's";
   const Robot robot = Robot::from_urdf_file(test::control_robot_path("panda.urdf"));
   Eigen::VectorXd q(7), qd(7);
   q << 0.1, -0.4, 0.2, -2.0, 0.1, 1.8, 0.5;
@@ -154,11 +89,9 @@ TEST(Allocation, PandaControlStepAllocatesNothing) {
 }
 
 TEST(Allocation, CounterSeesAllocations) {
-  counting = true;
-  allocations = 0;
-  Eigen::MatrixXd m = Eigen::MatrixXd::Random(50, 50);
-  counting = false;
-  EXPECT_GT(allocations.load(), 0);
+  if (!manip::testing::kCountsAllocations) GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's";
+  Eigen::MatrixXd m;
+  EXPECT_GT(manip::testing::count_allocations([&] { m = Eigen::MatrixXd::Random(50, 50); }), 0);
   EXPECT_TRUE(m.allFinite());
 }
 

@@ -1,86 +1,22 @@
 // Counting allocator: after construction, computing M, its manipulability Jacobian and the Jacobian of
 // the 7-joint Panda (and the time derivatives) allocates nothing (GUIDE sections 3 and 7).
 //
-// This file replaces the global operator new/delete and, because Eigen allocates with std::malloc, also
-// malloc/calloc/realloc (forwarding to glibc's __libc_* functions) for this test executable. Sanitizer
-// builds intercept malloc themselves, so there the test is skipped.
+// counting_allocator.hpp replaces the allocator of this test executable; sanitizer builds skip the test.
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "counting_allocator.hpp"
 #include "kinematics_test_models.hpp"
 #include "manip/manipulability/manipulability.hpp"
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define MANIP_COUNT_ALLOCATIONS 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define MANIP_COUNT_ALLOCATIONS 0
-#endif
-#endif
-#ifndef MANIP_COUNT_ALLOCATIONS
-#define MANIP_COUNT_ALLOCATIONS 1
-#endif
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-void note() {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-#if MANIP_COUNT_ALLOCATIONS
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t size) {
-  note();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  note();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) {
-  note();
-  return __libc_realloc(p, size);
-}
-void free(void* p) { __libc_free(p); }
-}
-
-void* operator new(std::size_t size) {
-  note();
-  if (void* p = __libc_malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-#endif
 
 namespace manip {
 namespace {
 
-/// Number of heap allocations made by f.
-template <class F>
-long count_allocations(F&& f) {
-  allocations = 0;
-  counting = true;
-  f();
-  counting = false;
-  return allocations.load();
-}
+using manip::testing::count_allocations;
 
 TEST(Allocations, CounterSeesHeapAllocations) {
-  if (!MANIP_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build: malloc is intercepted by the sanitizer";
+  if (!manip::testing::kCountsAllocations)
+    GTEST_SKIP() << "sanitizer build: malloc is intercepted by the sanitizer";
   // The counter itself must work, or the zero counts below would prove nothing.
   EXPECT_GE(count_allocations([] {
               Eigen::MatrixXd m = Eigen::MatrixXd::Random(7, 7);
@@ -95,7 +31,8 @@ TEST(Allocations, CounterSeesHeapAllocations) {
 }
 
 TEST(Allocations, PandaComputeAllocatesNothingAfterConstruction) {
-  if (!MANIP_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build: malloc is intercepted by the sanitizer";
+  if (!manip::testing::kCountsAllocations)
+    GTEST_SKIP() << "sanitizer build: malloc is intercepted by the sanitizer";
   const Robot robot = Robot::from_urdf_file(test::robot_path("panda.urdf"));
   std::mt19937 rng(31);
   const Eigen::VectorXd q1 = test::random_configuration(robot, rng),

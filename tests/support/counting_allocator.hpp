@@ -1,0 +1,81 @@
+#pragma once
+// Counting allocator for the "allocates nothing" tests (GUIDE sections 3 and 7). Including this header
+// replaces the global operator new/delete and, because Eigen allocates with malloc, malloc, calloc,
+// realloc and free (forwarding to glibc's __libc_* functions) for the whole test executable: include it
+// in exactly one source file per executable. Sanitizer builds intercept malloc themselves; there nothing
+// is replaced and kCountsAllocations is false (tests skip).
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define MANIP_TESTING_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define MANIP_TESTING_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#if !defined(MANIP_TESTING_COUNT_ALLOCATIONS) && defined(__GLIBC__)
+#define MANIP_TESTING_COUNT_ALLOCATIONS 1
+#endif
+#ifndef MANIP_TESTING_COUNT_ALLOCATIONS
+#define MANIP_TESTING_COUNT_ALLOCATIONS 0
+#endif
+
+namespace manip::testing {
+
+inline constexpr bool kCountsAllocations = MANIP_TESTING_COUNT_ALLOCATIONS;
+
+namespace detail {
+inline std::atomic<bool> counting{false};
+inline std::atomic<long> allocations{0};
+inline void note_allocation() {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace detail
+
+/// Number of heap allocations (operator new and malloc family) made while f runs.
+template <class F>
+long count_allocations(F&& f) {
+  detail::allocations = 0;
+  detail::counting = true;
+  f();
+  detail::counting = false;
+  return detail::allocations.load();
+}
+
+}  // namespace manip::testing
+
+#if MANIP_TESTING_COUNT_ALLOCATIONS
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void __libc_free(void*);
+void* malloc(std::size_t size) {
+  manip::testing::detail::note_allocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+  manip::testing::detail::note_allocation();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* p, std::size_t size) {
+  manip::testing::detail::note_allocation();
+  return __libc_realloc(p, size);
+}
+void free(void* p) { __libc_free(p); }
+}
+
+void* operator new(std::size_t size) {
+  manip::testing::detail::note_allocation();
+  if (void* p = __libc_malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+#endif
