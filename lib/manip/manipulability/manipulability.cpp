@@ -78,8 +78,11 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   for (Eigen::MatrixXd* m : {&a0_, &a0_dot_, &a_, &a_dot_, &aw_, &aw_dot_}) m->setZero(dim_, n_);
   for (Eigen::MatrixXd* m : {&da0_, &da0_dot_, &da_, &da_dot_}) m->setZero(dim_, n_ * n_);
   for (Eigen::MatrixXd* m : {&inertia_inv_, &inertia_inv_dot_, &nn_, &nn2_}) m->setZero(n_, n_);
-  inertia_llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
   for (SymMatrix* m : {&m_, &m_dot_, &b_, &x_, &y_}) m->setZero(dim_, dim_);
+  // Size the factorisations by factorising identities: a constructed-but-not-computed Eigen::LLT has an
+  // uninitialised info field, which copying the workspace would read (UBSan: invalid enum load).
+  inertia_llt_.compute(Eigen::MatrixXd::Identity(n_, n_));
+  b_llt_.compute(SymMatrix::Identity(dim_, dim_));
   for (Eigen::MatrixXd* m : {&tensor_, &tensor_dot_, &db_}) m->setZero(dim_, dim_ * n_);
   for (Eigen::MatrixXd* m : {&jm_, &jm_dot_}) m->setZero(mandel::size(dim_), n_);
   da_stack_.setZero(dim_ * n_, n_);
