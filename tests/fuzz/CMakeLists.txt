@@ -12,7 +12,8 @@ endif()
 
 set(formats ${PROJECT_SOURCE_DIR}/formats/manip/formats)
 add_library(manip_fuzz_text_readers STATIC
-  ${formats}/model_file.cpp ${formats}/csv_import.cpp ${formats}/validation.cpp ${formats}/atomic_file.cpp)
+  ${formats}/model_file.cpp ${formats}/csv_import.cpp ${formats}/validation.cpp ${formats}/atomic_file.cpp
+  ${formats}/text_file.cpp)
 manip_warnings(manip_fuzz_text_readers)
 target_include_directories(manip_fuzz_text_readers PUBLIC ${PROJECT_SOURCE_DIR}/formats)
 target_link_libraries(manip_fuzz_text_readers PUBLIC manip_spd nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "manip/error.hpp"
+#include "manip/formats/text_file.hpp"
 #include "manip/formats/validation.hpp"
 
 namespace manip::formats {
@@ -148,15 +149,7 @@ Run parse_demonstration_csv(std::string_view text, const std::string& source) {
 }
 
 Run read_demonstration_csv(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw FileError(file + ": no such file");
-  if (!std::filesystem::is_regular_file(path, error)) throw FileError(file + ": not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw FileError(file + ": cannot read");
-  return parse_demonstration_csv(text.str(), file);
+  return parse_demonstration_csv(read_text_file(path), path.string());
 }
 
 }  // namespace manip::formats

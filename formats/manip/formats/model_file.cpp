@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "manip/error.hpp"
+#include "manip/formats/text_file.hpp"
 #include "manip/formats/validation.hpp"
 #include "manip/spd/geometry.hpp"
 
@@ -386,15 +387,7 @@ GmmModel parse_model(std::string_view text, const std::string& source) {
 }
 
 GmmModel read_model(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw FileError(file + ": no such file");
-  if (!std::filesystem::is_regular_file(path, error)) throw FileError(file + ": not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw FileError(file + ": cannot read");
-  return parse_model(text.str(), file);
+  return parse_model(read_text_file(path), path.string());
 }
 
 std::string format_model(const GmmModel& model) {
