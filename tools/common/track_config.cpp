@@ -310,6 +310,12 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
   app.add_option("--q-min", o.q_min, "Lower joint limits, n entries (rad or m)")->type_name("LIST");
   app.add_option("--q-max", o.q_max, "Upper joint limits, n entries (rad or m)")->type_name("LIST");
   app.add_option("--qdot-max", o.qdot_max, "Joint speed limits, n entries (rad/s or m/s)")->type_name("LIST");
+  app.add_option("--actuator-limits", o.actuator_limits,
+                 "Actuator contribution W = diag(w), n positive entries: maximal joint velocities (rad/s or "
+                 "m/s) of a velocity ellipsoid M = J W W^T J^T (Eq:WeightedFK, "
+                 "Eq:WeightedVelocityManipJacobian), maximal joint torques (N m or N) of a force or dynamic "
+                 "one; it weights every ellipsoid of the run, --target-q's too (default: none, W = I)")
+      ->type_name("LIST");
   app.add_option("--posture", o.posture,
                  "Nullspace posture a,b,... (rad) of the main-task manipulability controllers "
                  "(Eq:ManipTrackNullspace)")
@@ -374,6 +380,11 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
                                           {"dynamic", ManipulabilityType::Dynamic}});
   p.spec.tips = {tip};
   p.spec.rows = planar ? task_rows::planar : task_rows::full;
+  if (!o.actuator_limits.empty()) {
+    p.spec.weights = parse_sized(o.actuator_limits, "--actuator-limits", n, "entries");
+    if (!(p.spec.weights.minCoeff() > 0.0))
+      throw InvalidInput("--actuator-limits: expected positive limits, got " + list_text(p.spec.weights));
+  }
   if (!o.task_rows.empty()) {
     const Eigen::VectorXd rows = parse_list(o.task_rows, "--task-rows");
     p.spec.rows.clear();
@@ -605,7 +616,8 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
       {"direction", &o.direction},
       {"q-min", &o.q_min},
       {"q-max", &o.q_max},
-      {"qdot-max", &o.qdot_max}};
+      {"qdot-max", &o.qdot_max},
+      {"actuator-limits", &o.actuator_limits}};
   for (const auto& [key, value] : optional_lists)
     if (!value->empty()) base[key] = *value;
   if (p.posture.size() > 0) {

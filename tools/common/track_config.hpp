@@ -41,6 +41,7 @@ struct TrackOptions {
   std::string damping = "adaptive";
   double damping_lambda = 0.05, damping_threshold = 0.05;
   std::string q_min, q_max, qdot_max, posture, posture_gain;
+  std::string actuator_limits;  ///< weights of the ellipsoid (Eq:WeightedFK); empty = unweighted
   int threads = 0;
 };
 
