@@ -1,16 +1,26 @@
-// manip-compare: several tracking results (trajectory files) against one reference -> a side-by-side
-// table (Markdown, CSV or JSON) of the paper's tracking measures (Table TrackingComp, Table CompCost).
+// manip-compare: tracking results side by side as a table (Markdown, CSV or JSON) of the paper's tracking
+// measures (Table TrackingComp, Table CompCost), either from trajectory files against one reference or by
+// running several controllers on one tracking task (the options and --config of manip-track).
 //   manip-compare geometric=geo.h5 euclidean=eucl.h5 --reference ref.h5 --tolerance 0.1 -o table.md
+//   manip-compare --controllers geometric,euclidean:gain-M=0.5 --config task.json --trajectories all.h5
 
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "common/comparison.hpp"
 #include "common/tool.hpp"
+#include "common/track_config.hpp"
 #include "manip/error.hpp"
 #include "manip/formats/trajectory_file.hpp"
 
 namespace {
+
+using manip::InvalidInput;
 
 struct Input {
   std::string label, path;
@@ -20,32 +30,88 @@ Input parse_input(const std::string& arg) {
   const auto eq = arg.find('=');
   if (eq == std::string::npos) return {arg, arg};
   if (eq == 0 || eq + 1 == arg.size()) {
-    throw manip::InvalidInput("input '" + arg + "': expected LABEL=FILE or FILE");
+    throw InvalidInput("input '" + arg + "': expected LABEL=FILE or FILE");
   }
   return {arg.substr(0, eq), arg.substr(eq + 1)};
+}
+
+/// One entry of --controllers: NAME[:gain-M=K][:gain-x=K], labelled by its text.
+struct ControllerSpec {
+  std::string label, name;
+  std::optional<double> gain_M, gain_x;
+};
+
+ControllerSpec parse_controller(const std::string& text, std::size_t index) {
+  const std::string where = "--controllers entry " + std::to_string(index + 1) + " '" + text + "'";
+  ControllerSpec spec;
+  spec.label = text;
+  std::size_t start = 0;
+  for (bool first = true;; first = false) {
+    const auto end = text.find(':', start);
+    const std::string part = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (first) {
+      const auto& names = manip::tool::controller_names();
+      if (std::find(names.begin(), names.end(), part) == names.end()) {
+        std::string expected;
+        for (const auto& n : names) expected += (expected.empty() ? "" : ", ") + n;
+        throw InvalidInput(where + ": unknown controller '" + part + "' (expected one of " + expected + ")");
+      }
+      spec.name = part;
+    } else {
+      const auto eq = part.find('=');
+      const std::string key = part.substr(0, eq);
+      std::optional<double>* gain = key == "gain-M" ? &spec.gain_M : key == "gain-x" ? &spec.gain_x : nullptr;
+      if (gain == nullptr || eq == std::string::npos)
+        throw InvalidInput(where + ": expected overrides gain-M=K or gain-x=K after the name, got '" + part +
+                           "'");
+      std::size_t used = 0;
+      double value = 0.0;
+      try {
+        value = std::stod(part.substr(eq + 1), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != part.size() - eq - 1 || !std::isfinite(value) || !(value > 0.0))
+        throw InvalidInput(where + ": " + key + ": expected a finite number > 0, got '" +
+                           part.substr(eq + 1) + "'");
+      *gain = value;
+    }
+    if (end == std::string::npos) return spec;
+    start = end + 1;
+  }
+}
+
+/// The label of case `i` of `count` cases of a source labelled `label` ("label#i" when there are several).
+std::string case_label(const std::string& label, std::size_t i, std::size_t count) {
+  return count == 1 ? label : label + "#" + std::to_string(i);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "Compares tracking results: for every run of every trajectory file, the initial and final "
-      "affine-invariant distance to the reference ellipsoids, the steps until the distance falls to the "
-      "tolerance, the largest single-step change of q, the position error (or drift from the initial "
-      "position) and the time per control step when recorded; printed as one table."};
-  std::vector<std::string> args;
-  std::string reference_path, output = "-", format = "markdown";
-  int reference_run = 0;
+      "Compares tracking results: for every run of every trajectory file, or of every controller of "
+      "--controllers run on one tracking task, the initial and final affine-invariant distance to the "
+      "reference ellipsoids, the steps until the distance falls to the tolerance, the largest single-step "
+      "change of q, the position error (or drift from the initial position) and the time per control step "
+      "when recorded; printed as one table."};
+  std::vector<std::string> args, controllers;
+  std::string output = "-", format = "markdown", trajectories;
   double tolerance = 0.1;
-  app.add_option("results", args, "Tracking results as LABEL=FILE (or FILE, labelled by its path)")
-      ->required()
+  app.add_option("results", args,
+                 "Tracking results as LABEL=FILE (or FILE, labelled by its path); compared against "
+                 "--reference (one --reference-run, default 0) or, without it, their own diagnostics")
       ->type_name("[LABEL=]FILE");
-  app.add_option("--reference", reference_path,
-                 "Reference profile (trajectory file with M and/or x); default: the results' own "
-                 "diagnostics/distance and diagnostics/position_error")
+  app.add_option("--controllers", controllers,
+                 "Instead of result files: run each controller on the tracking task given by the options "
+                 "below (as manip-track); NAME[:gain-M=K][:gain-x=K], comma-separated, NAME as manip-track's "
+                 "--controller; the row label is the entry's text")
+      ->delimiter(',')
+      ->type_name("LIST");
+  app.add_option("--trajectories", trajectories,
+                 "With --controllers: also write every run (one per controller x case, in table order, each "
+                 "with the manip-track command reproducing it) to this trajectory file (HDF5)")
       ->type_name("FILE");
-  app.add_option("--reference-run", reference_run, "Run of the reference file to compare against (default 0)")
-      ->check(CLI::NonNegativeNumber);
   app.add_option("--tolerance", tolerance,
                  "Distance (affine-invariant, dimensionless) counted as reached (default 0.1)")
       ->check(CLI::PositiveNumber);
@@ -53,42 +119,115 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"markdown", "csv", "json"}));
   app.add_option("-o,--output", output, "Where to write the table; '-' for stdout (default)")
       ->type_name("FILE");
+  manip::tool::TrackOptions task;
+  CLI::App* task_group = app.add_option_group(
+      "Tracking task",
+      "With --controllers: the task every controller runs (manip-track's options and --config; "
+      "a task file's keys 'controller' and 'output' are not used)");
+  manip::tool::add_track_options(*task_group, task);
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
-    std::vector<Input> inputs;
-    for (const auto& arg : args) {
-      inputs.push_back(parse_input(arg));
-      ctx.add_input(inputs.back().path);
+    if (!task.config.empty()) {
+      ctx.add_input(task.config);
+      manip::tool::apply_config(app, task.config, {"controller", "output"});
     }
-    if (!reference_path.empty()) ctx.add_input(reference_path);
-    auto out = ctx.output(output, manip::tool::OutputKind::Json);
-
-    std::optional<manip::formats::Run> reference;
-    if (!reference_path.empty()) {
-      auto ref = manip::formats::read_trajectory(reference_path);
-      if (static_cast<std::size_t>(reference_run) >= ref.runs.size()) {
-        throw manip::InvalidInput(reference_path + ": --reference-run " + std::to_string(reference_run) +
-                                  ": the file has " + std::to_string(ref.runs.size()) + " runs");
-      }
-      reference = std::move(ref.runs[static_cast<std::size_t>(reference_run)]);
-    }
-    std::vector<manip::tool::RunMeasures> rows;
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      const auto results = manip::formats::read_trajectory(inputs[i].path);
-      for (std::size_t r = 0; r < results.runs.size(); ++r) {
-        const std::string label =
-            results.runs.size() == 1 ? inputs[i].label : inputs[i].label + "#" + std::to_string(r);
-        rows.push_back(manip::tool::measure(results.runs[r], reference ? &*reference : nullptr, tolerance,
-                                            inputs[i].path + " (" + label + ")"));
-        rows.back().label = label;
-      }
-      ctx.progress("reading", i + 1, inputs.size());
-    }
+    if (!args.empty() && !controllers.empty())
+      throw InvalidInput("give result files or --controllers, not both");
+    if (args.empty() && controllers.empty())
+      throw InvalidInput("expected result files ([LABEL=]FILE ...) or --controllers LIST");
     const auto table_format = format == "csv"    ? manip::tool::TableFormat::Csv
                               : format == "json" ? manip::tool::TableFormat::Json
                                                  : manip::tool::TableFormat::Markdown;
+    std::vector<manip::tool::RunMeasures> rows;
+
+    if (controllers.empty()) {
+      for (const CLI::Option* option : task_group->get_options()) {
+        if (option->count() > 0 && !option->check_name("--reference") &&
+            !option->check_name("--reference-run"))
+          throw InvalidInput(option->get_name() + ": a tracking-task option, only with --controllers");
+      }
+      if (!trajectories.empty()) throw InvalidInput("--trajectories: only with --controllers");
+      if (task.reference_run.size() > 1)
+        throw InvalidInput("--reference-run: compare against one run of the reference");
+      const int reference_run = task.reference_run.empty() ? 0 : task.reference_run.front();
+      std::vector<Input> inputs;
+      for (const auto& arg : args) {
+        inputs.push_back(parse_input(arg));
+        ctx.add_input(inputs.back().path);
+      }
+      if (!task.reference.empty()) ctx.add_input(task.reference);
+      auto out = ctx.output(output, manip::tool::OutputKind::Json);
+      std::optional<manip::formats::Run> reference;
+      if (!task.reference.empty()) {
+        auto ref = manip::formats::read_trajectory(task.reference);
+        if (reference_run < 0 || static_cast<std::size_t>(reference_run) >= ref.runs.size()) {
+          throw InvalidInput(task.reference + ": --reference-run " + std::to_string(reference_run) +
+                             ": the file has " + std::to_string(ref.runs.size()) + " runs");
+        }
+        reference = std::move(ref.runs[static_cast<std::size_t>(reference_run)]);
+      }
+      for (std::size_t i = 0; i < inputs.size(); ++i) {
+        const auto results = manip::formats::read_trajectory(inputs[i].path);
+        for (std::size_t r = 0; r < results.runs.size(); ++r) {
+          const std::string label = case_label(inputs[i].label, r, results.runs.size());
+          rows.push_back(manip::tool::measure(results.runs[r], reference ? &*reference : nullptr, tolerance,
+                                              inputs[i].path + " (" + label + ")"));
+          rows.back().label = label;
+        }
+        ctx.progress("reading", i + 1, inputs.size());
+      }
+      out.write(manip::tool::format_table(rows, table_format, tolerance));
+      out.commit();
+      ctx.summary() = {{"tool", ctx.name()}, {"runs", rows.size()}, {"output", output}};
+      return;
+    }
+
+    if (app.get_option("--controller")->count() > 0)
+      throw InvalidInput("--controller: manip-compare runs the controllers of --controllers");
+    std::vector<ControllerSpec> specs;
+    std::set<std::string> labels;
+    for (std::size_t i = 0; i < controllers.size(); ++i) {
+      specs.push_back(parse_controller(controllers[i], i));
+      if (!labels.insert(specs.back().label).second)
+        throw InvalidInput("--controllers: '" + specs.back().label + "' is given twice");
+    }
+    std::vector<manip::tool::TrackProblem> problems;
+    for (const auto& spec : specs) {
+      manip::tool::TrackOptions o = task;
+      o.controller = spec.name;
+      if (spec.gain_M) o.gain_M = *spec.gain_M;
+      if (spec.gain_x) o.gain_x = *spec.gain_x;
+      problems.push_back(manip::tool::resolve(o, ctx));
+    }
+    auto out = ctx.output(output, manip::tool::OutputKind::Json);
+    std::optional<manip::tool::OutputFile> runs_out;
+    if (!trajectories.empty()) runs_out.emplace(ctx.output(trajectories, manip::tool::OutputKind::Binary));
+
+    manip::formats::Trajectory all;
+    nlohmann::json row_runs = nlohmann::json::array();
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      const auto results = manip::tool::simulate_all(problems[k], task.threads);
+      manip::formats::Trajectory file = manip::tool::to_trajectory(
+          problems[k], results, ctx.command_line(), trajectories.empty() ? "out.h5" : trajectories);
+      for (std::size_t i = 0; i < file.runs.size(); ++i) {
+        const std::string label = case_label(specs[k].label, i, file.runs.size());
+        rows.push_back(manip::tool::measure(file.runs[i], nullptr, tolerance, label));
+        rows.back().label = label;
+        row_runs.push_back(label);
+      }
+      if (all.runs.empty()) all.meta = file.meta;
+      for (auto& run : file.runs) all.runs.push_back(std::move(run));
+      ctx.progress("controllers", k + 1, specs.size());
+    }
     out.write(manip::tool::format_table(rows, table_format, tolerance));
+    if (runs_out) manip::formats::write_trajectory(runs_out->file(), all);
     out.commit();
-    ctx.summary() = {{"tool", ctx.name()}, {"runs", rows.size()}, {"output", output}};
+    if (runs_out) runs_out->commit();
+    ctx.summary() = {
+        {"tool", ctx.name()},
+        {"runs", rows.size()},
+        {"labels", row_runs},
+        {"output", output},
+        {"trajectories", trajectories.empty() ? nlohmann::json(nullptr) : nlohmann::json(trajectories)}};
   });
 }

@@ -12,7 +12,8 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "Simulates manipulability tracking and writes one run per case (t, q, x, M and the diagnostics "
-      "distance, position_error, joint_speed, step_change, limited) to a trajectory file; each run's "
+      "distance, position_error, joint_speed, step_change, limited, step_time) to a trajectory file; each "
+      "run's "
       "'command' attribute is the fully resolved command line reproducing it. A path alone makes the "
       "robot a teacher: the output is a demonstration file for manip-fit."};
   manip::tool::TrackOptions options;
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
         out.file(), manip::tool::to_trajectory(problem, results, ctx.command_line(), output));
     out.commit();
     nlohmann::json runs = nlohmann::json::array();
-    for (const auto& r : results) runs.push_back(manip::tool::run_summary(r));
+    for (const auto& r : results) runs.push_back(manip::tool::run_summary(r.trajectory));
     ctx.summary() = {{"tool", ctx.name()}, {"output", output}, {"runs", runs}};
   });
 }

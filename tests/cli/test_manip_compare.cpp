@@ -1,8 +1,11 @@
 // End-to-end tests of manip-compare on real trajectory files: the table's measures against a reference,
-// the three formats, and bad input refused with exit code 2, one line and no output file.
+// the three formats, the time per step from diagnostics/step_time; the scenario mode running several
+// controllers on one tracking task (measures from the runs, their trajectories reproducible by manip-track,
+// gain overrides, task files); and bad input refused with exit code 2, one line and no output file.
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "cli_runner.hpp"
 #include "manip/formats/trajectory_file.hpp"
@@ -52,13 +55,16 @@ class ManipCompare : public manip::testing::CliTest {
     save(work() / "fast.h5", {result(1.0)});
     save(work() / "slow.h5", {result(0.5), result(0.25)});
   }
+  // The JSON table of a manip-compare run that must succeed (an empty array if it failed).
+  nlohmann::json json_table(const std::string& args) const {
+    const auto r = run("manip-compare", args + " --format json");
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    return r.code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::array();
+  }
 };
 
 TEST_F(ManipCompare, JsonTableHasTheMeasures) {
-  const auto r =
-      run("manip-compare", "fast=fast.h5 slow=slow.h5 --reference ref.h5 --tolerance 0.5 --format json");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const auto table = nlohmann::json::parse(r.out);
+  const auto table = json_table("fast=fast.h5 slow=slow.h5 --reference ref.h5 --tolerance 0.5");
   ASSERT_EQ(table.size(), 3u);
   EXPECT_EQ(table[0]["run"], "fast");
   EXPECT_EQ(table[1]["run"], "slow#0");
@@ -74,6 +80,17 @@ TEST_F(ManipCompare, JsonTableHasTheMeasures) {
   EXPECT_NEAR(table[1]["max_step_change"].get<double>(), 0.05, 1e-12);
   EXPECT_NEAR(table[0]["max_position_error"].get<double>(), 0.04, 1e-12);  // drift without a reference x
   EXPECT_TRUE(table[0]["time_per_step"].is_null());
+}
+
+TEST_F(ManipCompare, TimePerStepIsTheMeanOverTheSteps) {
+  formats::Run timed = result(1.0);
+  timed.diagnostics["step_time"] = (Eigen::VectorXd(5) << 0.0, 1e-6, 2e-6, 3e-6, 6e-6).finished();
+  save(work() / "timed.h5", {timed});
+  const auto table = json_table("timed.h5");
+  ASSERT_EQ(table.size(), 1u);
+  EXPECT_NEAR(table[0]["time_per_step"].get<double>(), 3e-6, 1e-18) << "sample 0 is not a step";
+  const auto md = run("manip-compare", "timed.h5");
+  EXPECT_NE(md.out.find("| 3 |\n"), std::string::npos) << "microseconds in Markdown: " << md.out;
 }
 
 TEST_F(ManipCompare, MarkdownAndCsvToFiles) {
@@ -106,6 +123,121 @@ TEST_F(ManipCompare, BadInputIsRefusedAndLeavesNothing) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(files(), before) << c.args;
+  }
+}
+
+// The scenario of the paper's Table 1 on the 4-DoF planar arm: a fixed target ellipsoid as main task (the
+// tip position held by the position controller only), two initial configurations.
+const std::string kTask =
+    "--robot 'planar:n=4;length=4' --target-q 1.2,-0.8,0.9,0.4 --hold-position --gain-M 3 "
+    "--q0 0.5,0.6,-0.3,0.8 --q0 0.1,0.2,0.3,0.4 --steps 100 --dt 0.01";
+
+TEST_F(ManipCompare, ControllersOnOneTaskSideBySide) {
+  const auto table =
+      json_table("--controllers geometric,euclidean,position " + kTask + " --trajectories all.h5");
+  ASSERT_EQ(table.size(), 6u);
+  const char* labels[] = {"geometric#0", "geometric#1", "euclidean#0",
+                          "euclidean#1", "position#0",  "position#1"};
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(table[i]["run"], labels[i]);
+    EXPECT_EQ(table[i]["steps"], 100);
+    EXPECT_GT(table[i]["time_per_step"].get<double>(), 0.0) << labels[i];
+  }
+  for (std::size_t c = 0; c < 2; ++c) {
+    const double d0 = table[c]["initial_distance"].get<double>();
+    EXPECT_GT(d0, 1.0);
+    EXPECT_EQ(table[2 + c]["initial_distance"].get<double>(), d0) << "same scenario";
+    EXPECT_LT(table[c]["final_distance"].get<double>(), 0.1 * d0) << "the geometric main task converges";
+    EXPECT_GT(table[c]["max_step_change"].get<double>(), 0.0);
+    EXPECT_GT(table[c]["max_position_error"].get<double>(), 0.1) << "the main task moves the tip";
+    // The tip is already where the position controller should keep it: nothing moves.
+    EXPECT_NEAR(table[4 + c]["final_distance"].get<double>(), d0, 1e-12);
+    EXPECT_EQ(table[4 + c]["max_step_change"].get<double>(), 0.0);
+    EXPECT_EQ(table[4 + c]["max_position_error"].get<double>(), 0.0);
+  }
+
+  // One run per controller x case, in table order, each reproducible by manip-track from its command.
+  const auto all = formats::read_trajectory(work() / "all.h5");
+  ASSERT_EQ(all.runs.size(), 6u);
+  EXPECT_EQ(all.meta.robot, "planar:n=4;length=4");
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::string name = std::string(labels[i]).substr(0, std::string(labels[i]).find('#'));
+    EXPECT_NE(all.runs[i].meta.command.find("--controller " + name + " "), std::string::npos)
+        << all.runs[i].meta.command;
+  }
+  const std::string& command = all.runs[3].meta.command;
+  const std::string args = command.substr(std::string("manip-track ").size());
+  const auto again = run("manip-track", args.substr(0, args.rfind(" -o ")) + " -o again.h5");
+  ASSERT_EQ(again.code, 0) << again.err;
+  const auto rerun = formats::read_trajectory(work() / "again.h5");
+  EXPECT_EQ(*rerun.runs[0].q, *all.runs[3].q);
+  EXPECT_EQ(rerun.runs[0].diagnostics.at("distance"), all.runs[3].diagnostics.at("distance"));
+}
+
+TEST_F(ManipCompare, PerControllerGainOverride) {
+  const auto table =
+      json_table("--controllers geometric,geometric:gain-M=6 " + kTask + " --trajectories gains.h5");
+  ASSERT_EQ(table.size(), 4u);
+  EXPECT_EQ(table[2]["run"], "geometric:gain-M=6#0");
+  for (std::size_t c = 0; c < 2; ++c)
+    EXPECT_LT(table[2 + c]["final_distance"].get<double>(), table[c]["final_distance"].get<double>())
+        << "a larger K_M converges faster";
+  const auto runs = formats::read_trajectory(work() / "gains.h5");
+  EXPECT_NE(runs.runs[0].meta.command.find("--gain-M 3 "), std::string::npos) << runs.runs[0].meta.command;
+  EXPECT_NE(runs.runs[2].meta.command.find("--gain-M 6 "), std::string::npos) << runs.runs[2].meta.command;
+}
+
+TEST_F(ManipCompare, TaskFileOfManipTrack) {
+  // A manip-track task file: its "controller" and "output" keys are not used; "controllers" may be in it.
+  write("task.json", R"({"robot": "planar:n=4;length=4", "q0": [[0.5, 0.6, -0.3, 0.8]],
+    "target-q": "1.2,-0.8,0.9,0.4", "steps": 20, "controller": "stein", "output": "task.h5",
+    "controllers": ["geometric", "cholesky"]})");
+  const auto r = run("manip-compare", "--config task.json --format csv -o table.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(files().count("table.csv"), 1u);
+  EXPECT_EQ(files().count("task.h5"), 0u) << "manip-track's output key is not used";
+  const std::string csv = manip::testing::read_text(work() / "table.csv");
+  EXPECT_NE(csv.find("\ngeometric,20,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\ncholesky,20,"), std::string::npos) << csv;
+  EXPECT_EQ(csv.find("stein"), std::string::npos) << csv;
+  const auto flag = run("manip-compare", "--config task.json --controllers euclidean --format csv");
+  ASSERT_EQ(flag.code, 0) << flag.err;
+  EXPECT_NE(flag.out.find("\neuclidean,20,"), std::string::npos)
+      << "the flag overrides the file: " << flag.out;
+  EXPECT_EQ(flag.out.find("geometric"), std::string::npos) << flag.out;
+}
+
+TEST_F(ManipCompare, BadScenarioInputIsRefused) {
+  write("task.json",
+        R"({"robot": "planar:n=4;length=4", "q0": [[0.5, 0.6, -0.3, 0.8]], "target-q": "1,1,1,1"})");
+  struct Case {
+    std::string args, message;
+  };
+  for (const Case& c :
+       {Case{"--controllers geometric,fancy " + kTask + " -o t.md",
+             "--controllers entry 2 'fancy': unknown controller 'fancy' (expected one of geometric, "
+             "euclidean"},
+        Case{"--controllers geometric:gain-M=-1 " + kTask + " -o t.md",
+             "--controllers entry 1 'geometric:gain-M=-1': gain-M: expected a finite number > 0, got '-1'"},
+        Case{"--controllers geometric:damping=1 " + kTask + " -o t.md",
+             "expected overrides gain-M=K or gain-x=K"},
+        Case{"--controllers geometric,geometric " + kTask + " -o t.md", "'geometric' is given twice"},
+        Case{"--controllers geometric --controller euclidean " + kTask + " -o t.md",
+             "--controller: manip-compare runs the controllers of --controllers"},
+        Case{"fast.h5 --controllers geometric " + kTask + " -o t.md",
+             "give result files or --controllers, not both"},
+        Case{"-o t.md", "expected result files ([LABEL=]FILE ...) or --controllers LIST"},
+        Case{"fast.h5 --robot 'planar:n=4;length=4' -o t.md",
+             "--robot: a tracking-task option, only with --controllers"},
+        Case{"fast.h5 --trajectories all.h5 -o t.md", "--trajectories: only with --controllers"},
+        Case{"--controllers geometric --robot 'planar:n=4;length=4' --target-q 1,1,1,1 --q0 0.1,0.2 -o t.md",
+             "--q0 #1: expected 4 joint positions"},
+        Case{"--controllers volume,stein:gain-M=0.1 " + kTask + " --gain-M-diag 1,1,1 -o t.md",
+             "--controller volume: a gradient baseline takes a scalar --gain-M"},
+        Case{"--controllers geometric --config task.json --trajectories task.json -o t.md", "task.json"},
+        Case{"--controllers geometric --config missing.json -o t.md", "missing.json"}}) {
+    const auto r = refused("manip-compare", c.args);
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
   }
 }
 

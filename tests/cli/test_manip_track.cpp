@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -27,6 +28,12 @@ const std::string kData = std::string(MANIP_SOURCE_DIR) + "/data/";
 
 using manip::testing::read_text;
 using Result = manip::testing::ToolResult;
+
+// The diagnostics a re-run must reproduce exactly: all but the wall-clock diagnostics/step_time.
+std::map<std::string, Eigen::VectorXd> deterministic(std::map<std::string, Eigen::VectorXd> diagnostics) {
+  EXPECT_EQ(diagnostics.erase("step_time"), 1u) << "manip-track records diagnostics/step_time";
+  return diagnostics;
+}
 
 class ManipTrack : public manip::testing::CliTest {
  protected:
@@ -176,7 +183,7 @@ TEST_F(ManipTrack, BatchInInputOrderWhateverTheThreadCount) {
   for (std::size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(*a.runs[i].q, *b.runs[i].q);
     EXPECT_EQ(*a.runs[i].M, *b.runs[i].M);
-    EXPECT_EQ(a.runs[i].diagnostics, b.runs[i].diagnostics);
+    EXPECT_EQ(deterministic(a.runs[i].diagnostics), deterministic(b.runs[i].diagnostics));
     const auto& command = a.runs[i].meta.command;
     EXPECT_EQ(command.substr(0, command.rfind(" -o ")),
               b.runs[i].meta.command.substr(0, b.runs[i].meta.command.rfind(" -o ")));
@@ -200,7 +207,10 @@ TEST_F(ManipTrack, TaskFileWithAFlagOverride) {
   const std::string again = command.substr(std::string("manip-track ").size());
   const Result rerun = run(again.substr(0, again.rfind(" -o ")) + " -o again.h5");
   ASSERT_EQ(rerun.code, 0) << rerun.err;
-  EXPECT_EQ(*read_trajectory(path("again.h5")).runs[0].q, *out.runs[0].q);
+  const auto again_run = read_trajectory(path("again.h5")).runs[0];
+  EXPECT_EQ(*again_run.q, *out.runs[0].q);
+  EXPECT_EQ(*again_run.M, *out.runs[0].M);
+  EXPECT_EQ(deterministic(again_run.diagnostics), deterministic(out.runs[0].diagnostics));
 
   write("bad.json", R"({"robot": "planar:n=4;length=4", "gains": 2})");
   expect_refused("--config bad.json -o x.h5", "bad.json: key 'gains': unknown");
@@ -226,6 +236,20 @@ TEST_F(ManipTrack, SummaryFieldsPerRun) {
     EXPECT_EQ(s["max_step_change"].get<double>(), d.at("step_change").maxCoeff());
     EXPECT_GT(s["max_step_change"].get<double>(), 0.0);
   }
+}
+
+TEST_F(ManipTrack, StepTimeIsRecordedPerControlStep) {
+  const Result r =
+      run("--robot 'planar:n=4;length=4' --target-q 1.2,-0.8,0.9,0.4 --q0 0.1,0.2,0.3,0.4 "
+          "--hold-position --priority nullspace --steps 30 -o timed.h5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto timed = read_trajectory(path("timed.h5"));
+  const Eigen::VectorXd& step_time = timed.runs[0].diagnostics.at("step_time");
+  ASSERT_EQ(step_time.size(), 31);
+  EXPECT_EQ(step_time(0), 0.0) << "the initial sample has no step";
+  // A 4-DoF step takes microseconds; even a loaded machine does not make it take a second.
+  EXPECT_GT(step_time.tail(30).minCoeff(), 0.0);
+  EXPECT_LT(step_time.maxCoeff(), 1.0);
 }
 
 TEST_F(ManipTrack, ReferenceOfTheWrongDimensionIsRefused) {

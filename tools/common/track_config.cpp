@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "manip/control/acceleration.hpp"
+#include "manip/control/position.hpp"
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/robot_state.hpp"
 #include "manip/control/velocity.hpp"
@@ -24,6 +26,13 @@ namespace manip::tool {
 namespace {
 
 constexpr const char* kPlanarPrefix = "planar:";
+
+const std::pair<const char*, ControllerKind> kControllers[] = {
+    {"geometric", ControllerKind::Geometric},  {"euclidean", ControllerKind::Euclidean},
+    {"cholesky", ControllerKind::Cholesky},    {"cholesky-jacobian", ControllerKind::CholeskyJacobian},
+    {"stein", ControllerKind::Stein},          {"volume", ControllerKind::Volume},
+    {"log-volume", ControllerKind::LogVolume}, {"compatibility", ControllerKind::Compatibility},
+    {"position", ControllerKind::Position}};
 
 std::string trim(std::string_view s) {
   const auto begin = s.find_first_not_of(" \t\r");
@@ -165,33 +174,55 @@ std::string run_label(std::size_t i) {
   return buffer;
 }
 
-/// qdot = Jx^+ (K_x (x_hat - x) + xdot_hat): the position task alone (first term of
-/// Eq:ManipTrackSecTask), the teacher and the "no manipulability term" comparison.
-class PositionTracking final : public control::Controller {
+/// Wall-clock time of the control steps of one simulation (diagnostics/step_time): the state update
+/// at sample t plus the controller's command from it form the step into sample t + 1; sample 0 has no
+/// step (0). The provider and controller below wrap the real ones and report to the clock.
+class StepClock {
  public:
-  PositionTracking(const control::Dimensions& dims, control::Gain gain, control::Damping damping)
-      : gain_(std::move(gain)),
-        damping_(damping),
-        pinv_(dims.task_rows, dims.joints),
-        ex_(dims.task_rows),
-        scratch_(dims.task_rows) {
-    if (dims.task_rows < 1)
-      throw InvalidInput("--controller position: the task has no position rows (--task-rows within 0..2)");
+  explicit StepClock(int steps) : times_(Eigen::VectorXd::Zero(steps + 1)) {}
+  using Clock = std::chrono::steady_clock;
+  void updated(Clock::duration d) { pending_ = d; }
+  void computed(Clock::duration d) {
+    if (next_ < times_.size()) times_(next_++) = std::chrono::duration<double>(pending_ + d).count();
   }
-  Order order() const override { return Order::Velocity; }
-  void compute(const control::TrackingState& state, const control::Target& target,
-               Eigen::Ref<Eigen::VectorXd> qdot) override {
-    control::position_command(state, target, gain_, ex_, scratch_);
-    pinv_.compute(state.Jx, damping_);
-    qdot.noalias() = pinv_.matrix() * ex_;
-    if (!qdot.allFinite()) throw ComputationError("position controller: the command is not finite");
+  const Eigen::VectorXd& times() const { return times_; }
+
+ private:
+  Eigen::VectorXd times_;
+  Eigen::Index next_ = 1;
+  Clock::duration pending_{};
+};
+
+class TimedProvider final : public control::StateProvider {
+ public:
+  TimedProvider(control::StateProvider& inner, StepClock& clock) : inner_(inner), clock_(clock) {}
+  control::Dimensions dimensions() const override { return inner_.dimensions(); }
+  void update(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qdot,
+              bool derivatives, control::TrackingState& state) override {
+    const auto start = StepClock::Clock::now();
+    inner_.update(q, qdot, derivatives, state);
+    clock_.updated(StepClock::Clock::now() - start);
   }
 
  private:
-  control::Gain gain_;
-  control::Damping damping_;
-  control::PseudoInverse pinv_;
-  Eigen::VectorXd ex_, scratch_;
+  control::StateProvider& inner_;
+  StepClock& clock_;
+};
+
+class TimedController final : public control::Controller {
+ public:
+  TimedController(control::Controller& inner, StepClock& clock) : inner_(inner), clock_(clock) {}
+  Order order() const override { return inner_.order(); }
+  void compute(const control::TrackingState& state, const control::Target& target,
+               Eigen::Ref<Eigen::VectorXd> command) override {
+    const auto start = StepClock::Clock::now();
+    inner_.compute(state, target, command);
+    clock_.computed(StepClock::Clock::now() - start);
+  }
+
+ private:
+  control::Controller& inner_;
+  StepClock& clock_;
 };
 
 bool needs_ellipsoid(ControllerKind kind) {
@@ -229,6 +260,15 @@ std::vector<std::string> config_inputs(const nlohmann::json& value, const std::s
 }
 
 }  // namespace
+
+const std::vector<std::string>& controller_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& entry : kControllers) v.emplace_back(entry.first);
+    return v;
+  }();
+  return names;
+}
 
 void add_track_options(CLI::App& app, TrackOptions& o) {
   app.add_option("--config", o.config,
@@ -275,8 +315,7 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
   app.add_option("--controller", o.controller,
                  "Control law (default: geometric with a target ellipsoid, position without); "
                  "stein|volume|log-volume|compatibility are gradient baselines with step gain --gain-M")
-      ->check(CLI::IsMember({"geometric", "euclidean", "cholesky", "cholesky-jacobian", "stein", "volume",
-                             "log-volume", "compatibility", "position"}));
+      ->check(CLI::IsMember(controller_names()));
   app.add_option("--priority", o.priority,
                  "main: the manipulability is the only task; nullspace: it acts in the nullspace of the "
                  "position task (default: main)")
@@ -326,7 +365,7 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
       ->check(CLI::NonNegativeNumber);
 }
 
-void apply_config(CLI::App& app, const std::string& path) {
+void apply_config(CLI::App& app, const std::string& path, const std::set<std::string>& ignored) {
   std::ifstream in(path);
   if (!in) throw FileError(path + ": no such file or not readable");
   std::stringstream text;
@@ -341,6 +380,7 @@ void apply_config(CLI::App& app, const std::string& path) {
   for (const auto& [key, value] : task.items()) {
     const std::string where = path + ": key '" + key + "'";
     if (key == "config") throw InvalidInput(where + ": a task file cannot name another one");
+    if (ignored.count(key) > 0) continue;
     CLI::Option* option = nullptr;
     try {
       option = app.get_option("--" + key);
@@ -533,16 +573,9 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
 
   // Controller.
   const std::string controller = o.controller.empty() ? (has_M ? "geometric" : "position") : o.controller;
-  p.controller = pick<ControllerKind>(controller, "--controller",
-                                      {{"geometric", ControllerKind::Geometric},
-                                       {"euclidean", ControllerKind::Euclidean},
-                                       {"cholesky", ControllerKind::Cholesky},
-                                       {"cholesky-jacobian", ControllerKind::CholeskyJacobian},
-                                       {"stein", ControllerKind::Stein},
-                                       {"volume", ControllerKind::Volume},
-                                       {"log-volume", ControllerKind::LogVolume},
-                                       {"compatibility", ControllerKind::Compatibility},
-                                       {"position", ControllerKind::Position}});
+  p.controller = pick<ControllerKind>(
+      controller, "--controller",
+      std::map<std::string, ControllerKind>(std::begin(kControllers), std::end(kControllers)));
   p.priority = o.priority == "nullspace" ? control::Priority::Secondary : control::Priority::Main;
   p.acceleration = o.order == "acceleration";
   if (needs_ellipsoid(p.controller) && !has_M)
@@ -662,13 +695,21 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
   using K = ControllerKind;
   switch (p.controller) {
     case K::Position:
-      return std::make_unique<PositionTracking>(dims, p.gain_x, p.damping);
+      return std::make_unique<control::PositionTracking>(dims,
+                                                         control::PositionSettings{p.gain_x, p.damping});
     case K::Geometric:
     case K::Euclidean:
     case K::Cholesky:
     case K::CholeskyJacobian: {
       if (p.acceleration) {
-        control::AccelerationSettings s{p.priority, *p.gain_M, p.gain_Md, p.gain_x, p.gain_xd, p.damping};
+        // Member by member, not positionally: the settings structs grow.
+        control::AccelerationSettings s;
+        s.priority = p.priority;
+        s.stiffness_M = *p.gain_M;
+        s.damping_M = p.gain_Md;
+        s.stiffness_x = p.gain_x;
+        s.damping_x = p.gain_xd;
+        s.damping = p.damping;
         return std::make_unique<control::AccelerationTracking>(dims, std::move(s));
       }
       const std::map<K, control::Formulation> formulation = {
@@ -676,13 +717,14 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
           {K::Euclidean, control::Formulation::Euclidean},
           {K::Cholesky, control::Formulation::Cholesky},
           {K::CholeskyJacobian, control::Formulation::CholeskyJacobian}};
-      control::TrackingSettings s{formulation.at(p.controller),
-                                  p.priority,
-                                  *p.gain_M,
-                                  p.gain_x,
-                                  p.damping,
-                                  p.posture,
-                                  p.posture_gain};
+      control::TrackingSettings s;
+      s.formulation = formulation.at(p.controller);
+      s.priority = p.priority;
+      s.gain_M = *p.gain_M;
+      s.gain_x = p.gain_x;
+      s.damping = p.damping;
+      s.posture = p.posture;
+      s.posture_gain = p.posture_gain;
       return std::make_unique<control::ManipulabilityTracking>(dims, std::move(s));
     }
     case K::Stein:
@@ -694,16 +736,21 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
           {K::Volume, control::Objective::Volume},
           {K::LogVolume, control::Objective::LogVolume},
           {K::Compatibility, control::Objective::CompatibilityIndex}};
-      control::GradientSettings s{objective.at(p.controller), p.priority, p.alpha, p.gain_x, p.damping};
+      control::GradientSettings s;
+      s.objective = objective.at(p.controller);
+      s.priority = p.priority;
+      s.alpha = p.alpha;
+      s.gain_x = p.gain_x;
+      s.damping = p.damping;
       return std::make_unique<control::GradientTracking>(dims, std::move(s));
     }
   }
   throw InvalidInput("unknown controller");
 }
 
-std::vector<control::Trajectory> simulate_all(const TrackProblem& p, int threads) {
+std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads) {
   const std::size_t count = p.cases.size();
-  std::vector<control::Trajectory> results(count);
+  std::vector<TrackResult> results(count);
   std::vector<std::exception_ptr> errors(count);
   const int parallelism = threads > 0 ? threads : tbb::info::default_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
@@ -715,7 +762,12 @@ std::vector<control::Trajectory> simulate_all(const TrackProblem& p, int threads
             control::RobotStateProvider provider(*p.robot, p.spec);
             const auto controller = make_controller(p, provider.dimensions());
             const TrackCase& c = p.cases[i];
-            results[i] = control::simulate(provider, *controller, c.reference, c.q0, c.simulation);
+            StepClock clock(c.simulation.steps);
+            TimedProvider timed_provider(provider, clock);
+            TimedController timed_controller(*controller, clock);
+            results[i].trajectory =
+                control::simulate(timed_provider, timed_controller, c.reference, c.q0, c.simulation);
+            results[i].step_time = clock.times();
           } catch (...) {
             errors[i] = std::current_exception();
           }
@@ -737,7 +789,7 @@ std::vector<control::Trajectory> simulate_all(const TrackProblem& p, int threads
   return results;
 }
 
-formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<control::Trajectory>& results,
+formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<TrackResult>& results,
                                   const std::string& command, const std::string& output) {
   formats::Trajectory out;
   out.meta.robot = p.robot_name;
@@ -752,7 +804,7 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<contr
       std::all_of(p.joint_names.begin(), p.joint_names.end(), [](const auto& s) { return !s.empty(); });
   if (named) out.meta.joint_names = p.joint_names;
   for (std::size_t i = 0; i < results.size(); ++i) {
-    const control::Trajectory& r = results[i];
+    const control::Trajectory& r = results[i].trajectory;
     const TrackCase& c = p.cases[i];
     formats::Run run;
     run.t = r.t.array() + c.t0;
@@ -764,6 +816,7 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<contr
     run.diagnostics["joint_speed"] = r.joint_speed;
     run.diagnostics["step_change"] = r.step_change;
     run.diagnostics["limited"] = r.limited.cast<double>();
+    run.diagnostics["step_time"] = results[i].step_time;
     std::vector<std::string> args = {"manip-track"};
     for (const auto& [key, value] : c.settings.items()) {
       args.push_back("--" + key);

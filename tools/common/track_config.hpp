@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -48,12 +49,13 @@ struct TrackOptions {
 /// Registers the options of TrackOptions (and --config) on app, with units and defaults in the help.
 void add_track_options(CLI::App& app, TrackOptions& options);
 
-/// Applies the JSON task file `path` to app's options that were not given on the command line. Values:
+/// Applies the JSON task file `path` to app's options that were not given on the command line, except the
+/// keys in `ignored` (options the calling tool sets itself, e.g. manip-compare's "controller"). Values:
 /// a string, number or boolean is one value; an array of numbers is one comma-separated list ("q0":
 /// [0.1, 0.2]); an array of strings or of arrays gives one value per element (a repeatable option:
 /// "q0": [[0.1, 0.2], [0.3, 0.4]], "path": ["a.csv", "b.csv"]). Throws FileError / InvalidInput naming
 /// the file and key.
-void apply_config(CLI::App& app, const std::string& path);
+void apply_config(CLI::App& app, const std::string& path, const std::set<std::string>& ignored = {});
 
 /// Which law produces the joint command.
 enum class ControllerKind {
@@ -67,6 +69,9 @@ enum class ControllerKind {
   Compatibility,
   Position
 };
+
+/// The values of --controller, in the order of its help.
+const std::vector<std::string>& controller_names();
 
 /// One simulated case: an initial configuration and a reference (with its own steps and time origin).
 struct TrackCase {
@@ -103,16 +108,24 @@ TrackProblem resolve(const TrackOptions& options, ToolContext& ctx);
 std::unique_ptr<control::Controller> make_controller(const TrackProblem& problem,
                                                      const control::Dimensions& dims);
 
-/// Simulates every case on `threads` threads (0: all cores); results in case order, independent of the
-/// thread count. The first failing case (in case order) is rethrown, its message prefixed "run <i>: ".
-std::vector<control::Trajectory> simulate_all(const TrackProblem& problem, int threads);
+/// One simulated case and the wall-clock seconds of each of its control steps (N + 1 entries: entry t is
+/// the state update and controller command of the step into sample t; 0 for t = 0). The times are the
+/// only part of a result that depends on the machine and the thread count.
+struct TrackResult {
+  control::Trajectory trajectory;
+  Eigen::VectorXd step_time;
+};
+
+/// Simulates every case on `threads` threads (0: all cores); results in case order, trajectories
+/// independent of the thread count. The first failing case (in case order) is rethrown, its message
+/// prefixed "run <i>: ".
+std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads);
 
 /// The trajectory file of the results: one run per case (t, q, x, M, diagnostics distance,
-/// position_error, joint_speed, step_change, limited), file metadata from the problem, each run's
-/// command the resolved command line reproducing it alone (output `output`).
-formats::Trajectory to_trajectory(const TrackProblem& problem,
-                                  const std::vector<control::Trajectory>& results, const std::string& command,
-                                  const std::string& output);
+/// position_error, joint_speed, step_change, limited, step_time), file metadata from the problem, each
+/// run's command the resolved command line reproducing it alone (output `output`).
+formats::Trajectory to_trajectory(const TrackProblem& problem, const std::vector<TrackResult>& results,
+                                  const std::string& command, const std::string& output);
 
 /// Per run: initial and final affine-invariant distance (null without an ellipsoid target), final
 /// position error (null without a position target), maximal joint speed, largest single-step change of q.
