@@ -33,6 +33,16 @@ def distance(a, b):
     return float(np.sqrt(np.sum(np.log(np.linalg.eigvalsh(aih @ b @ aih)) ** 2)))
 
 
+YLABEL = "ellipse $0.045\\,M^{1/2}u$ [unit$^{1/2}$]"
+
+
+def frame(ax, truth):
+    """The time axis of the ellipse plots, with room for the ellipses (patches do not autoscale)."""
+    ax.set_xlim(truth["t"][0] - 0.1, truth["t"][-1] + 0.1)
+    ax.set_ylim(-0.12, 0.3)  # room for the legend above the ellipses
+    ax.set_aspect("equal", adjustable="box")
+
+
 def ellipses_over_time(ax, run, color, label, every, alpha=0.35):
     for k, i in enumerate(range(0, len(run["t"]), every)):
         mp.draw_ellipse(ax, [run["t"][i], 0.0], run["M"][i], SCALE, color, alpha=alpha,
@@ -51,7 +61,7 @@ def main(out):
     names = {"spd": ("geometry-aware", rp.GREEN, rp.BLUE), "cholesky": ("Cholesky-Euclidean", rp.ORANGE,
                                                                           rp.RED)}
 
-    fig = plt.figure(figsize=(13, 8))
+    fig = plt.figure(figsize=(13, 6))
     grid = fig.add_gridspec(2, 2, width_ratios=[1.6, 1])
     ax = fig.add_subplot(grid[0, 0])
     ellipses_over_time(ax, demo, rp.GRAY, "demonstration", 5)
@@ -59,16 +69,16 @@ def main(out):
         t, m = means[k]
         mp.draw_ellipse(ax, [t, 0.0], m, SCALE, color, alpha=0.35, label="GMM mean, %s" % label)
     mp.finish(ax, "(a) demonstrated data and the 1-state GMM means", xlabel="t [s]",
-              ylabel="$M^{1/2}u$ [0.045 units per $\\sqrt{\\mathrm{unit}}$]")
-    ax.set_xlim(truth["t"][0] - 0.1, truth["t"][-1] + 0.1)
+              ylabel=YLABEL)
+    frame(ax, truth)
 
     ax = fig.add_subplot(grid[1, 0])
     ax.axvspan(t0, t1, color="0.92", label="demonstrated range")
     for k, (label, color, _) in names.items():
         ellipses_over_time(ax, gmr[k], color, "GMR, %s" % label, 10, alpha=0.8)
     mp.finish(ax, "(c) GMR profiles, extrapolated outside [%.3g, %.3g] s" % (t0, t1), xlabel="t [s]",
-              ylabel="$M^{1/2}u$ [0.045 units per $\\sqrt{\\mathrm{unit}}$]")
-    ax.set_xlim(truth["t"][0] - 0.1, truth["t"][-1] + 0.1)
+              ylabel=YLABEL)
+    frame(ax, truth)
 
     ax = fig.add_subplot(grid[:, 1], projection="3d")
     series = [("true geodesic (extended)", truth["M"], "k"), ("demonstration", demo["M"], rp.GRAY)]
