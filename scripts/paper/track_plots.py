@@ -55,7 +55,8 @@ def read_table(path):
 
 
 def jump(run):
-    """The largest single-step change of q of a run: (step index, change in rad, distance before, after)."""
+    """The largest single-step change of q of a run, the paper's "sudden change" when above JUMP_RAD:
+    (step index, change in rad, distance before the step, after it)."""
     change = run["diagnostics"]["step_change"]
     i = int(np.argmax(change))
     d = run["diagnostics"]["distance"]
@@ -136,3 +137,15 @@ def is_jump(run):
 def mandel_point(m):
     """(m11, m22, sqrt2 m12): a 2x2 SPD matrix as a point of the SPD cone of mp.plot_spd_cone."""
     return [m[0, 0], m[1, 1], math.sqrt(2) * m[0, 1]]
+
+
+def agreement(rows, rel=0.05):
+    """Sentence comparing the 'paper' and 'ours' columns of table rows: which agree within rel."""
+    same, other = [], []
+    for row in rows:
+        if row[1] is None or row[2] is None:
+            continue
+        close = abs(row[2] - row[1]) <= rel * abs(row[1])
+        (same if close else other).append("%s (paper %.4g, ours %.4g)" % (row[0], row[1], row[2]))
+    text = "Within %g%% of the paper: %s." % (100 * rel, "; ".join(same) if same else "none")
+    return text + (" Different: %s." % "; ".join(other) if other else "")
