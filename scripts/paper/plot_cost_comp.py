@@ -58,7 +58,8 @@ def main(out):
         for c in CONTROLLERS:
             row = tables[s][c]
             rows.append(["%s, %s" % (label, c), PAPER_FINAL[s][c], tp.number(row["final_distance"]),
-                         tp.number(row["max_position_error"]), tp.number(row["max_step_change"])])
+                         tp.number(row["initial_distance"]), tp.number(row["max_position_error"]),
+                         tp.number(row["max_step_change"])])
     timing = []
     for c in ("geometric", "stein"):
         per_step = [tables[s][c]["time_per_step"] for s in ("s1", "s2")]
@@ -74,7 +75,7 @@ def main(out):
              "scenarios)." % tables["s1"]["geometric"]["steps"])
     result_tables = [
         {"caption": "Tab:CompCost: final d(M_hat, M_t) of the redundancy-resolution formulations",
-         "columns": ["quantity", "paper", "ours", "ours: largest tip drift [m]",
+         "columns": ["quantity", "paper", "ours", "ours: initial d", "ours: largest tip drift [m]",
                      "ours: largest single-step change of q [rad]"], "rows": rows},
         {"caption": "Time per control step (paper: non-optimised MATLAB on a 2.7 GHz laptop; ours: "
                     "manip-track's diagnostics/step_time, mean over both scenarios)",

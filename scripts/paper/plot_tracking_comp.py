@@ -146,12 +146,13 @@ def main(out):
     for k in GAINS:
         for c in ("euclidean", "cholesky", "geometric"):
             r, row = low[(k, c)], low_table["%s@%s" % (c, k)]
-            jumped = c in tp.JUMPY and tp.is_jump(r)
             i, _, before, after = tp.jump(r)
+            first = tp.first_jump(r)
             low_rows.append(["K_M = %s I, %s: final d" % (k, c), None, tp.number(row["final_distance"]),
                              tp.number(row["max_step_change"]),
-                             tp.number(float(k) * r["t"][i]) if jumped else None,
-                             tp.number(before) if jumped else None, tp.number(after) if jumped else None])
+                             None if first is None else tp.number(float(k) * r["t"][first]),
+                             tp.number(before) if first is not None else None,
+                             tp.number(after) if first is not None else None])
     setup = ("4-DoF planar arm, links of 4 m, velocity manipulability of the tip (2x2), manipulability "
              "tracking as the main task, undamped pseudo-inverses, K_M = I, dt = 0.01 s, %d steps. "
              "q0 = (0, pi/4, pi/2, pi/8) rad in both scenarios (ManipulabilityTrackingMainTask.m, task 2). "
@@ -168,7 +169,8 @@ def main(out):
         {"caption": "Fig:TrackingCompLowGains: scenario 2 with lower gains (k t locates the jump along "
                     "the path)",
          "columns": ["quantity", "paper", "ours", "ours: largest single-step change of q [rad]",
-                     "ours: k t at the jump", "ours: d before the jump", "ours: d after the jump"],
+                     "ours: k t at the first sudden change", "ours: d before the largest change",
+                     "ours: d after it"],
          "rows": low_rows}]
     tp.write_results(out, "tracking_comp", "Geometry-aware against Euclidean manipulability tracking "
                      "(main task)", ["Fig:TrackingComp", "Tab:TrackingComp", "Fig:TrackingCompLowGains",
@@ -182,9 +184,9 @@ def main(out):
 def notes(rows, low_rows):
     final = {r[0]: r[2] for r in rows}
     jumps = [r[0].split(":")[0] for r in rows if "single-step" in r[0] and r[2] is not None and r[2] > tp.JUMP_RAD]
-    low_jumps = [r[0].split(":")[0] for r in low_rows if r[5] is not None]
+    low_jumps = [r[0].split(":")[0] for r in low_rows if r[4] is not None]
     return (tp.agreement(rows) + " Sudden changes (a step moving a joint by more than %g rad): %s. With the "
-            "lower gains, sudden changes in: %s (k t at the jump in the second table: the same place along "
+            "lower gains, sudden changes in: %s (k t at the first sudden change in the second table: the same place along "
             "the path means the same k t). Scenario 2 geometry-aware final d %.3g against Euclidean %.3g. "
             "Our Cholesky-Jacobian controller converges in both scenarios faster than the paper's (which "
             "ends at 0.1204 and 0.455); the paper does not say which Cholesky factor it differentiates, "

@@ -130,6 +130,12 @@ JUMP_RAD = 0.3  # a "sudden change" (Fig:TrackingComp): one control step moving 
 JUMPY = ("euclidean", "cholesky")  # the controllers whose jumps the paper's figures highlight
 
 
+def first_jump(run):
+    """Index of the first step moving a joint by more than JUMP_RAD, else None."""
+    above = np.flatnonzero(run["diagnostics"]["step_change"] > JUMP_RAD)
+    return int(above[0]) if above.size else None
+
+
 def is_jump(run):
     return jump(run)[1] > JUMP_RAD
 

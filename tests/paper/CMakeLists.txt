@@ -5,8 +5,13 @@
 set(paper_env MANIP_BIN=${PROJECT_BINARY_DIR}/tools)
 set(paper_out ${CMAKE_CURRENT_BINARY_DIR}/out)
 
-# paper_smoke(NAME STEPS): scripts/paper/NAME.sh with STEPS control steps (0: the script's default).
+# paper_smoke(NAME STEPS [CHECK]): scripts/paper/NAME.sh with STEPS control steps (0: the script's
+# default), its claims checked by CHECK (default check_rest.py).
 function(paper_smoke name steps)
+  set(check check_rest.py)
+  if(ARGC GREATER 2)
+    set(check ${ARGV2})
+  endif()
   set(env ${paper_env})
   if(steps GREATER 0)
     list(APPEND env STEPS=${steps})
@@ -14,10 +19,14 @@ function(paper_smoke name steps)
   add_test(NAME paper.${name}
     COMMAND ${CMAKE_COMMAND} -E env ${env}
             bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${PROJECT_SOURCE_DIR}/scripts/paper/${name}.sh
-            ${paper_out}/${name} ${CMAKE_CURRENT_SOURCE_DIR}/check_rest.py)
+            ${paper_out}/${name} ${CMAKE_CURRENT_SOURCE_DIR}/${check})
   set_tests_properties(paper.${name} PROPERTIES LABELS paper TIMEOUT 120 FIXTURES_SETUP paper_outputs)
 endfunction()
 
+paper_smoke(first_task 0 check_track.py)
+paper_smoke(tracking_comp 300 check_track.py)
+paper_smoke(cost_comp 500 check_track.py)
+paper_smoke(task_with_precision 0 check_track.py)
 paper_smoke(weighted_manipulability 40)
 paper_smoke(nullspace_manip 0)
 paper_smoke(learning_comp 0)
