@@ -16,3 +16,7 @@ foreach(src IN LISTS benches)
     target_link_libraries(${name} PRIVATE manip_formats)
   endif()
 endforeach()
+# The batch benchmark runs manip-track's own batch code.
+if(TARGET bench_track_batch AND TARGET manip_tool_common)
+  target_link_libraries(bench_track_batch PRIVATE manip_tool_common)
+endif()
