@@ -78,7 +78,8 @@ def main(out):
          "columns": ["quantity", "paper", "ours", "ours: initial d", "ours: largest tip drift [m]",
                      "ours: largest single-step change of q [rad]"], "rows": rows},
         {"caption": "Time per control step (paper: non-optimised MATLAB on a 2.7 GHz laptop; ours: "
-                    "manip-track's diagnostics/step_time, mean over both scenarios)",
+                    "manip-track's diagnostics/step_time, wall clock of the state update and the controller, "
+                    "mean over both scenarios, on a shared 2-core VM)",
          "columns": ["quantity", "paper", "ours"], "rows": timing}]
     tp.write_results(out, "cost_comp", "Manipulability-based redundancy resolution: geometry-aware against "
                      "Euclidean and Stein-gradient formulations",
@@ -100,7 +101,7 @@ def notes(rows, timing):
             "and 48 steps scenario 1 is the redundancy case of Tab:TrackingDistances, which we reproduce "
             "exactly, see first_task). Time per step: %s (load average %s while this ran: 2 shared cores)."
             % (", ".join(order["Scenario 1"]), ", ".join(order["Scenario 2"]),
-               "from manip-track's diagnostics/step_time" if timed else
+               "from manip-track's diagnostics/step_time (wall clock, so inflated by the load)" if timed else
                "not measured here: this manip-track records no diagnostics/step_time; see the benchmarks "
                "(tests/bench/bench_control)", load))
 
