@@ -12,10 +12,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/out/paper}
-if [ -z "${MANIP_BIN:-}" ]; then
-  "$root/scripts/build.sh" "$root/build"
-  MANIP_BIN=$root/build/tools
-fi
+source "$root/scripts/tools-bin.sh"
 export MANIP_BIN
 mkdir -p "$out"
 timings=$out/timings.tsv

@@ -15,11 +15,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/out/transfer}
 step=${STEP:-0.01}
-if [ -z "${MANIP_BIN:-}" ]; then
-  "$root/scripts/build.sh" "$root/build"
-  MANIP_BIN=$root/build/tools
-fi
-bin=$MANIP_BIN
+source "$root/scripts/tools-bin.sh"  # bin: the tools (built first unless MANIP_BIN is set)
 data=$root/data/c-shape
 mkdir -p "$out"
 rm -f "$out"/*.h5 "$out"/*.json "$out"/table.md

@@ -19,11 +19,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:-$root/out/paper/comparison_volume}
-if [ -z "${MANIP_BIN:-}" ]; then
-  "$root/scripts/build.sh" "$root/build"
-  MANIP_BIN=$root/build/tools
-fi
-bin=$MANIP_BIN
+source "$root/scripts/tools-bin.sh"  # bin: the tools (built first unless MANIP_BIN is set)
 mkdir -p "$out"
 rm -f "$out"/*.h5 "$out"/*.json "$out"/*.md "$out"/*.png
 get() { /usr/bin/python3 "$root/scripts/paper/rest_plots.py" "$@"; }

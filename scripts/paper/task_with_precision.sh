@@ -17,11 +17,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:-$root/out/paper/task_with_precision}
 steps=${STEPS:-99}
-if [ -z "${MANIP_BIN:-}" ]; then
-  "$root/scripts/build.sh" "$root/build"
-  MANIP_BIN=$root/build/tools
-fi
-bin=$MANIP_BIN
+source "$root/scripts/tools-bin.sh"  # bin: the tools (built first unless MANIP_BIN is set)
 mkdir -p "$out"
 rm -f "$out"/*.h5 "$out"/*.json "$out"/*.md "$out"/*.png
 
