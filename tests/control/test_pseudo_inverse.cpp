@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <random>
 
 #include "manip/control/gain.hpp"
@@ -50,6 +51,69 @@ TEST(PseudoInverse, AdaptiveDampingActsOnlyNearSingularity) {
   EXPECT_NEAR(p.matrix()(1, 1), 0.0, 1e-12);
 }
 
+// solve(b) = J^+ b without forming J^+, on the Cholesky fast path (far from singular) and on the
+// eigendecomposition path (damped near a singularity, or exactly singular), wide and tall.
+TEST(PseudoInverse, SolveEqualsTheMatrixTimesTheRightHandSide) {
+  for (auto [m, n] : {std::pair{2, 4}, std::pair{3, 7}, std::pair{21, 7}}) {
+    Eigen::MatrixXd j = Eigen::MatrixXd::Random(m, n);
+    for (int variant = 0; variant < 3; ++variant) {
+      if (variant == 1) {  // nearly singular: the Adaptive damping acts
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        Eigen::VectorXd sv = svd.singularValues();
+        sv(sv.size() - 1) = 0.01;
+        j = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
+      } else if (variant == 2) {  // exactly singular: one direction dropped
+        j.col(0).setZero();
+        if (m > n) j.row(0).setZero();
+        j.row(m - 1).setZero();
+      }
+      const Eigen::VectorXd b = Eigen::VectorXd::Random(m);
+      PseudoInverse p(m, n);
+      const Damping rule{Damping::Rule::Adaptive, 0.1, 0.05};
+      p.compute(j, rule);
+      const double lambda = p.damping();
+      Eigen::VectorXd x(n);
+      p.solve(j, rule, b, x);
+      EXPECT_LT((x - p.matrix() * b).norm(), 1e-10 * (1.0 + x.norm())) << m << "x" << n << " " << variant;
+      EXPECT_EQ(p.damping(), lambda);
+      EXPECT_EQ(lambda > 0.0, variant > 0) << m << "x" << n << " " << variant;
+    }
+  }
+}
+
+// The Cholesky fast path and the eigendecomposition give the same J^+: a rule whose threshold lies just
+// above or just below sigma_min switches between them (lambda stays ~0 at the threshold).
+TEST(PseudoInverse, FastPathAgreesWithTheEigendecompositionAtTheThreshold) {
+  const Eigen::MatrixXd j = Eigen::MatrixXd::Random(3, 6);
+  const double sigma_min = Eigen::JacobiSVD<Eigen::MatrixXd>(j).singularValues()(2);
+  PseudoInverse above(3, 6), below(3, 6);
+  above.compute(j, {Damping::Rule::Adaptive, 0.1, sigma_min * (1.0 - 1e-9)});  // fast path, lambda = 0
+  below.compute(j, {Damping::Rule::Adaptive, 0.1, sigma_min * (1.0 + 1e-9)});  // eigen path, tiny lambda
+  EXPECT_EQ(above.damping(), 0.0);
+  EXPECT_GT(below.damping(), 0.0);
+  EXPECT_LT(below.damping(), 1e-4);
+  EXPECT_LT((above.matrix() - below.matrix()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((above.matrix() - test::reference_pinv(j)).cwiseAbs().maxCoeff(), 1e-10);
+}
+
+// A rank bound k: the min(m, n) - k smallest singular values are structural zeros; the Adaptive rule
+// judges the k-th largest, so a rank-deficient matrix far from a further singularity is not damped.
+TEST(PseudoInverse, RankBoundTreatsTheSmallestSingularValuesAsZeros) {
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Random(3, 2), b = Eigen::MatrixXd::Random(2, 5);
+  const Eigen::MatrixXd j = a * b;  // 3 x 5 of rank 2
+  const Damping rule{Damping::Rule::Adaptive, 0.1, 0.05};
+  PseudoInverse bounded(3, 5, 2), plain(3, 5);
+  bounded.compute(j, rule);
+  plain.compute(j, rule);
+  EXPECT_EQ(bounded.damping(), 0.0);
+  EXPECT_NEAR(plain.damping(), 0.1, 1e-6);  // sigma_min = 0: full damping
+  EXPECT_LT((bounded.matrix() - test::reference_pinv(j)).cwiseAbs().maxCoeff(), 1e-8);
+  PseudoInverse zero(3, 5, 0);
+  zero.compute(j, rule);
+  EXPECT_EQ(zero.matrix().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_THROW(PseudoInverse(3, 5, 4), InvalidInput);
+}
+
 TEST(PseudoInverse, RejectsBadInput) {
   PseudoInverse p(2, 3);
   EXPECT_THROW(p.compute(Eigen::MatrixXd::Zero(3, 2), {}), InvalidInput);
@@ -57,6 +121,8 @@ TEST(PseudoInverse, RejectsBadInput) {
   j(0, 0) = std::nan("");
   EXPECT_THROW(p.compute(j, {}), InvalidInput);
   EXPECT_THROW(PseudoInverse(22, 22), InvalidInput);
+  Eigen::VectorXd x(2);
+  EXPECT_THROW(p.solve(Eigen::MatrixXd::Ones(2, 3), {}, Eigen::VectorXd::Ones(2), x), InvalidInput);
   EXPECT_THROW(validate(Damping{Damping::Rule::Adaptive, 0.1, 0.0}), InvalidInput);
 }
 

@@ -12,7 +12,16 @@
 //             sigma_min is the smallest of the min(m, n) singular values.
 // The singular values come from the symmetric eigendecomposition of the smaller Gram matrix (J J^T or
 // J^T J), so singular values below ~1e-8 sigma_max are not resolved; min(m, n) must be <= 21.
+// A workspace may be told that its matrices have rank at most k (e.g. J N with a nullspace projector N
+// of rank k): the min(m, n) - k smallest singular values are then structural zeros, dropped, and
+// sigma_min above is the k-th largest.
+// Fast path (same result up to rounding): when the rule leaves lambda fixed and no direction can be
+// dropped, i.e. a Cholesky factorisation shows that the Gram matrix minus sigma_floor^2 I is positive
+// definite (sigma_floor = the Adaptive threshold, or rank_tolerance * sqrt(trace), which bounds the cutoff
+// from above), J^+ is J^T (J J^T + lambda^2 I)^-1 (or its tall twin) from one more Cholesky factorisation
+// instead of the eigendecomposition.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
@@ -31,31 +40,41 @@ struct Damping {
 /// Adaptive).
 void validate(const Damping& damping);
 
-/// Preallocated workspace computing the damped pseudo-inverse of m x n matrices; compute() allocates
-/// nothing once constructed for that shape.
+/// Preallocated workspace computing the damped pseudo-inverse of m x n matrices; compute() and solve()
+/// allocate nothing once constructed for that shape.
 class PseudoInverse {
  public:
-  /// Workspace for m x n matrices (a size 0 gives an empty J^+); throws InvalidInput if min(m, n) > 21
-  /// or a size is negative.
-  PseudoInverse(int rows, int cols);
+  /// Workspace for m x n matrices (a size 0 gives an empty J^+) of rank at most `rank` (-1: min(m, n));
+  /// throws InvalidInput if min(m, n) > 21, a size is negative or rank > min(m, n).
+  PseudoInverse(int rows, int cols, int rank = -1);
 
   /// Computes J^+ (n x m) of j (rows x cols as constructed) with the damping rule; throws InvalidInput on
   /// a shape mismatch or non-finite entries.
   void compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping);
+  /// x = J^+ b (b: m, x: n) without forming J^+ (matrix() keeps the last compute's); same checks as
+  /// compute, plus the sizes of b and x.
+  void solve(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping,
+             const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> x);
 
-  const Eigen::MatrixXd& matrix() const { return pinv_; }   ///< J^+, n x m, after compute
-  double min_singular_value() const { return sigma_min_; }  ///< smallest of min(m, n) singular values
-  double damping() const { return lambda_; }                ///< the lambda used by the last compute
+  const Eigen::MatrixXd& matrix() const { return pinv_; }  ///< J^+, n x m, after compute
+  double damping() const { return lambda_; }               ///< the lambda used by the last compute/solve
 
  private:
   using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 21, 21>;
   using GramVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 21, 1>;
-  int rows_, cols_;
-  Gram gram_, weighted_;
-  GramVector factor_;
+  // Checks j and sets the Gram inverse: the Cholesky factor of Gram + lambda^2 I (fast_) or the eigen
+  // factors. False for an empty matrix (J^+ = 0).
+  bool factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping);
+  // y <- W y, W = (Gram + lambda^2 I)^-1 or U f(S) U^T.
+  void apply_gram_inverse(GramVector& y);
+
+  int rows_, cols_, rank_;
+  bool fast_ = false;
+  Gram gram_, shifted_, weighted_;
+  GramVector factor_, y_, z_;
+  Eigen::LLT<Gram> llt_;
   Eigen::SelfAdjointEigenSolver<Gram> eigen_;
   Eigen::MatrixXd pinv_;
-  double sigma_min_ = 0.0;
   double lambda_ = 0.0;
 };
 
