@@ -46,6 +46,7 @@ TEST(AccelerationTracking, StepMatchesEquation) {
     cfg.damping_M = Gain::diagonal(Eigen::Vector3d(1.0, 2.0, 3.0));
     cfg.stiffness_x = Gain::scalar(9.0);
     cfg.damping_x = Gain::scalar(6.0);
+    cfg.nullspace_damping = 0.7;
     cfg.damping.rule = Damping::Rule::None;
     AccelerationTracking c(dims, cfg);
     Eigen::VectorXd qddot(5);
@@ -62,7 +63,7 @@ TEST(AccelerationTracking, StepMatchesEquation) {
       const Eigen::MatrixXd px = test::reference_pinv(s.Jx);
       const Eigen::VectorXd ax =
           t.x_ddot + 6.0 * (t.x_dot - s.Jx * s.qdot) + 9.0 * (t.x - s.x) - s.Jx_dot * s.qdot;
-      expected = px * ax + (Eigen::MatrixXd::Identity(5, 5) - px * s.Jx) * expected;
+      expected = px * ax + (Eigen::MatrixXd::Identity(5, 5) - px * s.Jx) * (expected - 0.7 * s.qdot);
     }
     EXPECT_LT((qddot - expected).norm(), 1e-8 * (1.0 + expected.norm())) << static_cast<int>(p);
   }
@@ -84,6 +85,68 @@ TEST(AccelerationTracking, ConvergesAsMainTask) {
   const Trajectory a = simulate(provider, main_task, ref, q0, sim);
   EXPECT_LT(a.distance(sim.steps), 1e-3 * a.distance(0));
   EXPECT_GT(a.joint_speed.maxCoeff(), 0.0);
+}
+
+// The task-space PD acceleration a_x of the Secondary law alone: qddot = Jx^+ a_x (the position level).
+class PositionOnlyAcceleration final : public Controller {
+ public:
+  PositionOnlyAcceleration(double kp, double kd) : kp_(kp), kd_(kd) {}
+  Order order() const override { return Order::Acceleration; }
+  void compute(const TrackingState& s, const Target& t, Eigen::Ref<Eigen::VectorXd> qddot) override {
+    qddot = test::reference_pinv(s.Jx) * (kp_ * (t.x - s.x) - kd_ * (s.Jx * s.qdot) - s.Jx_dot * s.qdot);
+  }
+
+ private:
+  double kp_, kd_;
+};
+
+// Eq:InvManipAcc with Eq:RefManipAcc as the secondary objective, 20 s on a 6-DoF planar arm (links of 1)
+// moving its tip by 0.1: with the nullspace damping K_d,null = 2 (the default) the position error follows
+// the position-only controller's, the distance decreases and the robot comes to rest; without it (the law
+// as printed) the joint velocities in the nullspace of the position task never settle (and grow until the
+// step fails, at 17.6 s with g++ 12 -O2).
+TEST(AccelerationTracking, SecondaryNullspaceDampingKeepsJointVelocitiesBounded) {
+  const Robot robot = parse_planar_chain("n=6;length=1");
+  test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
+  Eigen::VectorXd q0(6), qd(6);
+  q0 << -1.45334, -0.30106, -0.900143, -0.934927, -1.67113, 0.677586;
+  qd << 0.426411, 0.567771, -1.9405, 2.46969, -0.1854, -2.31456;
+  Reference ref;
+  ref.M.push_back(test::state_at(provider, qd).M);
+  ref.x.push_back(test::state_at(provider, q0).x + Eigen::Vector2d(0.1, 0.0));
+  SimulationSettings sim;
+  sim.dt = 1e-3;
+  sim.steps = 20000;
+  AccelerationSettings cfg;
+  cfg.priority = Priority::Secondary;
+  cfg.stiffness_x = Gain::scalar(25.0);
+  cfg.damping_x = Gain::scalar(10.0);
+  PositionOnlyAcceleration position(25.0, 10.0);
+  const Trajectory base = simulate(provider, position, ref, q0, sim);
+  AccelerationTracking damped(provider.dimensions(), cfg);
+  const Trajectory a = simulate(provider, damped, ref, q0, sim);
+  const int end = sim.steps;
+  std::cout << "K_d,null = 2: max |qdot| " << a.joint_speed.maxCoeff() << ", final " << a.joint_speed(end)
+            << ", distance " << a.distance(0) << " -> " << a.distance(end) << "\n";
+  EXPECT_LT((a.position_error - base.position_error).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT(a.position_error(end), 1e-6);
+  EXPECT_LT(a.distance(end), 0.6 * a.distance(0));
+  EXPECT_LT(a.joint_speed.maxCoeff(), 1.0);
+  EXPECT_LT(a.joint_speed.tail(end / 10).maxCoeff(), 0.02);  // at rest, not oscillating
+  cfg.nullspace_damping = 0.0;
+  AccelerationTracking undamped(provider.dimensions(), cfg);
+  sim.steps = 16000;
+  const Trajectory b = simulate(provider, undamped, ref, q0, sim);
+  std::cout << "K_d,null = 0: joint speed over the last 4 s between " << b.joint_speed.tail(4000).minCoeff()
+            << " and " << b.joint_speed.tail(4000).maxCoeff() << "\n";
+  EXPECT_GT(b.joint_speed.tail(4000).maxCoeff(), 50.0 * a.joint_speed.tail(end / 10).maxCoeff());
+}
+
+TEST(AccelerationTracking, RejectsANegativeNullspaceDamping) {
+  AccelerationSettings cfg;
+  cfg.priority = Priority::Secondary;
+  cfg.nullspace_damping = -1.0;
+  EXPECT_THROW(AccelerationTracking(Dimensions{4, 2, 2}, cfg), InvalidInput);
 }
 
 TEST(AccelerationTracking, RequiresTheDerivatives) {

@@ -28,21 +28,28 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
   std::vector<ManipulabilityTracking> tracking;
   std::vector<GradientTracking> gradient;
   std::vector<AccelerationTracking> acceleration;
-  // Formulation::CholeskyJacobian and Objective::SteinDivergence are left out: spd::cholesky_derivative,
-  // spd::stein_divergence and spd::stein_gradient allocate (a temporary behind a MatrixRef), an spd issue.
-  for (Formulation f : {Formulation::Geometric, Formulation::Euclidean, Formulation::Cholesky})
-    for (Priority p : {Priority::Main, Priority::Secondary}) {
+  for (Formulation f : {Formulation::Geometric, Formulation::Euclidean, Formulation::Cholesky,
+                        Formulation::CholeskyJacobian}) {
+    for (bool posture : {false, true}) {  // Priority::Main, with and without a posture objective
       TrackingSettings cfg;
       cfg.formulation = f;
-      cfg.priority = p;
       cfg.gain_M = Gain::full(Eigen::MatrixXd::Identity(dims.mandel(), dims.mandel()));
-      if (p == Priority::Main) {
+      if (posture) {
         cfg.posture = Eigen::VectorXd::Zero(dims.joints);
         cfg.posture_gain = Eigen::VectorXd::Ones(dims.joints);
       }
       tracking.emplace_back(dims, cfg);
     }
-  for (Objective o : {Objective::Volume, Objective::LogVolume, Objective::CompatibilityIndex})
+    for (NullspaceLaw law : {NullspaceLaw::Projected, NullspaceLaw::TaskPriority}) {
+      TrackingSettings cfg;
+      cfg.formulation = f;
+      cfg.priority = Priority::Secondary;
+      cfg.nullspace = law;
+      tracking.emplace_back(dims, cfg);
+    }
+  }
+  for (Objective o :
+       {Objective::SteinDivergence, Objective::Volume, Objective::LogVolume, Objective::CompatibilityIndex})
     for (Priority p : {Priority::Main, Priority::Secondary}) {
       GradientSettings cfg;
       cfg.objective = o;

@@ -3,6 +3,7 @@
 // controllers are checked against.
 
 #include <Eigen/QR>
+#include <Eigen/SVD>
 #include <random>
 #include <string>
 
@@ -19,6 +20,15 @@ inline std::string control_robot_path(const std::string& file) {
 /// Moore-Penrose pseudo-inverse by complete orthogonal decomposition (independent of PseudoInverse).
 inline Eigen::MatrixXd reference_pinv(const Eigen::MatrixXd& j) {
   return Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(j).pseudoInverse();
+}
+
+/// Moore-Penrose pseudo-inverse of a matrix of known rank: the largest `rank` singular values inverted, the
+/// others taken as zeros (by SVD; for J N, whose structural zeros are rounding-level, not exact).
+inline Eigen::MatrixXd reference_pinv(const Eigen::MatrixXd& j, int rank) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(svd.singularValues().size());
+  inv.head(rank) = svd.singularValues().head(rank).cwiseInverse();
+  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
 /// Random configuration in [-pi, pi]^n.

@@ -13,7 +13,9 @@
 #include "manip/control/simulation.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
+#include "manip/spd/cholesky.hpp"
 #include "manip/spd/geometry.hpp"
+#include "manip/spd/mandel.hpp"
 #include "manip/spd/stein.hpp"
 #include "random_spd.hpp"
 #include "test_support.hpp"
@@ -128,6 +130,51 @@ TEST(ManipulabilityTracking, EachFormulationMatchesItsEquation) {
             << "seed " << seed << " formulation " << static_cast<int>(cs.f) << " priority "
             << static_cast<int>(p);
       }
+    }
+  }
+}
+
+// NullspaceLaw::TaskPriority: qdot = Jx^+ K_x e_x + N (J N)^+ K_M e, N = I - Jx^+ Jx, for every formulation;
+// with 5 joints and 2 task rows J N (3 x 5) has rank 3 = D~, with 4 joints rank 2 < D~ = 3.
+TEST(ManipulabilityTracking, TaskPriorityLawMatchesItsEquation) {
+  for (int joints : {5, 4}) {
+    Synthetic sy(9);
+    if (joints == 4) {
+      const Robot robot = parse_planar_chain("n=4;length=1");
+      test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
+      sy.dims = provider.dimensions();
+      sy.state = test::state_at(provider, Eigen::Vector4d(0.3, 0.8, -0.6, 1.1));
+      sy.target.M = test::state_at(provider, Eigen::Vector4d(-0.2, 1.3, 0.4, -0.7)).M;
+      sy.target.x = sy.state.x + Eigen::Vector2d(0.1, -0.05);
+    }
+    const Eigen::MatrixXd px = test::reference_pinv(sy.state.Jx);
+    const Eigen::MatrixXd null = Eigen::MatrixXd::Identity(joints, joints) - px * sy.state.Jx;
+    const Eigen::VectorXd ex = 2.0 * (sy.target.x - sy.state.x);
+    for (Formulation f : {Formulation::Geometric, Formulation::Euclidean, Formulation::Cholesky,
+                          Formulation::CholeskyJacobian}) {
+      TrackingSettings cfg = settings(f, Priority::Secondary);
+      cfg.gain_M = Gain::scalar(1.5);
+      cfg.gain_x = Gain::scalar(2.0);
+      ManipulabilityTracking projected(sy.dims, cfg);
+      cfg.nullspace = NullspaceLaw::TaskPriority;
+      ManipulabilityTracking priority(sy.dims, cfg);
+      Eigen::VectorXd a(joints), b(joints);
+      projected.compute(sy.state, sy.target, a);
+      priority.compute(sy.state, sy.target, b);
+      // The formulation's Jacobian: Jm, or the Cholesky-factor Jacobian through spd::cholesky_derivative.
+      Eigen::MatrixXd j = sy.state.Jm;
+      if (f == Formulation::CholeskyJacobian) {
+        for (int k = 0; k < joints; ++k) {
+          const SymMatrix dm = mandel::mat(sy.state.Jm.col(k));
+          j.col(k) = spd::cholesky_vec(spd::cholesky_derivative(spd::cholesky(sy.state.M), dm));
+        }
+      }
+      const Eigen::VectorXd ke = 1.5 * Eigen::VectorXd(projected.error());
+      const Eigen::VectorXd expected = px * ex + null * (test::reference_pinv(j * null, joints - 2) * ke);
+      EXPECT_LT((b - expected).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + expected.norm()))
+          << joints << " joints, formulation " << static_cast<int>(f);
+      EXPECT_LT((sy.state.Jx * b - ex).norm(), 1e-9 * (1.0 + ex.norm()));  // the position task is kept
+      EXPECT_EQ(priority.error(), projected.error());
     }
   }
 }
@@ -316,27 +363,46 @@ class PositionOnly final : public Controller {
 // nullspace variant's position error follows the position-only controller's (up to the Euler step).
 // (The projected minimum-norm manipulability velocity is not a descent direction of the distance in
 // general, so only the position is compared.)
-TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
-  const Robot robot = parse_planar_chain("n=6;length=1");
-  test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
-  Eigen::VectorXd q0(6), qd(6);
-  q0 << 0.4, 0.6, -0.8, 0.9, 0.3, -0.5;
-  qd << 0.2, 0.9, -0.4, 0.6, 0.5, -0.2;
+// The nullspace scenario: a 6-DoF planar arm (links of 1) moves its tip by (0.3, -0.2) with K_x = 5 while
+// tracking the ellipsoid of another configuration, 1.5 s at dt = 1 ms.
+struct NullspaceCase {
+  Robot robot = parse_planar_chain("n=6;length=1");
+  test::VelocityEllipsoidProvider provider{robot, "ee", {0, 1}, {0, 1}};
+  Eigen::VectorXd q0 = (Eigen::VectorXd(6) << 0.4, 0.6, -0.8, 0.9, 0.3, -0.5).finished();
   Reference ref;
-  ref.M.push_back(test::state_at(provider, qd).M);
-  ref.x.push_back(test::state_at(provider, q0).x + Eigen::Vector2d(0.3, -0.2));
   SimulationSettings sim;
-  sim.dt = 1e-3;
-  sim.steps = 1500;
+  NullspaceCase() {
+    const Eigen::VectorXd qd = (Eigen::VectorXd(6) << 0.2, 0.9, -0.4, 0.6, 0.5, -0.2).finished();
+    ref.M.push_back(test::state_at(provider, qd).M);
+    ref.x.push_back(test::state_at(provider, q0).x + Eigen::Vector2d(0.3, -0.2));
+    sim.dt = 1e-3;
+    sim.steps = 1500;
+  }
+  Trajectory run(Controller& c) { return simulate(provider, c, ref, q0, sim); }
+  static TrackingSettings secondary(Formulation f, NullspaceLaw law) {
+    TrackingSettings cfg;
+    cfg.formulation = f;
+    cfg.priority = Priority::Secondary;
+    cfg.nullspace = law;
+    cfg.gain_x = Gain::scalar(5.0);
+    return cfg;
+  }
+};
+
+TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
+  NullspaceCase nc;
+  test::VelocityEllipsoidProvider& provider = nc.provider;
+  const Reference& ref = nc.ref;
+  const SimulationSettings& sim = nc.sim;
   PositionOnly position(5.0);
-  const Trajectory base = simulate(provider, position, ref, q0, sim);
+  const Trajectory base = nc.run(position);
   ASSERT_LT(base.position_error(sim.steps), 1e-2 * base.position_error(0));
   // At every sample of its own run, the task velocity Jx qdot equals the position controller's K_x e (the
   // exact statement); in closed loop the error follows the position-only run up to the Euler drift of the
   // nullspace motion (joint speeds reach 40 rad/s for the geometric variant here): within 0.1 for a reach
   // of 6, where an unprojected manipulability term moves the tip by O(1).
   const auto check = [&](Controller& c, const char* name, bool closed_loop) {
-    const Trajectory tr = simulate(provider, c, ref, q0, sim);
+    const Trajectory tr = nc.run(c);
     for (int i = 0; i <= sim.steps; i += 50) {
       const TrackingState s = test::state_at(provider, tr.q.col(i));
       Target t;
@@ -355,14 +421,14 @@ TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
   };
   for (Formulation f : {Formulation::Geometric, Formulation::Euclidean, Formulation::Cholesky,
                         Formulation::CholeskyJacobian}) {
-    TrackingSettings cfg;
-    cfg.formulation = f;
-    cfg.priority = Priority::Secondary;
-    cfg.gain_x = Gain::scalar(5.0);
-    ManipulabilityTracking c(provider.dimensions(), cfg);
+    ManipulabilityTracking c(provider.dimensions(), NullspaceCase::secondary(f, NullspaceLaw::Projected));
     // The Euclidean and Cholesky baselines reach 140-170 rad/s here (the paper's "sudden changes"):
     // their Euler steps drift more, so only the per-sample property is asserted for them.
     check(c, "tracking", f == Formulation::Geometric);
+    // The task-priority law asks the nullspace for all of K_M e: J N is poorly conditioned here and it
+    // reaches 890 rad/s (the Euler steps then move the tip), so only the per-sample property holds.
+    ManipulabilityTracking p(provider.dimensions(), NullspaceCase::secondary(f, NullspaceLaw::TaskPriority));
+    check(p, "task priority", false);
   }
   GradientSettings g;
   g.gain_x = Gain::scalar(5.0);
@@ -370,28 +436,66 @@ TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
   check(stein, "stein gradient", true);
 }
 
+// A 4-DoF planar arm tracking the ellipsoid of configuration qd for 5 s at dt = 10 ms; the redundancy
+// resolution holds the initial tip position with K_x = 10 (the setting of Tab:TrackingDistances).
+struct HoldTipCase {
+  Robot robot;
+  test::VelocityEllipsoidProvider provider;
+  Reference ref;
+  SimulationSettings sim;
+  HoldTipCase(const char* model, const Eigen::Vector4d& qd)
+      : robot(parse_planar_chain(model)), provider(robot, "ee", {0, 1}, {0, 1}) {
+    ref.M.push_back(test::state_at(provider, qd).M);
+    sim.dt = 1e-2;
+    sim.steps = 500;
+    sim.hold_initial_position = true;
+  }
+  Trajectory run(Controller& c, const Eigen::Vector4d& q0) { return simulate(provider, c, ref, q0, sim); }
+  static TrackingSettings redundancy(NullspaceLaw law) {
+    TrackingSettings cfg;
+    cfg.priority = Priority::Secondary;
+    cfg.nullspace = law;
+    cfg.gain_x = Gain::scalar(10.0);
+    return cfg;
+  }
+};
+
+// NullspaceLaw::TaskPriority against the paper's law on a 4-DoF planar arm (links of 1) holding its tip:
+// the paper's law drives the manipulability Jacobian into a singularity (sigma_min(Jm) falls from 0.44 to
+// 1e-4), where J^+ amplifies e up to the damping's bound, and stalls at d = 1.60; the task-priority law
+// keeps Jm well conditioned, moves slower and ends closer. (On other configurations it is the other way
+// round: asking the nullspace for all of K_M e, the task-priority law is usually the faster one.)
+TEST(Nullspace, TaskPriorityLawAvoidsTheSpeedsOfThePapersLawNearAManipulabilitySingularity) {
+  HoldTipCase hc("n=4;length=1", Eigen::Vector4d(-0.346507, 1.39195, 1.51379, 0.0907627));
+  const Eigen::Vector4d q0(-0.213976, 2.19564, 1.07985, -2.036);
+  ManipulabilityTracking paper(hc.provider.dimensions(), HoldTipCase::redundancy(NullspaceLaw::Projected));
+  ManipulabilityTracking priority(hc.provider.dimensions(),
+                                  HoldTipCase::redundancy(NullspaceLaw::TaskPriority));
+  const Trajectory a = hc.run(paper, q0), b = hc.run(priority, q0);
+  const int end = hc.sim.steps;
+  std::cout << "paper's law: max |qdot| " << a.joint_speed.maxCoeff() << " rad/s, d " << a.distance(0)
+            << " -> " << a.distance(end) << ", max position error " << a.position_error.maxCoeff()
+            << "; task priority: " << b.joint_speed.maxCoeff() << " rad/s, d -> " << b.distance(end) << ", "
+            << b.position_error.maxCoeff() << "\n";
+  EXPECT_LT(b.position_error.maxCoeff(), 0.005);  // links of 1: a reach of 4
+  EXPECT_LT(b.position_error(end), 1e-6);
+  EXPECT_LT(b.distance(end), 0.4 * b.distance(0));
+  EXPECT_LT(b.distance(end), 0.5 * a.distance(end));
+  EXPECT_LT(b.joint_speed.maxCoeff(), 0.5 * a.joint_speed.maxCoeff());
+}
+
 // Table Tab:TrackingDistances shape on the 4-DoF planar arm (links of length 4; the paper does not give its
 // configurations): the main task reaches a much smaller distance than the redundancy resolution, which keeps
 // the tip still.
 TEST(Tracking, PaperTableShapeMainTaskVersusRedundancyResolution) {
-  const Robot robot = parse_planar_chain("n=4;length=4");
-  test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
-  const Eigen::Vector4d q0(M_PI / 2, -M_PI / 6, -M_PI / 4, -M_PI / 4),
-      qd(-M_PI / 6, M_PI / 3, M_PI / 2, -M_PI / 2);
-  Reference ref;
-  ref.M.push_back(test::state_at(provider, qd).M);
-  SimulationSettings sim;
-  sim.dt = 1e-2;
-  sim.steps = 500;
-  sim.hold_initial_position = true;
-  TrackingSettings main_cfg;
-  ManipulabilityTracking main_task(provider.dimensions(), main_cfg);
-  TrackingSettings sec_cfg;
-  sec_cfg.priority = Priority::Secondary;
-  sec_cfg.gain_x = Gain::scalar(10.0);
-  ManipulabilityTracking redundancy(provider.dimensions(), sec_cfg);
-  const Trajectory a = simulate(provider, main_task, ref, q0, sim);
-  const Trajectory b = simulate(provider, redundancy, ref, q0, sim);
+  HoldTipCase hc("n=4;length=4", Eigen::Vector4d(-M_PI / 6, M_PI / 3, M_PI / 2, -M_PI / 2));
+  const Eigen::Vector4d q0(M_PI / 2, -M_PI / 6, -M_PI / 4, -M_PI / 4);
+  const SimulationSettings& sim = hc.sim;
+  ManipulabilityTracking main_task(hc.provider.dimensions(), TrackingSettings{});
+  ManipulabilityTracking redundancy(hc.provider.dimensions(),
+                                    HoldTipCase::redundancy(NullspaceLaw::Projected));
+  const Trajectory a = hc.run(main_task, q0);
+  const Trajectory b = hc.run(redundancy, q0);
   std::cout << "main task " << a.distance(0) << " -> " << a.distance(sim.steps) << ", redundancy resolution "
             << b.distance(0) << " -> " << b.distance(sim.steps) << "\n";
   EXPECT_LT(a.distance(sim.steps), 0.05 * a.distance(0));

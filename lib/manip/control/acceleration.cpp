@@ -1,10 +1,10 @@
 #include "manip/control/acceleration.hpp"
 
+#include <cmath>
 #include <string>
 #include <utility>
 
 #include "manip/error.hpp"
-#include "manip/spd/geometry.hpp"
 #include "manip/spd/mandel.hpp"
 
 namespace manip::control {
@@ -24,19 +24,17 @@ AccelerationTracking::AccelerationTracking(const Dimensions& dims, AccelerationS
   validate(settings_.damping);
   if (settings_.priority == Priority::Secondary && dims.task_rows == 0)
     throw InvalidInput("acceleration tracking: Priority::Secondary needs a position task (task rows > 0)");
+  if (!std::isfinite(settings_.nullspace_damping) || settings_.nullspace_damping < 0.0)
+    throw InvalidInput("acceleration tracking: expected a finite nullspace damping >= 0");
 }
 
 void AccelerationTracking::compute(const TrackingState& state, const Target& target,
                                    Eigen::Ref<Eigen::VectorXd> qddot) {
-  require_valid(state, true);
-  const int d = dims_.dim, n = dims_.joints, r = dims_.task_rows;
-  if (qddot.size() != n) throw InvalidInput("controller: expected a command of size " + std::to_string(n));
-  if (target.M.rows() != d || target.M.cols() != d)
-    throw InvalidInput("target: expected a desired ellipsoid of size " + std::to_string(d) + " x " +
-                       std::to_string(d));
-  spd::require_spd(target.M, "desired manipulability ellipsoid");
+  require_consistent(state, true);
+  const int d = dims_.dim, r = dims_.task_rows;
+  require_command(qddot, dims_.joints);
   // Eq:RefManipAcc: K_p vec(Log_M(M_hat)) + K_d vec(Mdot_hat - Mdot).
-  const SymMatrix log = spd::log(state.M, target.M);
+  const SymMatrix log = tracking_error(state, target);
   work_ = mandel::vec(log);
   settings_.stiffness_M.apply(work_, reference_);
   work_.setZero();
@@ -78,6 +76,7 @@ void AccelerationTracking::compute(const TrackingState& state, const Target& tar
     }
     ax_.noalias() -= state.Jx_dot * state.qdot;
     pinv_x_.compute(state.Jx, settings_.damping);
+    a_ -= settings_.nullspace_damping * state.qdot;
     project_nullspace(state.Jx, pinv_x_, a_, tx_);
     qddot.noalias() = pinv_x_.matrix() * ax_;
     qddot += a_;

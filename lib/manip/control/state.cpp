@@ -25,7 +25,7 @@ TrackingState::TrackingState(const Dimensions& d) : dims(d) {
   Jx_dot = Eigen::MatrixXd::Zero(r, n);
 }
 
-void require_valid(const TrackingState& s, bool derivatives) {
+void require_consistent(const TrackingState& s, bool derivatives) {
   const int n = s.dims.joints, m = s.dims.mandel(), r = s.dims.task_rows, d = s.dims.dim;
   const bool shapes =
       s.q.size() == n && s.qdot.size() == n && s.M.rows() == d && s.M.cols() == d && s.Jm.rows() == m &&
@@ -36,7 +36,42 @@ void require_valid(const TrackingState& s, bool derivatives) {
   const bool finite = s.q.allFinite() && s.qdot.allFinite() && s.Jm.allFinite() && s.x.allFinite() &&
                       s.Jx.allFinite() && (!derivatives || (s.Jm_dot.allFinite() && s.Jx_dot.allFinite()));
   if (!finite) throw InvalidInput("tracking state: non-finite entries");
+}
+
+void require_valid(const TrackingState& s, bool derivatives) {
+  require_consistent(s, derivatives);
   spd::require_spd(s.M, "current manipulability ellipsoid");
+}
+
+namespace {
+
+void require_desired_size(const Target& target, int dim) {
+  if (target.M.rows() != dim || target.M.cols() != dim)
+    throw InvalidInput("target: expected a desired ellipsoid of size " + std::to_string(dim) + " x " +
+                       std::to_string(dim));
+}
+
+}  // namespace
+
+void require_desired_ellipsoid(const Target& target, int dim) {
+  require_desired_size(target, dim);
+  spd::require_spd(target.M, "desired manipulability ellipsoid");
+}
+
+void require_command(const Eigen::Ref<const Eigen::VectorXd>& command, int joints) {
+  if (command.size() != joints)
+    throw InvalidInput("controller: expected a command of size " + std::to_string(joints));
+}
+
+SymMatrix tracking_error(const TrackingState& s, const Target& target) {
+  require_desired_size(target, s.dims.dim);
+  try {
+    return spd::log(s.M, target.M);
+  } catch (const InvalidInput&) {
+    spd::require_spd(s.M, "current manipulability ellipsoid");
+    require_desired_ellipsoid(target, s.dims.dim);
+    throw;
+  }
 }
 
 void position_command(const TrackingState& state, const Target& target, const Gain& gain,

@@ -42,8 +42,11 @@ struct TrackingState {
   Eigen::MatrixXd Jx_dot;  ///< its time derivative, r x n (acceleration controllers only)
 };
 
-/// Throws InvalidInput unless every buffer of s has the sizes of s.dims and M is SPD; finite entries
-/// are checked too. Called by every controller on entry.
+/// Throws InvalidInput unless every buffer of s has the sizes of s.dims and finite entries (Jm_dot and
+/// Jx_dot only when derivatives is true).
+void require_consistent(const TrackingState& s, bool derivatives);
+/// require_consistent, and M is SPD. Called by every controller on entry (those that start with
+/// tracking_error, which validates M itself, call require_consistent).
 void require_valid(const TrackingState& s, bool derivatives);
 
 /// What to reach at one step. An empty member (size 0) is absent.
@@ -56,6 +59,16 @@ struct Target {
   Eigen::VectorXd direction;     ///< unit direction, D (compatibility index only)
   const Gain* gain_M = nullptr;  ///< overrides the controller's K_M for this step (precision gain)
 };
+
+/// Throws InvalidInput unless target.M is a D x D SPD matrix.
+void require_desired_ellipsoid(const Target& target, int dim);
+/// Throws InvalidInput unless a command has n = joints entries.
+void require_command(const Eigen::Ref<const Eigen::VectorXd>& command, int joints);
+
+/// The tracking error Log_M(M_hat) (GUIDE section 4) of s.M and target.M. Throws InvalidInput if
+/// target.M is not D x D, or naming the current or the desired ellipsoid if it is not SPD (spd::log's
+/// checks, so that the step does not factorise either ellipsoid twice).
+SymMatrix tracking_error(const TrackingState& s, const Target& target);
 
 /// Fills a TrackingState from q (and qdot) for a robot, tip and manipulability type; the adapter from the
 /// kinematics and manipulability workspaces. update() must allocate nothing.

@@ -1,6 +1,7 @@
 #include "manip/control/velocity.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -9,25 +10,21 @@
 #include "manip/spd/cholesky.hpp"
 #include "manip/spd/geometry.hpp"
 #include "manip/spd/mandel.hpp"
-#include "manip/spd/stein.hpp"
 
 namespace manip::control {
 namespace {
 
-void require_target_M(const Target& target, int dim) {
-  if (target.M.rows() != dim || target.M.cols() != dim)
-    throw InvalidInput("target: expected a desired ellipsoid of size " + std::to_string(dim) + " x " +
-                       std::to_string(dim));
-  spd::require_spd(target.M, "desired manipulability ellipsoid");
-}
-
-void require_command(Eigen::Ref<Eigen::VectorXd> command, int joints) {
-  if (command.size() != joints)
-    throw InvalidInput("controller: expected a command of size " + std::to_string(joints));
-}
-
 void require_finite(const Eigen::Ref<const Eigen::VectorXd>& command) {
   if (!command.allFinite()) throw ComputationError("controller: the command is not finite");
+}
+
+double log_det(const Eigen::LLT<SymMatrix>& llt) {
+  return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+}
+
+// Rank of J N: N projects onto the (n - r)-dimensional nullspace of the position task.
+int nullspace_rank(const Dimensions& dims) {
+  return std::min(std::min(dims.mandel(), dims.joints), std::max(dims.joints - dims.task_rows, 0));
 }
 
 }  // namespace
@@ -37,13 +34,21 @@ ManipulabilityTracking::ManipulabilityTracking(const Dimensions& dims, TrackingS
       dims_(dims),
       pinv_m_(dims.mandel(), dims.joints),
       pinv_x_(settings_.priority == Priority::Secondary ? dims.task_rows : 0, dims.joints),
+      pinv_jn_(dims.mandel(), dims.joints, nullspace_rank(dims)),
       jac_(Eigen::MatrixXd::Zero(dims.mandel(), dims.joints)),
+      null_(Eigen::MatrixXd::Zero(dims.joints, dims.joints)),
+      jn_(jac_),
       error_(MandelVector::Zero(dims.mandel())),
       scaled_(MandelVector::Zero(dims.mandel())),
+      scratch_(MandelVector::Zero(dims.mandel())),
       v_(Eigen::VectorXd::Zero(dims.joints)),
-      w_(Eigen::VectorXd::Zero(dims.mandel())),
+      w_(Eigen::VectorXd::Zero(dims.joints)),
       ex_(Eigen::VectorXd::Zero(dims.task_rows)),
-      tx_(Eigen::VectorXd::Zero(dims.task_rows)) {
+      tx_(Eigen::VectorXd::Zero(dims.task_rows)),
+      llt_(SymMatrix::Identity(dims.dim, dims.dim)),  // factorised: copies never read an unset info
+      l_(SymMatrix::Zero(dims.dim, dims.dim)),
+      dl_(l_),
+      x_(l_) {
   validate(settings_.damping);
   const TrackingSettings& s = settings_;
   if (s.priority == Priority::Secondary && dims.task_rows == 0)
@@ -58,60 +63,87 @@ ManipulabilityTracking::ManipulabilityTracking(const Dimensions& dims, TrackingS
   }
 }
 
+void ManipulabilityTracking::cholesky_jacobian_terms(const TrackingState& state, const Target& target) {
+  // dL_k = L Phi(L^-1 dM_k L^-T), Phi = lower triangle with halved diagonal (spd::cholesky_derivative),
+  // here on preallocated fixed-size buffers.
+  llt_.compute(state.M);
+  l_ = llt_.matrixL();
+  dl_ = spd::cholesky(target.M) - l_;
+  error_ = spd::cholesky_vec(dl_);
+  for (int k = 0; k < dims_.joints; ++k) {
+    x_ = mandel::mat(state.Jm.col(k));
+    llt_.matrixL().solveInPlace(x_);  // L^-1 dM
+    x_.transposeInPlace();
+    llt_.matrixL().solveInPlace(x_);  // L^-1 dM L^-T
+    x_.triangularView<Eigen::StrictlyUpper>().setZero();
+    x_.diagonal() *= 0.5;
+    dl_.noalias() = l_ * x_;
+    jac_.col(k) = spd::cholesky_vec(dl_);
+  }
+}
+
 void ManipulabilityTracking::compute(const TrackingState& state, const Target& target,
                                      Eigen::Ref<Eigen::VectorXd> qdot) {
-  require_valid(state, false);
-  require_target_M(target, dims_.dim);
   require_command(qdot, dims_.joints);
+  const Eigen::MatrixXd* jac = &state.Jm;
+  if (settings_.formulation == Formulation::Geometric) {
+    require_consistent(state, false);
+    const SymMatrix log = tracking_error(state, target);
+    error_ = mandel::vec(log);
+  } else {
+    require_valid(state, false);
+    require_desired_ellipsoid(target, dims_.dim);
+  }
   switch (settings_.formulation) {
-    case Formulation::Geometric: {
-      const SymMatrix log = spd::log(state.M, target.M);
-      error_ = mandel::vec(log);
-      jac_ = state.Jm;
+    case Formulation::Geometric:
       break;
-    }
     case Formulation::Euclidean: {
       const SymMatrix diff = target.M - state.M;
       error_ = mandel::vec(diff);
-      jac_ = state.Jm;
       break;
     }
     case Formulation::Cholesky: {
       const SymMatrix dl = spd::cholesky(target.M) - spd::cholesky(state.M);
       const SymMatrix dl2 = dl * dl.transpose();
       error_ = mandel::vec(dl2);
-      jac_ = state.Jm;
       break;
     }
-    case Formulation::CholeskyJacobian: {
-      const SymMatrix l = spd::cholesky(state.M);
-      const SymMatrix dl = spd::cholesky(target.M) - l;
-      error_ = spd::cholesky_vec(dl);
-      for (int k = 0; k < dims_.joints; ++k) {
-        const SymMatrix dm = mandel::mat(state.Jm.col(k));
-        const SymMatrix dlk = spd::cholesky_derivative(l, dm);
-        jac_.col(k) = spd::cholesky_vec(dlk);
-      }
+    case Formulation::CholeskyJacobian:
+      cholesky_jacobian_terms(state, target);
+      jac = &jac_;
       break;
-    }
   }
   const Gain& gain = target.gain_M != nullptr ? *target.gain_M : settings_.gain_M;
   gain.apply(error_, scaled_);
-  pinv_m_.compute(jac_, settings_.damping);
-  v_.noalias() = pinv_m_.matrix() * scaled_;
+  const Damping& damping = settings_.damping;
   if (settings_.priority == Priority::Main) {
-    qdot = v_;
-    if (settings_.posture.size() > 0) {
+    if (settings_.posture.size() == 0) {
+      pinv_m_.solve(*jac, damping, scaled_, qdot);
+    } else {
+      pinv_m_.compute(*jac, damping);
+      qdot.noalias() = pinv_m_.matrix() * scaled_;
       v_ = settings_.posture_gain.cwiseProduct(settings_.posture - state.q);
-      project_nullspace(jac_, pinv_m_, v_, w_);
+      project_nullspace(*jac, pinv_m_, v_, scratch_);
       qdot += v_;
     }
   } else {
     position_command(state, target, settings_.gain_x, ex_, tx_);
-    pinv_x_.compute(state.Jx, settings_.damping);
-    project_nullspace(state.Jx, pinv_x_, v_, tx_);
-    qdot.noalias() = pinv_x_.matrix() * ex_;
-    qdot += v_;
+    if (settings_.nullspace == NullspaceLaw::Projected) {
+      // Jx^+ ex + (I - Jx^+ Jx) v = v + Jx^+ (ex - Jx v), v = J^+ K_M e: two solves, no J^+ formed.
+      pinv_m_.solve(*jac, damping, scaled_, v_);
+      tx_ = ex_;
+      tx_.noalias() -= state.Jx * v_;
+      pinv_x_.solve(state.Jx, damping, tx_, qdot);
+      qdot += v_;
+    } else {
+      pinv_x_.compute(state.Jx, damping);
+      null_.setIdentity();
+      null_.noalias() -= pinv_x_.matrix() * state.Jx;
+      jn_.noalias() = *jac * null_;
+      pinv_jn_.solve(jn_, damping, scaled_, w_);
+      qdot.noalias() = pinv_x_.matrix() * ex_;
+      qdot.noalias() += null_ * w_;
+    }
   }
   require_finite(qdot);
 }
@@ -122,7 +154,12 @@ GradientTracking::GradientTracking(const Dimensions& dims, GradientSettings sett
       pinv_x_(settings_.priority == Priority::Secondary ? dims.task_rows : 0, dims.joints),
       grad_(Eigen::VectorXd::Zero(dims.joints)),
       ex_(Eigen::VectorXd::Zero(dims.task_rows)),
-      tx_(Eigen::VectorXd::Zero(dims.task_rows)) {
+      tx_(Eigen::VectorXd::Zero(dims.task_rows)),
+      llt_m_(SymMatrix::Identity(dims.dim, dims.dim)),  // factorised: copies never read an unset info
+      llt_hat_(llt_m_),
+      llt_mid_(llt_m_),
+      inv_(SymMatrix::Zero(dims.dim, dims.dim)),
+      inv_mid_(inv_) {
   validate(settings_.damping);
   if (!std::isfinite(settings_.alpha) || !(settings_.alpha > 0.0))
     throw InvalidInput("gradient tracking: expected a finite alpha > 0");
@@ -136,22 +173,33 @@ void GradientTracking::compute(const TrackingState& state, const Target& target,
   require_command(qdot, dims_.joints);
   const int d = dims_.dim;
   double sign = 1.0;
-  MandelVector dobj;  // vec(dObjective/dM)
+  MandelVector dobj;        // vec(dObjective/dM)
+  llt_m_.compute(state.M);  // SPD: require_valid
   switch (settings_.objective) {
     case Objective::SteinDivergence: {
-      require_target_M(target, d);
-      value_ = spd::stein_divergence(target.M, state.M);
-      const SymMatrix g = spd::stein_gradient(state.M, target.M);  // S is symmetric in its arguments
-      dobj = mandel::vec(g);
+      // Eq:SteinDiv, S(M_hat, M) = log det((M_hat + M) / 2) - (log det M_hat + log det M) / 2, and its
+      // gradient in M, ((M + M_hat) / 2)^-1 / 2 - M^-1 / 2 (vec takes the symmetric part).
+      require_desired_ellipsoid(target, d);
+      llt_hat_.compute(target.M);
+      inv_mid_ = 0.5 * (state.M + target.M);
+      llt_mid_.compute(inv_mid_);
+      value_ = log_det(llt_mid_) - 0.5 * (log_det(llt_hat_) + log_det(llt_m_));
+      inv_.setIdentity();
+      llt_m_.solveInPlace(inv_);
+      inv_mid_.setIdentity();
+      llt_mid_.solveInPlace(inv_mid_);
+      inv_mid_ -= inv_;
+      dobj = mandel::vec(inv_mid_);
+      dobj *= 0.5;
       sign = -1.0;
       break;
     }
     case Objective::Volume:
     case Objective::LogVolume: {
-      const Eigen::LLT<SymMatrix> llt(state.M);
-      const SymMatrix inv = llt.solve(SymMatrix::Identity(d, d));
-      const double logdet = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
-      dobj = mandel::vec(inv);
+      inv_.setIdentity();
+      llt_m_.solveInPlace(inv_);
+      const double logdet = log_det(llt_m_);
+      dobj = mandel::vec(inv_);
       if (settings_.objective == Objective::Volume) {
         value_ = std::exp(0.5 * logdet);
         dobj *= 0.5 * value_;  // d sqrt(det M) = sqrt(det M) / 2 tr(M^-1 dM)
@@ -165,7 +213,7 @@ void GradientTracking::compute(const TrackingState& state, const Target& target,
         throw InvalidInput("target: expected a finite non-zero direction of size " + std::to_string(d));
       using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSpdDim, 1>;
       const Vec u = target.direction / target.direction.norm();
-      const Vec w = Eigen::LLT<SymMatrix>(state.M).solve(u);  // M^-1 u
+      const Vec w = llt_m_.solve(u);  // M^-1 u
       const double s = u.dot(w);
       value_ = 1.0 / std::sqrt(s);
       const SymMatrix ww = w * w.transpose();

@@ -2,6 +2,7 @@
 // Velocity-based manipulability tracking (paper, "Tracking Manipulability Ellipsoids" and "Importance of
 // geometry-awareness / Tracking"). Conventions of state.hpp; pseudo-inverses follow pseudo_inverse.hpp.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "manip/control/gain.hpp"
@@ -23,11 +24,26 @@ enum class Formulation {
 /// Main: manipulability is the only task. Secondary: it acts in the nullspace of the position task.
 enum class Priority { Main, Secondary };
 
+/// How Priority::Secondary puts the manipulability term into the nullspace N = I - Jx^+ Jx of the position
+/// task.
+enum class NullspaceLaw {
+  /// N J^+ K_M e, the paper's law (Eq:ManipTrackSecTask): the minimum-norm manipulability velocity,
+  /// then projected. Where J is poorly conditioned, J^+ amplifies e along directions that N removes again,
+  /// so the joint speeds can be large.
+  Projected,
+  /// N (J N)^+ K_M e, task priority: the least-squares solution for J qdot = K_M e among the nullspace
+  /// velocities (J N has rank <= n - r; its pseudo-inverse treats the other singular values as structural
+  /// zeros and damps by the rest). The same position task, smaller joint speeds, and J qdot is the part of
+  /// K_M e that the nullspace can produce.
+  TaskPriority
+};
+
 struct TrackingSettings {
   Formulation formulation = Formulation::Geometric;
   Priority priority = Priority::Main;
-  Gain gain_M = Gain::scalar(1.0);  ///< K_M, in the coordinates of the error e (D~)
-  Gain gain_x = Gain::scalar(1.0);  ///< K_x (r), Priority::Secondary
+  Gain gain_M = Gain::scalar(1.0);                   ///< K_M, in the coordinates of the error e (D~)
+  Gain gain_x = Gain::scalar(1.0);                   ///< K_x (r), Priority::Secondary
+  NullspaceLaw nullspace = NullspaceLaw::Projected;  ///< Priority::Secondary
   Damping damping;
   /// Joint-space objective qdot_N = diag(posture_gain) (posture - q), projected into the nullspace of the
   /// manipulability Jacobian (Eq:ManipTrackNullspace); Priority::Main only; empty = none.
@@ -36,8 +52,9 @@ struct TrackingSettings {
 
 /// qdot = J^+ K_M e                                                   (Priority::Main)
 ///      + (I - J^+ J) qdot_N                                          (with a posture objective)
-/// qdot = Jx^+ (K_x (x_hat - x) + xdot_hat) + (I - Jx^+ Jx) J^+ K_M e  (Priority::Secondary)
-/// with e and J chosen by the Formulation.
+/// qdot = Jx^+ (K_x (x_hat - x) + xdot_hat) + N J^+ K_M e              (Priority::Secondary)
+///                                       (or + N (J N)^+ K_M e, NullspaceLaw::TaskPriority)
+/// with e and J chosen by the Formulation and N = I - Jx^+ Jx.
 class ManipulabilityTracking final : public Controller {
  public:
   /// Preallocates for dims; throws InvalidInput on inconsistent settings (posture sizes, Secondary
@@ -49,16 +66,20 @@ class ManipulabilityTracking final : public Controller {
   void compute(const TrackingState& state, const Target& target, Eigen::Ref<Eigen::VectorXd> qdot) override;
 
   const TrackingSettings& settings() const { return settings_; }
-  const MandelVector& error() const { return error_; }      ///< e of the last compute
-  const Eigen::MatrixXd& jacobian() const { return jac_; }  ///< J of the last compute (D~ x n)
+  const MandelVector& error() const { return error_; }  ///< e of the last compute
 
  private:
+  // e and the Jacobian of the Cholesky-Jacobian formulation (Eq:CholJacobianEuclFormulation).
+  void cholesky_jacobian_terms(const TrackingState& state, const Target& target);
+
   TrackingSettings settings_;
   Dimensions dims_;
-  PseudoInverse pinv_m_, pinv_x_;
-  Eigen::MatrixXd jac_;
-  MandelVector error_, scaled_;
+  PseudoInverse pinv_m_, pinv_x_, pinv_jn_;
+  Eigen::MatrixXd jac_, null_, jn_;  // Jchol; N and J N (NullspaceLaw::TaskPriority)
+  MandelVector error_, scaled_, scratch_;
   Eigen::VectorXd v_, w_, ex_, tx_;
+  Eigen::LLT<SymMatrix> llt_;  // of M (Cholesky-Jacobian)
+  SymMatrix l_, dl_, x_;
 };
 
 /// Scalar objectives optimised by gradient steps (baselines of "Comparisons with manipulability-based
@@ -101,6 +122,8 @@ class GradientTracking final : public Controller {
   Dimensions dims_;
   PseudoInverse pinv_x_;
   Eigen::VectorXd grad_, ex_, tx_;
+  Eigen::LLT<SymMatrix> llt_m_, llt_hat_, llt_mid_;  // of M, M_hat and (M + M_hat) / 2
+  SymMatrix inv_, inv_mid_;
   double value_ = 0.0;
 };
 
