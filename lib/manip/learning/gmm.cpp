@@ -64,17 +64,19 @@ double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const Vecto
                               const std::vector<MatrixXd>& covariances, MatrixXd* resp) {
   const Eigen::Index n = tangents.front().cols();
   const int k_count = static_cast<int>(priors.size());
-  MatrixXd logp(n, k_count);
+  MatrixXd logp(k_count, n);  // one column per point, so that log_sum_exp reads it without a copy
+  VectorXd density(n);
   for (int k = 0; k < k_count; ++k) {
     const TangentGaussian g(covariances[k], "component " + str(static_cast<long long>(k)));
-    g.log_densities(tangents[k], logp.col(k));
-    logp.col(k).array() += priors(k) > 0.0 ? std::log(priors(k)) : -std::numeric_limits<double>::infinity();
+    g.log_densities(tangents[k], density);
+    logp.row(k) = density.transpose().array() +
+                  (priors(k) > 0.0 ? std::log(priors(k)) : -std::numeric_limits<double>::infinity());
   }
   double total = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double lse = log_sum_exp(logp.row(i).transpose());
+    const double lse = log_sum_exp(logp.col(i));
     total += lse;
-    if (resp) resp->row(i) = (logp.row(i).array() - lse).exp();
+    if (resp) resp->row(i) = (logp.col(i).array() - lse).exp().transpose();
   }
   return total;
 }
@@ -95,7 +97,8 @@ class Em {
         covs_(k_, MatrixXd::Identity(d_, d_)),
         priors_(VectorXd::Constant(k_, 1.0 / k_)),
         tangents_(k_, MatrixXd(d_, n_)),
-        resp_(n_, k_) {}
+        resp_(n_, k_),
+        old_tangents_(d_, n_) {}
 
   // K contiguous groups of equal size after sorting by the first coordinate.
   void init_time_bins() {
@@ -140,7 +143,7 @@ class Em {
         const VectorXd w = one_hot(labels, k);
         if (w.sum() == 0.0) continue;
         compute_tangents(m_, means_[k], x_, tangents_[k]);
-        iterate_mean(k, w, w.sum());
+        iterate_mean(k, w, w.sum(), kInitMeanIterations, tangents_[k]);
       }
       std::vector<int> next = nearest();
       if (next == labels) break;
@@ -152,25 +155,29 @@ class Em {
   // E-step (Eq:SPD_Estep): responsibilities and the log-likelihood of the current parameters.
   double e_step() { return mixture_log_likelihood(tangents_, priors_, covs_, &resp_); }
 
-  // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step. The iterated mean is the weighted
-  // Karcher mean, which maximises the expected log-density Q only for an isotropic covariance; it is kept
-  // only if Q (with the covariance re-estimated at it) is not below Q at the previous mean, so that EM is a
-  // generalised EM and the log-likelihood cannot decrease.
+  // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step. The iterated tangent-space mean is
+  // warm-started from the previous mean and continues across EM iterations: each M-step takes
+  // mean_max_iterations steps of it (one by default), the tangents at the candidate computed once and reused
+  // by the covariance, by the check below and by the next E-step. The weighted Karcher mean maximises the
+  // expected log-density Q only for an isotropic covariance, so the candidate is kept only if Q (with the
+  // covariance re-estimated at it) is not below Q at the previous mean: EM is a generalised EM and the
+  // log-likelihood cannot decrease.
   void m_step() {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = resp_.col(k);
       const double nk = w.sum();
       update_covariance(k, w, nk);
       if (nk <= kMinWeight) continue;
-      const VectorXd old_mean = means_[k];
-      const MatrixXd old_tangents = tangents_[k], old_cov = covs_[k];
       const double q_old = expected_log_density(k, w);
-      iterate_mean(k, w, nk);
+      old_mean_ = means_[k];
+      old_cov_ = covs_[k];
+      old_tangents_.swap(tangents_[k]);
+      iterate_mean(k, w, nk, opt_.mean_max_iterations, old_tangents_);
       update_covariance(k, w, nk);
       if (expected_log_density(k, w) < q_old) {
-        means_[k] = old_mean;
-        tangents_[k] = old_tangents;
-        covs_[k] = old_cov;
+        means_[k].swap(old_mean_);
+        tangents_[k].swap(old_tangents_);
+        covs_[k].swap(old_cov_);
       }
     }
   }
@@ -179,6 +186,7 @@ class Em {
 
  private:
   static constexpr int kLloydIterations = 20;
+  static constexpr int kInitMeanIterations = 20;  // the initial means are iterated to mean_tolerance
   static constexpr double kMinWeight = 1e-10;
 
   VectorXd one_hot(const std::vector<int>& labels, int k) const {
@@ -211,19 +219,23 @@ class Em {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = one_hot(labels, k);
       compute_tangents(m_, means_[k], x_, tangents_[k]);
-      if (w.sum() > 0.0) iterate_mean(k, w, w.sum());
+      if (w.sum() > 0.0) iterate_mean(k, w, w.sum(), kInitMeanIterations, tangents_[k]);
       update_covariance(k, w, w.sum());
     }
   }
 
-  // Xi_k <- Exp_{Xi_k}(sum_i w_i Log_{Xi_k}(x_i) / N_k) until the update is small; keeps tangents_[k] at
-  // Xi_k.
-  void iterate_mean(int k, const VectorXd& w, double nk) {
+  // Xi_k <- Exp_{Xi_k}(sum_i w_i Log_{Xi_k}(x_i) / N_k), at most `steps` times and until the update is
+  // small, from the tangents `at_mean` of the points at Xi_k (tangents_[k] itself, or a buffer it was swapped
+  // into); leaves tangents_[k] at the final Xi_k.
+  void iterate_mean(int k, const VectorXd& w, double nk, int steps, const MatrixXd& at_mean) {
     VectorXd step(d_), next(m_.point_size());
-    for (int it = 0; it < opt_.mean_max_iterations; ++it) {
-      step.noalias() = tangents_[k] * w;
+    for (int it = 0; it < steps; ++it) {
+      step.noalias() = (it == 0 ? at_mean : tangents_[k]) * w;
       step /= nk;
-      if (step.norm() <= opt_.mean_tolerance) return;
+      if (step.norm() <= opt_.mean_tolerance) {
+        if (it == 0 && &at_mean != &tangents_[k]) tangents_[k] = at_mean;
+        return;
+      }
       m_.exp(means_[k], step, next);
       means_[k].swap(next);
       compute_tangents(m_, means_[k], x_, tangents_[k]);
@@ -252,6 +264,8 @@ class Em {
   VectorXd priors_;
   std::vector<MatrixXd> tangents_;
   MatrixXd resp_;
+  VectorXd old_mean_;  // the M-step's previous mean, covariance and tangents, restored if Q would decrease
+  MatrixXd old_cov_, old_tangents_;
 };
 
 void check_options(const GmmFitOptions& o) {

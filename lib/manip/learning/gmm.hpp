@@ -45,8 +45,10 @@ struct GmmFitOptions {
   double regularization = 1e-8;      ///< added to every covariance diagonal after each M-step
   double tolerance = 1e-8;           ///< stop when |LL_t - LL_{t-1}| <= tolerance |LL_{t-1}|
   int max_iterations = 200;          ///< cap on EM iterations
-  int mean_max_iterations = 20;      ///< cap on the iterated tangent-space mean of each M-step
-  double mean_tolerance = 1e-10;     ///< stop the mean iteration when its tangent update's norm is below
+  /// Steps of the iterated tangent-space mean per M-step, warm-started from the previous mean (the iteration
+  /// continues across EM iterations; the initial means are iterated up to 20 steps).
+  int mean_max_iterations = 1;
+  double mean_tolerance = 1e-10;  ///< stop the mean iteration when its tangent update's norm is below
 };
 
 struct GmmFitResult {

@@ -21,6 +21,14 @@ void require_size(MatrixRef x, int d, const char* what) {
   }
 }
 
+// Mandel coordinates of Log_base(x) = A log(A^-1 x A^-T) A^T into out (Eq:SPDmaps, Eq:MandelVector).
+template <int N>
+void log_mandel_at(const Square<N>& a, MatrixRef x, double* out) {
+  const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
+  detail::require_positive(e, "spd::Chart::log_mandel: point");
+  detail::to_mandel<N>(detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::log(l); })), out);
+}
+
 }  // namespace
 
 Chart::Chart(MatrixRef base) { reset(base); }
@@ -52,12 +60,16 @@ SymMatrix Chart::exp(MatrixRef u) const {
 }
 
 void Chart::log_mandel(MatrixRef x, Eigen::Ref<Eigen::VectorXd> out) const {
-  with_size(dim(), [&]<int N>(Size<N>) {
+  with_size(dim(), [&]<int N>(Size<N>) { log_mandel_at<N>(detail::view<N>(factor_), x, out.data()); });
+}
+
+void Chart::log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) const {
+  const int d = dim();
+  with_size(d, [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
-    const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
-    detail::require_positive(e, "spd::Chart::log_mandel: point");
-    detail::to_mandel<N>(detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::log(l); })),
-                         out.data());
+    for (Eigen::Index j = 0; j < points.cols(); ++j) {
+      log_mandel_at<N>(a, Eigen::Map<const Eigen::MatrixXd>(points.col(j).data(), d, d), out.col(j).data());
+    }
   });
 }
 

@@ -31,6 +31,9 @@ class Chart {
   /// validated (finite, symmetric, of the base's size): only positive definiteness is checked again, as a
   /// by-product of the eigendecomposition (InvalidInput). Allocates nothing.
   void log_mandel(MatrixRef x, Eigen::Ref<Eigen::VectorXd> out) const;
+  /// log_mandel of every column of points (D*D x N, each column a D x D matrix stored column-major) into
+  /// the columns of out (D(D+1)/2 x N), dispatching on D once for all columns. Allocates nothing.
+  void log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) const;
   /// Exp_base(mat(v)) for Mandel coordinates v (length D(D+1)/2, finite) into out (D x D). Allocates nothing.
   void exp_mandel(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) const;
   /// E = (to base^-1)^(1/2) of spd::transport_factor(base, to); throws InvalidInput unless to is SPD of the

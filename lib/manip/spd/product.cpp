@@ -69,11 +69,8 @@ void ProductManifold::log_many(VectorRef base, const Eigen::MatrixXd& points,
     if (f.kind == Factor::Kind::Euclidean) {
       out.middleRows(t, f.dim) = points.middleRows(p, f.dim).colwise() - base.segment(p, f.dim);
     } else {
-      const Chart chart(ConstSquare(base.data() + p, f.dim, f.dim));
-      for (Eigen::Index j = 0; j < points.cols(); ++j) {
-        chart.log_mandel(ConstSquare(points.col(j).data() + p, f.dim, f.dim),
-                         out.col(j).segment(t, f.tangent_size()));
-      }
+      Chart(ConstSquare(base.data() + p, f.dim, f.dim))
+          .log_mandel_many(points.middleRows(p, f.point_size()), out.middleRows(t, f.tangent_size()));
     }
   }
 }
