@@ -691,6 +691,20 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   return p;
 }
 
+namespace {
+
+// The members the velocity settings share, set by name (not positionally: the settings structs grow).
+template <class Settings>
+Settings velocity_settings(const TrackProblem& p) {
+  Settings s;
+  s.priority = p.priority;
+  s.gain_x = p.gain_x;
+  s.damping = p.damping;
+  return s;
+}
+
+}  // namespace
+
 std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, const control::Dimensions& dims) {
   using K = ControllerKind;
   switch (p.controller) {
@@ -702,7 +716,6 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
     case K::Cholesky:
     case K::CholeskyJacobian: {
       if (p.acceleration) {
-        // Member by member, not positionally: the settings structs grow.
         control::AccelerationSettings s;
         s.priority = p.priority;
         s.stiffness_M = *p.gain_M;
@@ -717,12 +730,9 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
           {K::Euclidean, control::Formulation::Euclidean},
           {K::Cholesky, control::Formulation::Cholesky},
           {K::CholeskyJacobian, control::Formulation::CholeskyJacobian}};
-      control::TrackingSettings s;
+      auto s = velocity_settings<control::TrackingSettings>(p);
       s.formulation = formulation.at(p.controller);
-      s.priority = p.priority;
       s.gain_M = *p.gain_M;
-      s.gain_x = p.gain_x;
-      s.damping = p.damping;
       s.posture = p.posture;
       s.posture_gain = p.posture_gain;
       return std::make_unique<control::ManipulabilityTracking>(dims, std::move(s));
@@ -736,12 +746,9 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
           {K::Volume, control::Objective::Volume},
           {K::LogVolume, control::Objective::LogVolume},
           {K::Compatibility, control::Objective::CompatibilityIndex}};
-      control::GradientSettings s;
+      auto s = velocity_settings<control::GradientSettings>(p);
       s.objective = objective.at(p.controller);
-      s.priority = p.priority;
       s.alpha = p.alpha;
-      s.gain_x = p.gain_x;
-      s.damping = p.damping;
       return std::make_unique<control::GradientTracking>(dims, std::move(s));
     }
   }
