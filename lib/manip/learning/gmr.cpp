@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include "manip/error.hpp"
@@ -39,6 +40,21 @@ std::vector<int> entries(const ProductManifold& m, const std::vector<int>& facto
     for (int i = 0; i < size; ++i) idx.push_back(offset + i);
   }
   return idx;
+}
+
+// Mandel matrix of U -> E U E^T (Eq:MandelVector) in closed form, the entries of mandel::matrix_of for this
+// map: T(r, c) = s_r s_c (E_ia E_jb + E_ib E_ja) / 2 for r = (i, j), c = (a, b), s = 1 on the diagonal and
+// sqrt2 off it.
+void congruence_matrix(const SymMatrix& e, Eigen::Ref<MatrixXd> out) {
+  const int d = static_cast<int>(e.rows()), n = mandel::size(d);
+  for (int c = 0; c < n; ++c) {
+    const auto [a, b] = mandel::index(d, c);
+    for (int r = 0; r < n; ++r) {
+      const auto [i, j] = mandel::index(d, r);
+      const double scale = (i == j ? 1.0 : std::numbers::sqrt2) * (a == b ? 1.0 : std::numbers::sqrt2);
+      out(r, c) = 0.5 * scale * (e(i, a) * e(j, b) + e(i, b) * e(j, a));
+    }
+  }
 }
 
 }  // namespace
@@ -172,8 +188,7 @@ void Gmr::output_transport_matrix(int k) {
     if (f.kind != Factor::Kind::Spd) continue;
     const SymMatrix& e = factors_[k * spd_outputs_ + j++];
     const int t = m.tangent_offset(i);
-    transport_.block(t, t, f.tangent_size(), f.tangent_size()) =
-        mandel::matrix_of(f.dim, [&e](const SymMatrix& u) -> SymMatrix { return e * u * e.transpose(); });
+    congruence_matrix(e, transport_.block(t, t, f.tangent_size(), f.tangent_size()));
   }
 }
 
