@@ -17,8 +17,9 @@ using manip::learning::Gmr;
 using manip::spd::Factor;
 using manip::spd::ProductManifold;
 
-// Arguments: D, and 1 for LL tolerance 1e-4 or 0 for LL tolerance 1e-6 (otherwise the defaults: K = 5,
-// time-bin init, regularization 1e-8, one warm-started mean step per M-step). The em_iterations counter
+// Arguments: D, and 1 for the fast settings (LL tolerance 1e-4, one mean step per M-step) or 0 for the
+// defaults with LL tolerance 1e-6 (K = 5, time-bin init, regularization 1e-8, up to 20 mean steps per
+// M-step to mean_tolerance 1e-10). The em_iterations counter
 // reports the EM iterations run; on the 2x2 data EM itself converges slowly (a Euclidean GMM on the same
 // points needs about as many iterations), and many mean steps are rejected by the generalised-EM check
 // (gmm.cpp).
@@ -31,6 +32,7 @@ void BM_FitTimeSpd(benchmark::State& state) {
   GmmFitOptions options;
   options.components = 5;
   options.tolerance = fast ? 1e-4 : 1e-6;
+  if (fast) options.mean_max_iterations = 1;
   int iterations = 0;
   for (auto _ : state) {
     const auto fit = fit_gmm(m, points, options);

@@ -156,12 +156,11 @@ class Em {
   double e_step() { return mixture_log_likelihood(tangents_, priors_, covs_, &resp_); }
 
   // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step. The iterated tangent-space mean is
-  // warm-started from the previous mean and continues across EM iterations: each M-step takes
-  // mean_max_iterations steps of it (one by default), the tangents at the candidate computed once and reused
-  // by the covariance, by the check below and by the next E-step. The weighted Karcher mean maximises the
-  // expected log-density Q only for an isotropic covariance, so the candidate is kept only if Q (with the
-  // covariance re-estimated at it) is not below Q at the previous mean: EM is a generalised EM and the
-  // log-likelihood cannot decrease.
+  // warm-started from the previous mean and takes at most mean_max_iterations steps; the tangents at the
+  // candidate are computed once per step and reused by the covariance, by the check below and by the next
+  // E-step. The weighted Karcher mean maximises the expected log-density Q only for an isotropic
+  // covariance, so the candidate is kept only if Q (with the covariance re-estimated at it) is not below Q at
+  // the previous mean: EM is a generalised EM and the log-likelihood cannot decrease.
   void m_step() {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = resp_.col(k);

@@ -45,9 +45,10 @@ struct GmmFitOptions {
   double regularization = 1e-8;      ///< added to every covariance diagonal after each M-step
   double tolerance = 1e-8;           ///< stop when |LL_t - LL_{t-1}| <= tolerance |LL_{t-1}|
   int max_iterations = 200;          ///< cap on EM iterations
-  /// Steps of the iterated tangent-space mean per M-step, warm-started from the previous mean (the iteration
-  /// continues across EM iterations; the initial means are iterated up to 20 steps).
-  int mean_max_iterations = 1;
+  /// Cap on the steps of the iterated tangent-space mean per M-step, warm-started from the previous mean.
+  /// 1 lets the iteration continue across EM iterations: a third of the SPD logarithms on the benchmark
+  /// data, but a slightly different fitted model.
+  int mean_max_iterations = 20;
   double mean_tolerance = 1e-10;  ///< stop the mean iteration when its tangent update's norm is below
 };
 
