@@ -252,6 +252,41 @@ TEST_F(ManipTrack, StepTimeIsRecordedPerControlStep) {
   EXPECT_LT(step_time.maxCoeff(), 1.0);
 }
 
+TEST_F(ManipTrack, NullspaceLawAndNullspaceDampingReachTheControllers) {
+  // The redundancy-resolution scenario of scripts/paper/first_task.sh (Tab:TrackingDistances), 100 steps.
+  const std::string task =
+      "--robot 'planar:n=4;length=4' --target-M '20,-40;-40,150' --q0 -1.5707963,0.5235988,1.5707963,1.4 "
+      "--hold-position --priority nullspace --gain-x 8 --gain-M 5 ";
+  const auto track = [&](const std::string& args, const std::string& name) {
+    const Result r = run(task + args + " -o " + name);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return read_trajectory(path(name)).runs.at(0);
+  };
+  const auto projected = track("--steps 100", "projected.h5");
+  const auto priority = track("--steps 100 --nullspace-law task-priority", "priority.h5");
+  const auto damped = track("--steps 100 --order acceleration", "damped.h5");
+  EXPECT_NE(*projected.q, *priority.q) << "the law changes the nullspace motion";
+  for (const auto* run : {&projected, &priority, &damped})
+    EXPECT_LT(run->diagnostics.at("distance")(100), 0.6 * run->diagnostics.at("distance")(0));
+  for (const auto* run : {&projected, &damped})
+    EXPECT_LT(run->diagnostics.at("position_error").maxCoeff(), 2e-2) << "the tip is held (drift 0.011 m)";
+  EXPECT_NE(priority.meta.command.find("--nullspace-law task-priority "), std::string::npos)
+      << priority.meta.command;
+  EXPECT_NE(damped.meta.command.find("--nullspace-damping 2 "), std::string::npos) << damped.meta.command;
+
+  // Without the damping (the law as printed) the nullspace velocities do not settle; 40 steps show the
+  // option reaches the controller.
+  const auto undamped = track("--steps 40 --order acceleration --nullspace-damping 0", "undamped.h5");
+  EXPECT_NE(undamped.q->row(40), damped.q->row(40));
+
+  expect_refused(
+      "--robot 'planar:n=4;length=4' --target-M '20,-40;-40,150' --q0 0,0.5,1,1.4 "
+      "--nullspace-law task-priority -o x.h5",
+      "--nullspace-law task-priority: only with --priority nullspace");
+  expect_refused(task + "--order acceleration --nullspace-damping -1 -o x.h5",
+                 "--nullspace-damping: must be finite and >= 0");
+}
+
 TEST_F(ManipTrack, ReferenceOfTheWrongDimensionIsRefused) {
   write_reference("ref3.h5", 3);
   expect_refused(

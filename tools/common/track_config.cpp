@@ -7,6 +7,7 @@
 
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -336,6 +337,14 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
   app.add_option("--gain-x", o.gain_x, "Scalar K_x (1/s; acceleration: stiffness, 1/s^2) (default: 1)");
   app.add_option("--gain-Md", o.gain_Md, "Acceleration: damping K_d of the ellipsoid, 1/s (default: 2)");
   app.add_option("--gain-xd", o.gain_xd, "Acceleration: damping of the position task, 1/s (default: 2)");
+  app.add_option("--nullspace-law", o.nullspace_law,
+                 "--priority nullspace: projected, the paper's N J^+ K_M e (Eq:ManipTrackSecTask), or "
+                 "task-priority, N (J N)^+ K_M e (default: projected)")
+      ->check(CLI::IsMember({"projected", "task-priority"}));
+  app.add_option(
+      "--nullspace-damping", o.nullspace_damping,
+      "Acceleration with --priority nullspace: joint-velocity damping K_d,null of the nullspace "
+      "motion, 1/s; 0 is the law as printed, whose nullspace velocities do not settle (default: 2)");
   app.add_option("--dt", o.dt, "Control period, s (default: the reference's or path's time step, else 0.01)");
   app.add_option("--steps", o.steps,
                  "Number of control updates N; the output has N + 1 samples (default: the reference's or "
@@ -600,6 +609,16 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   p.gain_x = control::Gain::scalar(o.gain_x);
   p.gain_Md = control::Gain::scalar(o.gain_Md);
   p.gain_xd = control::Gain::scalar(o.gain_xd);
+  p.nullspace_law = o.nullspace_law == "task-priority" ? control::NullspaceLaw::TaskPriority
+                                                       : control::NullspaceLaw::Projected;
+  p.nullspace_damping = o.nullspace_damping;
+  if (!(o.nullspace_damping >= 0.0) || !std::isfinite(o.nullspace_damping))
+    throw InvalidInput("--nullspace-damping: must be finite and >= 0, got " +
+                       std::to_string(o.nullspace_damping));
+  if (o.nullspace_law != "projected" && (p.priority != control::Priority::Secondary || p.acceleration ||
+                                         gradient(p.controller) || p.controller == ControllerKind::Position))
+    throw InvalidInput("--nullspace-law " + o.nullspace_law +
+                       ": only with --priority nullspace and a velocity manipulability controller");
   p.damping.rule = pick<control::Damping::Rule>(o.damping, "--damping",
                                                 {{"none", control::Damping::Rule::None},
                                                  {"constant", control::Damping::Rule::Constant},
@@ -642,7 +661,9 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   if (p.acceleration) {
     base["gain-Md"] = o.gain_Md;
     base["gain-xd"] = o.gain_xd;
+    if (p.priority == control::Priority::Secondary) base["nullspace-damping"] = o.nullspace_damping;
   }
+  if (p.nullspace_law != control::NullspaceLaw::Projected) base["nullspace-law"] = o.nullspace_law;
   const std::pair<const char*, const std::string*> optional_lists[] = {
       {"gain-M-diag", &o.gain_M_diag},
       {"gain-M-precision", &o.gain_M_precision},
@@ -722,6 +743,7 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
         s.damping_M = p.gain_Md;
         s.stiffness_x = p.gain_x;
         s.damping_x = p.gain_xd;
+        s.nullspace_damping = p.nullspace_damping;
         s.damping = p.damping;
         return std::make_unique<control::AccelerationTracking>(dims, std::move(s));
       }
@@ -733,6 +755,7 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
       auto s = velocity_settings<control::TrackingSettings>(p);
       s.formulation = formulation.at(p.controller);
       s.gain_M = *p.gain_M;
+      s.nullspace = p.nullspace_law;
       s.posture = p.posture;
       s.posture_gain = p.posture_gain;
       return std::make_unique<control::ManipulabilityTracking>(dims, std::move(s));

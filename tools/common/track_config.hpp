@@ -36,6 +36,8 @@ struct TrackOptions {
   bool hold_position = false, pair = false;
   std::string controller, priority = "main", order = "velocity";
   double gain_M = 1.0, gain_x = 1.0, gain_Md = 2.0, gain_xd = 2.0;
+  std::string nullspace_law = "projected";
+  double nullspace_damping = 2.0;
   std::string gain_M_diag, gain_M_precision;
   double dt = 0.0;  ///< 0: the reference's time step
   int steps = -1;   ///< -1: the reference's length - 1
@@ -95,6 +97,8 @@ struct TrackProblem {
   double alpha = 1.0;                   ///< step gain of the gradient baselines (--gain-M)
   control::Gain gain_x = control::Gain::scalar(1.0);
   control::Gain gain_Md = control::Gain::scalar(2.0), gain_xd = control::Gain::scalar(2.0);
+  control::NullspaceLaw nullspace_law = control::NullspaceLaw::Projected;  ///< --priority nullspace
+  double nullspace_damping = 2.0;  ///< acceleration, --priority nullspace: K_d,null (1/s)
   control::Damping damping;
   Eigen::VectorXd posture, posture_gain;
   std::vector<TrackCase> cases;  ///< in input order
