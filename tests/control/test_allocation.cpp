@@ -7,6 +7,7 @@
 
 #include "counting_allocator.hpp"
 #include "manip/control/acceleration.hpp"
+#include "manip/control/position.hpp"
 #include "manip/control/velocity.hpp"
 #include "test_support.hpp"
 
@@ -61,7 +62,8 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
     cfg.priority = p;
     acceleration.emplace_back(dims, cfg);
   }
-  std::vector<Controller*> controllers;
+  PositionTracking position(dims, PositionSettings{});
+  std::vector<Controller*> controllers = {&position};
   for (auto& c : tracking) controllers.push_back(&c);
   for (auto& c : gradient) controllers.push_back(&c);
   for (auto& c : acceleration) controllers.push_back(&c);
