@@ -3,6 +3,7 @@
 results.json (scripts/paper/README.md) reports for our run, by experiment name; exits 1 naming the failed
 claim. The claims are the paper's findings, not our numbers: each could be false if the code were wrong."""
 import json
+import os
 import sys
 
 
@@ -61,11 +62,17 @@ def comparison_volume(r):
 
 CHECKS = {f.__name__: f for f in (weighted_manipulability, nullspace_manip, learning_comp, comparison_volume)}
 
-if __name__ == "__main__":
+def main(checks):
+    """Checks the claims of sys.argv[1]'s experiment with checks[experiment]; exits 1 naming each failure."""
     results = json.load(open(sys.argv[1]))
-    failed = [claim for claim, ok in CHECKS[results["experiment"]](results) if not ok]
+    tool = os.path.basename(sys.argv[0])
+    failed = [claim for claim, ok in checks[results["experiment"]](results) if not ok]
     for claim in failed:
-        print("check_rest.py: %s: claim failed: %s" % (results["experiment"], claim), file=sys.stderr)
+        print("%s: %s: claim failed: %s" % (tool, results["experiment"], claim), file=sys.stderr)
     if failed:
         sys.exit(1)
     print("%s: all claims hold" % results["experiment"])
+
+
+if __name__ == "__main__":
+    main(CHECKS)

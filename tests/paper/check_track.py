@@ -2,12 +2,11 @@
 """check_track.py RESULTS.json: the paper's qualitative claims for the tracking experiments of
 scripts/paper/ (first_task, tracking_comp, cost_comp, task_with_precision), checked on our run's
 results.json; exits 1 naming each failed claim. Each claim could be false if a controller were wrong."""
-import json
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from check_rest import ours, values  # noqa: E402
+from check_rest import main, ours, values  # noqa: E402
 
 JUMP_RAD = 0.3  # scripts/paper/track_plots.py: a step moving a joint by more than this is a sudden change
 
@@ -58,10 +57,4 @@ def task_with_precision(r):
 CHECKS = {f.__name__: f for f in (first_task, tracking_comp, cost_comp, task_with_precision)}
 
 if __name__ == "__main__":
-    results = json.load(open(sys.argv[1]))
-    failed = [claim for claim, ok in CHECKS[results["experiment"]](results) if not ok]
-    for claim in failed:
-        print("check_track.py: %s: claim failed: %s" % (results["experiment"], claim), file=sys.stderr)
-    if failed:
-        sys.exit(1)
-    print("%s: all claims hold" % results["experiment"])
+    main(CHECKS)
