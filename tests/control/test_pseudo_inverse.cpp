@@ -114,6 +114,54 @@ TEST(PseudoInverse, RankBoundTreatsTheSmallestSingularValuesAsZeros) {
   EXPECT_THROW(PseudoInverse(3, 5, 4), InvalidInput);
 }
 
+// Structural zeros: a column (tall) or row (wide) that is zero up to rounding, as the Panda's last joint
+// column of Jm, is exactly zero in J^+; the rest is the damped pseudo-inverse of A (J without it) with the
+// rule's lambda for sigma_min = 0, or, under a rank bound that excludes the zero, for A's own sigma_min.
+// A small column that is not zero up to rounding keeps J's own damped inverse.
+TEST(PseudoInverse, StructuralZerosGiveZerosAndTheDampedInverseOfTheRest) {
+  const auto damped = [](const Eigen::MatrixXd& a, double lambda) {  // full column rank a
+    const Eigen::Index n = a.cols();
+    return ((a.transpose() * a + lambda * lambda * Eigen::MatrixXd::Identity(n, n)).inverse() * a.transpose())
+        .eval();
+  };
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Random(21, 6);
+  Eigen::MatrixXd j(21, 7);
+  j << a.leftCols(3), 1e-17 * Eigen::VectorXd::Random(21), a.rightCols(3);
+  const Eigen::VectorXd b = Eigen::VectorXd::Random(21);
+  for (const Damping rule : {Damping{Damping::Rule::None}, Damping{Damping::Rule::Constant, 0.3},
+                             Damping{Damping::Rule::Adaptive, 0.1, 0.05}}) {
+    const double lambda = rule.rule == Damping::Rule::None ? 0.0 : rule.lambda;
+    PseudoInverse p(21, 7);
+    p.compute(j, rule);
+    EXPECT_EQ(p.damping(), lambda);
+    EXPECT_EQ(p.matrix().row(3).cwiseAbs().maxCoeff(), 0.0);
+    Eigen::MatrixXd rest(6, 21);
+    rest << p.matrix().topRows(3), p.matrix().bottomRows(3);
+    EXPECT_LT((rest - damped(a, lambda)).cwiseAbs().maxCoeff(), 1e-10) << lambda;
+    Eigen::VectorXd x(7);
+    p.solve(j, rule, b, x);
+    EXPECT_EQ(x(3), 0.0);
+    EXPECT_LT((x - p.matrix() * b).norm(), 1e-12 * x.norm());
+  }
+  const Damping adaptive{Damping::Rule::Adaptive, 0.1, 0.05};
+  PseudoInverse bounded(21, 7, 6);  // the zero is excluded: A is far from singular, no damping
+  bounded.compute(j, adaptive);
+  EXPECT_EQ(bounded.damping(), 0.0);
+  EXPECT_LT((bounded.matrix() - test::reference_pinv(j, 6)).cwiseAbs().maxCoeff(), 1e-10);
+  const Eigen::MatrixXd wide = j.transpose();  // a zero row: a zero column of J^+
+  PseudoInverse p(7, 21);
+  p.compute(wide, adaptive);
+  EXPECT_EQ(p.damping(), 0.1);
+  EXPECT_EQ(p.matrix().col(3).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((p.matrix() - damped(j, 0.1).transpose()).cwiseAbs().maxCoeff(), 1e-10);
+  j.col(3) *= 1e11;  // ~1e-6 relative: a small singular value (resolved by the Gram matrix to ~1e-3)
+  PseudoInverse small(21, 7);
+  small.compute(j, adaptive);
+  EXPECT_NEAR(small.damping(), 0.1, 1e-9);
+  EXPECT_LT((small.matrix() - damped(j, small.damping())).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_GT(small.matrix().row(3).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(PseudoInverse, RejectsBadInput) {
   PseudoInverse p(2, 3);
   EXPECT_THROW(p.compute(Eigen::MatrixXd::Zero(3, 2), {}), InvalidInput);

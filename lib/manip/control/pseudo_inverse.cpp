@@ -26,24 +26,43 @@ int gram_size(int rows, int cols) {
   return std::min(rows, cols);
 }
 
+// Relative norm below which a column (tall) or row (wide) is a structural zero (file comment).
+constexpr double kStructuralZero = 1e-14;
+
+// lambda of the damping rule for the smallest judged singular value sigma_min (file comment).
+double rule_lambda(const Damping& damping, double sigma_min) {
+  switch (damping.rule) {
+    case Damping::Rule::None:
+      return 0.0;
+    case Damping::Rule::Constant:
+      return damping.lambda;
+    case Damping::Rule::Adaptive:
+      break;
+  }
+  const double ratio = sigma_min / damping.threshold;
+  return ratio < 1.0 ? damping.lambda * std::sqrt(1.0 - ratio * ratio) : 0.0;
+}
+
 }  // namespace
 
 PseudoInverse::PseudoInverse(int rows, int cols, int rank)
     : rows_(rows),
       cols_(cols),
       rank_(rank < 0 ? gram_size(rows, cols) : rank),
-      gram_(Gram::Identity(gram_size(rows, cols), gram_size(rows, cols))),
-      shifted_(gram_),
-      weighted_(gram_),
-      factor_(GramVector::Zero(gram_.rows())),
+      full_(Gram::Identity(gram_size(rows, cols), gram_size(rows, cols))),
+      gram_(full_),
+      shifted_(full_),
+      weighted_(full_),
+      factor_(GramVector::Zero(full_.rows())),
       y_(factor_),
       z_(factor_),
-      llt_(gram_),  // factorised so that copies never read an uninitialised info field
-      eigen_(static_cast<Eigen::Index>(gram_.rows())),
+      r_(factor_),
+      llt_(full_),  // factorised so that copies never read an uninitialised info field
+      eigen_(static_cast<Eigen::Index>(full_.rows())),
       pinv_(Eigen::MatrixXd::Zero(cols, rows)) {
-  if (rank_ > gram_.rows())
+  if (rank_ > full_.rows())
     throw InvalidInput("pseudo-inverse: rank bound " + std::to_string(rank) +
-                       " exceeds min(rows, cols) = " + std::to_string(gram_.rows()));
+                       " exceeds min(rows, cols) = " + std::to_string(full_.rows()));
 }
 
 bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping) {
@@ -54,20 +73,37 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   lambda_ = 0.0;
   if (rows_ == 0 || cols_ == 0 || rank_ == 0) return false;
   if (rows_ <= cols_)
-    gram_.noalias() = j * j.transpose();
+    full_.noalias() = j.lazyProduct(j.transpose());
   else
-    gram_.noalias() = j.transpose() * j;
-  const Eigen::Index g = gram_.rows();
+    full_.noalias() = j.transpose().lazyProduct(j);
+  // Gram diagonal = squared norms of J's rows (wide) or columns (tall): keep those above the structural
+  // zeros, and factorise A's Gram matrix.
+  const double zero2 = kStructuralZero * kStructuralZero * full_.trace();
+  Eigen::Index g = 0;
+  kept_.resize(full_.rows());
+  for (Eigen::Index i = 0; i < full_.rows(); ++i)
+    if (full_(i, i) > zero2) kept_(g++) = static_cast<int>(i);
+  kept_.conservativeResize(g);
+  gram_ = full_(kept_, kept_);
+  const bool zero_judged = rank_ > g;  // an exact zero is among the rank_ largest singular values
+  const Eigen::Index rank = std::min<Eigen::Index>(rank_, g);
+  if (g == 0) {
+    lambda_ = rule_lambda(damping, 0.0);
+    return false;
+  }
   fast_ = false;
-  if (rank_ == g) {
-    // sigma_max^2 <= trace: sigma_min > rank_tolerance sqrt(trace) rules out a dropped direction.
+  if (rank == g) {
+    // sigma_max^2 <= trace: sigma_min > rank_tolerance sqrt(trace) rules out a dropped direction; the
+    // Adaptive rule leaves lambda = 0 if sigma_min > threshold too, and lambda is its largest if a zero is
+    // judged.
+    const bool undamped_if_definite = damping.rule == Damping::Rule::Adaptive && !zero_judged;
     double floor = damping.rank_tolerance * std::sqrt(gram_.trace());
-    if (damping.rule == Damping::Rule::Adaptive) floor = std::max(floor, damping.threshold);
+    if (undamped_if_definite) floor = std::max(floor, damping.threshold);
     shifted_ = gram_;
     shifted_.diagonal().array() -= floor * floor;
     llt_.compute(shifted_);
     if (llt_.info() == Eigen::Success) {
-      lambda_ = damping.rule == Damping::Rule::Constant ? damping.lambda : 0.0;
+      lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0);
       shifted_ = gram_;
       shifted_.diagonal().array() += lambda_ * lambda_;
       llt_.compute(shifted_);
@@ -78,24 +114,12 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   eigen_.compute(gram_);
   if (eigen_.info() != Eigen::Success) throw ComputationError("pseudo-inverse: eigendecomposition failed");
   const auto& values = eigen_.eigenvalues();  // ascending: sigma_i^2
-  const Eigen::Index dropped = g - rank_;     // structural zeros of a rank-bounded matrix
+  const Eigen::Index dropped = g - rank;      // structural zeros of a rank-bounded matrix
   const double sigma_max = std::sqrt(std::max(values(g - 1), 0.0));
-  const double sigma_min = std::sqrt(std::max(values(dropped), 0.0));
-  switch (damping.rule) {
-    case Damping::Rule::None:
-      lambda_ = 0.0;
-      break;
-    case Damping::Rule::Constant:
-      lambda_ = damping.lambda;
-      break;
-    case Damping::Rule::Adaptive: {
-      const double ratio = sigma_min / damping.threshold;
-      lambda_ = ratio < 1.0 ? damping.lambda * std::sqrt(1.0 - ratio * ratio) : 0.0;
-      break;
-    }
-  }
+  lambda_ = rule_lambda(damping, zero_judged ? 0.0 : std::sqrt(std::max(values(dropped), 0.0)));
   const double cutoff = damping.rank_tolerance * sigma_max;
   const double lambda2 = lambda_ * lambda_;
+  factor_.resize(g);
   for (Eigen::Index i = 0; i < g; ++i) {
     const double s2 = std::max(values(i), 0.0);
     factor_(i) = (i >= dropped && sigma_max > 0.0 && std::sqrt(s2) > cutoff) ? 1.0 / (s2 + lambda2) : 0.0;
@@ -104,13 +128,16 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
 }
 
 void PseudoInverse::apply_gram_inverse(GramVector& y) {
+  r_ = y(kept_);
   if (fast_) {
-    llt_.solveInPlace(y);
+    llt_.solveInPlace(r_);
   } else {
-    z_.noalias() = eigen_.eigenvectors().transpose() * y;
+    z_.noalias() = eigen_.eigenvectors().transpose() * r_;
     z_.array() *= factor_.array();
-    y.noalias() = eigen_.eigenvectors() * z_;
+    r_.noalias() = eigen_.eigenvectors() * z_;
   }
+  y.setZero();
+  y(kept_) = r_;
 }
 
 void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping) {
@@ -118,13 +145,16 @@ void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Da
     pinv_.setZero();
     return;
   }
-  // Gram = U S^2 U^T; wide: J^+ = J^T W, tall: J^+ = W J^T, W = (Gram + lambda^2 I)^-1 = U f(S) U^T.
+  // Gram = U S^2 U^T; wide: J^+ = J^T W, tall: J^+ = W J^T, W = (Gram + lambda^2 I)^-1 = U f(S) U^T on
+  // the kept indices, 0 on the structural zeros.
   if (fast_) {
-    weighted_.setIdentity();
-    llt_.solveInPlace(weighted_);
+    shifted_.setIdentity(gram_.rows(), gram_.rows());
+    llt_.solveInPlace(shifted_);
   } else {
-    weighted_.noalias() = eigen_.eigenvectors() * factor_.asDiagonal() * eigen_.eigenvectors().transpose();
+    shifted_.noalias() = eigen_.eigenvectors() * factor_.asDiagonal() * eigen_.eigenvectors().transpose();
   }
+  weighted_.setZero(full_.rows(), full_.rows());
+  weighted_(kept_, kept_) = shifted_;
   if (rows_ <= cols_)
     pinv_.noalias() = j.transpose() * weighted_;
   else

@@ -15,6 +15,11 @@
 // A workspace may be told that its matrices have rank at most k (e.g. J N with a nullspace projector N
 // of rank k): the min(m, n) - k smallest singular values are then structural zeros, dropped, and
 // sigma_min above is the k-th largest.
+// Structural zeros: a column (tall J) or row (wide J) with norm <= 1e-14 ||J||_F, zero up to rounding
+// (e.g. a joint turning about the axis through the tip point), is set to zero exactly. Up to a permutation
+// J = [A 0] (or [A; 0]), whose singular values are those of A plus exact zeros, so that
+// J^+ = [A^+; 0] (or [A^+ 0]) with the lambda of the rule above: sigma_min = 0 when such a zero is among
+// the min(m, n) (or k) largest singular values. Only A's Gram matrix is factorised.
 // Fast path (same result up to rounding): when the rule leaves lambda fixed and no direction can be
 // dropped, i.e. a Cholesky factorisation shows that the Gram matrix minus sigma_floor^2 I is positive
 // definite (sigma_floor = the Adaptive threshold, or rank_tolerance * sqrt(trace), which bounds the cutoff
@@ -62,16 +67,18 @@ class PseudoInverse {
  private:
   using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 21, 21>;
   using GramVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 21, 1>;
-  // Checks j and sets the Gram inverse: the Cholesky factor of Gram + lambda^2 I (fast_) or the eigen
-  // factors. False for an empty matrix (J^+ = 0).
+  using GramIndex = Eigen::Matrix<int, Eigen::Dynamic, 1, 0, 21, 1>;
+  // Checks j and sets the inverse of A's Gram matrix (A: j without its structural zeros): the Cholesky
+  // factor of Gram + lambda^2 I (fast_) or the eigen factors. False when J^+ = 0 (empty or zero matrix).
   bool factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping);
-  // y <- W y, W = (Gram + lambda^2 I)^-1 or U f(S) U^T.
+  // y <- W y, W = (Gram + lambda^2 I)^-1 or U f(S) U^T on the kept indices, 0 on the structural zeros.
   void apply_gram_inverse(GramVector& y);
 
   int rows_, cols_, rank_;
   bool fast_ = false;
-  Gram gram_, shifted_, weighted_;
-  GramVector factor_, y_, z_;
+  GramIndex kept_;  // indices of the full Gram matrix that are not structural zeros
+  Gram full_, gram_, shifted_, weighted_;
+  GramVector factor_, y_, z_, r_;
   Eigen::LLT<Gram> llt_;
   Eigen::SelfAdjointEigenSolver<Gram> eigen_;
   Eigen::MatrixXd pinv_;
