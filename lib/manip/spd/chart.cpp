@@ -24,9 +24,9 @@ void require_size(MatrixRef x, int d, const char* what) {
 // Mandel coordinates of Log_base(x) = A log(A^-1 x A^-T) A^T into out (Eq:SPDmaps, Eq:MandelVector).
 template <int N>
 void log_mandel_at(const Square<N>& a, MatrixRef x, double* out) {
-  const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
-  detail::require_positive(e, "spd::Chart::log_mandel: point");
-  detail::to_mandel<N>(detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::log(l); })), out);
+  const Square<N> log_y =
+      detail::function_of<N>(detail::whiten<N>(a, x), detail::Log{}, "spd::Chart::log_mandel: point");
+  detail::to_mandel<N>(detail::unwhiten<N>(a, log_y), out);
 }
 
 }  // namespace
@@ -43,9 +43,8 @@ SymMatrix Chart::log(MatrixRef x) const {
   require_size(x, dim(), "spd::Chart::log");
   return with_size(dim(), [&]<int N>(Size<N>) -> SymMatrix {
     const Square<N> a = detail::view<N>(factor_);
-    const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
-    detail::require_positive(e, "spd::Chart::log: point");
-    return detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::log(l); }));
+    return detail::unwhiten<N>(
+        a, detail::function_of<N>(detail::whiten<N>(a, x), detail::Log{}, "spd::Chart::log: point"));
   });
 }
 
@@ -54,8 +53,7 @@ SymMatrix Chart::exp(MatrixRef u) const {
   require_size(u, dim(), "spd::Chart::exp");
   return with_size(dim(), [&]<int N>(Size<N>) -> SymMatrix {
     const Square<N> a = detail::view<N>(factor_);
-    const auto e = detail::eigen<N>(detail::whiten<N>(a, u));
-    return detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::exp(l); }));
+    return detail::unwhiten<N>(a, detail::function_of<N>(detail::whiten<N>(a, u), detail::Exp{}, nullptr));
   });
 }
 
@@ -77,8 +75,7 @@ void Chart::exp_mandel(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) const {
   with_size(dim(), [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
     const Square<N> u = detail::from_mandel<N>(v.data(), dim());
-    const auto e = detail::eigen<N>(detail::whiten<N>(a, u));
-    out = detail::unwhiten<N>(a, detail::apply(e, [](double l) { return std::exp(l); }));
+    out = detail::unwhiten<N>(a, detail::function_of<N>(detail::whiten<N>(a, u), detail::Exp{}, nullptr));
   });
 }
 
@@ -87,9 +84,8 @@ SymMatrix Chart::transport_factor(MatrixRef to) const {
   require_size(to, dim(), "spd::Chart::transport_factor");
   return with_size(dim(), [&]<int N>(Size<N>) -> SymMatrix {
     const Square<N> a = detail::view<N>(factor_);
-    const auto e = detail::eigen<N>(detail::whiten<N>(a, to));
-    detail::require_positive(e, "spd::Chart::transport_factor: end point");
-    const Square<N> a_root = a * detail::apply(e, [](double l) { return std::sqrt(l); });
+    const Square<N> a_root = a * detail::function_of<N>(detail::whiten<N>(a, to), detail::Sqrt{},
+                                                        "spd::Chart::transport_factor: end point");
     // a_root A^-1 = (A^-T a_root^T)^T
     return a.template triangularView<Eigen::Lower>().transpose().solve(a_root.transpose()).transpose();
   });

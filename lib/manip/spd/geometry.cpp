@@ -54,25 +54,21 @@ template <int N, class F>
 SymMatrix map_point(MatrixRef base, MatrixRef x, const char* base_what, const char* x_what, const char* what,
                     F f) {
   const auto w = whitener<N>(base, x, base_what, x_what, what);
-  const auto e = detail::eigen<N>(w.whiten(x));
-  detail::require_positive(e, x_what);
-  return w.unwhiten(detail::apply(e, f));
+  return w.unwhiten(detail::function_of<N>(w.whiten(x), f, x_what));
 }
 
 }  // namespace
 
 SymMatrix log(MatrixRef base, MatrixRef x) {
   return with_size(base.rows(), [&]<int N>(Size<N>) {
-    return map_point<N>(base, x, "spd::log: base", "spd::log: point", "spd::log",
-                        [](double l) { return std::log(l); });
+    return map_point<N>(base, x, "spd::log: base", "spd::log: point", "spd::log", detail::Log{});
   });
 }
 
 SymMatrix exp(MatrixRef base, MatrixRef u) {
   return with_size(base.rows(), [&]<int N>(Size<N>) -> SymMatrix {
     const auto w = whitener<N>(base, u, "spd::exp: base", "spd::exp: tangent vector", "spd::exp");
-    const auto e = detail::eigen<N>(w.whiten(u));
-    return w.unwhiten(detail::apply(e, [](double l) { return std::exp(l); }));
+    return w.unwhiten(detail::function_of<N>(w.whiten(u), detail::Exp{}, nullptr));
   });
 }
 
@@ -107,7 +103,7 @@ SymMatrix geodesic(MatrixRef a, MatrixRef b, double t) {
   if (!std::isfinite(t)) throw InvalidInput("spd::geodesic: parameter t is not finite");
   return with_size(a.rows(), [&]<int N>(Size<N>) {
     return map_point<N>(a, b, "spd::geodesic: start", "spd::geodesic: end", "spd::geodesic",
-                        [t](double l) { return std::pow(l, t); });
+                        detail::Power{t});
   });
 }
 
@@ -122,9 +118,7 @@ class Transporter {
   Transporter(MatrixRef from, MatrixRef to)
       : w_(whitener<N>(from, to, "spd::transport: start point", "spd::transport: end point",
                        "spd::transport")) {
-    const auto e = detail::eigen<N>(w_.whiten(to));
-    detail::require_positive(e, "spd::transport: end point");
-    root_ = detail::apply(e, [](double l) { return std::sqrt(l); });
+    root_ = detail::function_of<N>(w_.whiten(to), detail::Sqrt{}, "spd::transport: end point");
   }
   detail::Square<N> operator()(MatrixRef u) const { return w_.unwhiten(root_ * w_.whiten(u) * root_); }
   detail::Square<N> factor() const {
@@ -177,26 +171,18 @@ template <class F>
 SymMatrix sym_function(MatrixRef s, const char* what, bool spd, F f) {
   detail::check_symmetric(s, what);
   return with_size(s.rows(), [&]<int N>(Size<N>) -> SymMatrix {
-    const auto e = detail::eigen<N>(detail::view<N>(s));
-    if (spd) detail::require_positive(e, what);
-    return detail::apply(e, f);
+    return detail::function_of<N>(detail::view<N>(s), f, spd ? what : nullptr);
   });
 }
 
 }  // namespace
 
-SymMatrix sym_log(MatrixRef s) {
-  return sym_function(s, "spd::sym_log", true, [](double l) { return std::log(l); });
-}
+SymMatrix sym_log(MatrixRef s) { return sym_function(s, "spd::sym_log", true, detail::Log{}); }
 
-SymMatrix sym_exp(MatrixRef u) {
-  return sym_function(u, "spd::sym_exp", false, [](double l) { return std::exp(l); });
-}
+SymMatrix sym_exp(MatrixRef u) { return sym_function(u, "spd::sym_exp", false, detail::Exp{}); }
 
 SymMatrix sym_sqrt(MatrixRef s) { return sym_pow(s, 0.5); }
 
-SymMatrix sym_pow(MatrixRef s, double p) {
-  return sym_function(s, "spd::sym_pow", true, [p](double l) { return std::pow(l, p); });
-}
+SymMatrix sym_pow(MatrixRef s, double p) { return sym_function(s, "spd::sym_pow", true, detail::Power{p}); }
 
 }  // namespace manip::spd

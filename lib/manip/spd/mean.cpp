@@ -48,10 +48,9 @@ MeanResult mean(std::span<const SymMatrix> points, std::span<const double> weigh
       for (Eigen::Index i = 0; i < n; ++i) {
         const double wi = weight(i);
         if (wi == 0.0) continue;
-        step +=
-            wi * detail::apply(detail::eigen<N>(w.whiten(points[i])), [](double l) { return std::log(l); });
+        step += wi * detail::function_of<N>(w.whiten(points[i]), detail::Log{}, nullptr);
       }
-      result.mean = w.unwhiten(detail::apply(detail::eigen<N>(step), [](double l) { return std::exp(l); }));
+      result.mean = w.unwhiten(detail::function_of<N>(step, detail::Exp{}, nullptr));
       if (step.norm() < options.tolerance) return true;
     }
     return false;

@@ -1,5 +1,7 @@
 #include "manip/spd/whitening.hpp"
 
+#include <Eigen/Eigenvalues>
+
 namespace manip::spd::detail {
 
 void check_symmetric(MatrixRef m, const char* what) {
@@ -9,5 +11,15 @@ void check_symmetric(MatrixRef m, const char* what) {
   }
   check_entries(m, what);
 }
+
+template <int N>
+EigenDecomposition<N> eigen(const Square<N>& y) {
+  const Eigen::SelfAdjointEigenSolver<Square<N>> solver(y);
+  return {solver.eigenvalues(), solver.eigenvectors()};
+}
+
+template EigenDecomposition<3> eigen<3>(const Eigen::Matrix3d&);
+template EigenDecomposition<6> eigen<6>(const Square<6>&);
+template EigenDecomposition<Eigen::Dynamic> eigen<Eigen::Dynamic>(const SymMatrix&);
 
 }  // namespace manip::spd::detail

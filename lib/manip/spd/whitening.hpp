@@ -8,7 +8,6 @@
 // function dispatches once on D with with_size.
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -77,23 +76,25 @@ void check_symmetric(MatrixRef m, const char* what) {
 }
 
 /// A^-1 x A^-T for a lower-triangular factor a; x must be symmetric and of a's size. Plain forward
-/// substitution, on the columns (A^-1 x) and then on the rows (y A^-T), which fixed sizes fully unroll.
+/// substitution with the reciprocal diagonal, on the columns (A^-1 x) and then on the rows (y A^-T), which
+/// fixed sizes fully unroll.
 template <int N>
 Square<N> whiten(const Square<N>& a, MatrixRef x) {
   Square<N> y = view<N>(x);
   const Eigen::Index d = y.rows();
+  const Column<N> inverse = a.diagonal().cwiseInverse();  // d divisions instead of 2 d^2
   for (Eigen::Index j = 0; j < d; ++j) {
     for (Eigen::Index i = 0; i < d; ++i) {
       double s = y(i, j);
       for (Eigen::Index k = 0; k < i; ++k) s -= a(i, k) * y(k, j);
-      y(i, j) = s / a(i, i);
+      y(i, j) = s * inverse(i);
     }
   }
   for (Eigen::Index r = 0; r < d; ++r) {
     for (Eigen::Index i = 0; i < d; ++i) {
       double s = y(r, i);
       for (Eigen::Index k = 0; k < i; ++k) s -= a(i, k) * y(r, k);
-      y(r, i) = s / a(i, i);
+      y(r, i) = s * inverse(i);
     }
   }
   return 0.5 * (y + y.transpose());
@@ -164,9 +165,15 @@ struct EigenDecomposition {
   Square<N> vectors;
 };
 
+/// The symmetric eigensolver (Eigen's SelfAdjointEigenSolver) for N = 3, 6 and Dynamic, compiled once in
+/// whitening.cpp; 2x2 is in closed form.
+template <int N>
+EigenDecomposition<N> eigen(const Square<N>& y);
+
 /// Closed form for 2x2: the Jacobi rotation that zeroes the off-diagonal entry. Unlike the quadratic
 /// formula it does not cancel in the small eigenvalue of an ill-conditioned matrix.
-inline EigenDecomposition<2> eigen_2x2(const Eigen::Matrix2d& y) {
+template <>
+inline EigenDecomposition<2> eigen<2>(const Eigen::Matrix2d& y) {
   const double a = y(0, 0), b = y(1, 0), c = y(1, 1);
   double t = 0.0;  // tangent of the rotation angle, |angle| <= pi/4
   if (b != 0.0) {
@@ -180,15 +187,9 @@ inline EigenDecomposition<2> eigen_2x2(const Eigen::Matrix2d& y) {
   return e;
 }
 
-template <int N>
-EigenDecomposition<N> eigen(const Square<N>& y) {
-  if constexpr (N == 2) {
-    return eigen_2x2(y);
-  } else {
-    const Eigen::SelfAdjointEigenSolver<Square<N>> solver(y);
-    return {solver.eigenvalues(), solver.eigenvectors()};
-  }
-}
+extern template EigenDecomposition<3> eigen<3>(const Eigen::Matrix3d&);
+extern template EigenDecomposition<6> eigen<6>(const Square<6>&);
+extern template EigenDecomposition<Eigen::Dynamic> eigen<Eigen::Dynamic>(const SymMatrix&);
 
 /// V f(Lambda) V^T for y = V Lambda V^T; f maps an eigenvalue to a value.
 template <int N, class F>
@@ -203,6 +204,30 @@ void require_positive(const EigenDecomposition<N>& e, const char* what) {
   if (!(e.values.array() > 0.0).all()) {
     throw InvalidInput(std::string(what) + ": not symmetric positive definite");
   }
+}
+
+// Scalar functions of eigenvalues, for function_of.
+struct Log {
+  double operator()(double l) const { return std::log(l); }
+};
+struct Exp {
+  double operator()(double l) const { return std::exp(l); }
+};
+struct Sqrt {
+  double operator()(double l) const { return std::sqrt(l); }
+};
+struct Power {
+  double p;
+  double operator()(double l) const { return std::pow(l, p); }
+};
+
+/// f(y) = V f(Lambda) V^T of a symmetric y. If spd_what is not null, throws InvalidInput naming it unless
+/// y is positive definite.
+template <int N, class F>
+Square<N> function_of(const Square<N>& y, const F& f, const char* spd_what) {
+  const auto e = eigen<N>(y);
+  if (spd_what) require_positive(e, spd_what);
+  return apply(e, f);
 }
 
 }  // namespace manip::spd::detail
