@@ -91,6 +91,8 @@ TEST(FitGmm, LogLikelihoodNeverDecreases) {
   const MatrixXd spd_points = testing::sample_mixture(known_mixture(), 150, rng);
   const ProductManifold spd_m({Factor::euclidean(1), Factor::spd(2)});
   const MatrixXd demos = testing::ellipsoid_demos(4, 60, 3, rng);
+  std::mt19937 rng_near_singular(5);  // nearly singular covariances: a regularised M-step could lower LL
+  const MatrixXd near_singular = testing::ellipsoid_demos(4, 60, 3, rng_near_singular);
   const ProductManifold demo_m({Factor::euclidean(1), Factor::spd(3)});
   MatrixXd euclid = MatrixXd::Random(3, 400);
   euclid.row(2) = euclid.row(0).array().square() + 0.1 * euclid.row(1).array();
@@ -101,7 +103,10 @@ TEST(FitGmm, LogLikelihoodNeverDecreases) {
     options.components = k;
     for (GmmInit init : {GmmInit::TimeBins, GmmInit::KMeansPlusPlus}) {
       options.init = init;
-      for (const auto& [m, x] : {std::pair{&spd_m, &spd_points}, {&demo_m, &demos}, {&euclid_m, &euclid}}) {
+      for (const auto& [m, x] : {std::pair{&spd_m, &spd_points},
+                                 {&demo_m, &demos},
+                                 {&demo_m, &near_singular},
+                                 {&euclid_m, &euclid}}) {
         const GmmFitResult fit = fit_gmm(*m, *x, options);
         ASSERT_EQ(fit.log_likelihood.size(), static_cast<std::size_t>(fit.iterations) + 1);
         expect_non_decreasing(fit.log_likelihood);

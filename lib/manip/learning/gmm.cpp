@@ -98,7 +98,7 @@ class Em {
         priors_(VectorXd::Constant(k_, 1.0 / k_)),
         tangents_(k_, MatrixXd(d_, n_)),
         resp_(n_, k_),
-        old_tangents_(d_, n_) {}
+        candidate_(d_, n_) {}
 
   // K contiguous groups of equal size after sorting by the first coordinate.
   void init_time_bins() {
@@ -139,12 +139,7 @@ class Em {
     }
     std::vector<int> labels = nearest();
     for (int it = 0; it < kLloydIterations; ++it) {
-      for (int k = 0; k < k_; ++k) {
-        const VectorXd w = one_hot(labels, k);
-        if (w.sum() == 0.0) continue;
-        compute_tangents(m_, means_[k], x_, tangents_[k]);
-        iterate_mean(k, w, w.sum(), kInitMeanIterations, tangents_[k]);
-      }
+      for (int k = 0; k < k_; ++k) assignment_mean(labels, k);
       std::vector<int> next = nearest();
       if (next == labels) break;
       labels = std::move(next);
@@ -155,27 +150,40 @@ class Em {
   // E-step (Eq:SPD_Estep): responsibilities and the log-likelihood of the current parameters.
   double e_step() { return mixture_log_likelihood(tangents_, priors_, covs_, &resp_); }
 
-  // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step. The iterated tangent-space mean is
-  // warm-started from the previous mean and takes at most mean_max_iterations steps; the tangents at the
-  // candidate are computed once per step and reused by the covariance, by the check below and by the next
-  // E-step. The weighted Karcher mean maximises the expected log-density Q only for an isotropic
-  // covariance, so the candidate is kept only if Q (with the covariance re-estimated at it) is not below Q at
-  // the previous mean: EM is a generalised EM and the log-likelihood cannot decrease.
+  // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step, as a generalised EM: each candidate
+  // below is kept only if it raises the expected log-density Q_k of its component, so the log-likelihood
+  // cannot decrease. Candidates: the covariance re-estimated at the current mean (the regularised estimate
+  // S + regularization I is not Q's maximiser, and can lower Q when S is nearly singular), then the iterated
+  // tangent-space mean, warm-started from the previous mean, at most mean_max_iterations steps, with the
+  // covariance re-estimated at it (the weighted Karcher mean maximises Q only for an isotropic covariance).
+  // The tangents at the candidate mean are computed once per step and reused by the covariance, by the
+  // check and by the next E-step.
   void m_step() {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = resp_.col(k);
       const double nk = w.sum();
-      update_covariance(k, w, nk);
-      if (nk <= kMinWeight) continue;
-      const double q_old = expected_log_density(k, w);
-      old_mean_ = means_[k];
+      if (nk <= kMinWeight) {
+        update_covariance(k, w, nk);
+        continue;
+      }
+      double best = expected_log_density(k, w);
       old_cov_ = covs_[k];
-      old_tangents_.swap(tangents_[k]);
-      iterate_mean(k, w, nk, opt_.mean_max_iterations, old_tangents_);
       update_covariance(k, w, nk);
-      if (expected_log_density(k, w) < q_old) {
+      const double q = expected_log_density(k, w);
+      if (q < best) {
+        covs_[k] = old_cov_;
+      } else {
+        best = q;
+        old_cov_ = covs_[k];
+      }
+      old_mean_ = means_[k];
+      candidate_ = tangents_[k];
+      iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, candidate_);
+      candidate_.swap(tangents_[k]);
+      update_covariance(k, w, nk);
+      if (expected_log_density(k, w) < best) {
         means_[k].swap(old_mean_);
-        tangents_[k].swap(old_tangents_);
+        tangents_[k].swap(candidate_);
         covs_[k].swap(old_cov_);
       }
     }
@@ -213,31 +221,42 @@ class Em {
     return w.dot(l);
   }
 
+  // Xi_k <- the iterated tangent-space mean of the points labelled k, started from Xi_k (unchanged if
+  // none is).
+  void assignment_mean(const std::vector<int>& labels, int k) {
+    std::vector<Eigen::Index> members;
+    for (int i = 0; i < n_; ++i)
+      if (labels[i] == k) members.push_back(i);
+    if (members.empty()) return;
+    const MatrixXd own = x_(Eigen::all, members);
+    MatrixXd at_mean(d_, own.cols());
+    compute_tangents(m_, means_[k], own, at_mean);
+    iterate_mean(means_[k], own, VectorXd::Ones(own.cols()), static_cast<double>(own.cols()),
+                 kInitMeanIterations, at_mean);
+  }
+
   // Means and covariances of hard assignments, the mean iteration started from means_[k].
   void fit_assignment(const std::vector<int>& labels) {
     for (int k = 0; k < k_; ++k) {
-      const VectorXd w = one_hot(labels, k);
+      assignment_mean(labels, k);
       compute_tangents(m_, means_[k], x_, tangents_[k]);
-      if (w.sum() > 0.0) iterate_mean(k, w, w.sum(), kInitMeanIterations, tangents_[k]);
+      const VectorXd w = one_hot(labels, k);
       update_covariance(k, w, w.sum());
     }
   }
 
-  // Xi_k <- Exp_{Xi_k}(sum_i w_i Log_{Xi_k}(x_i) / N_k), at most `steps` times and until the update is
-  // small, from the tangents `at_mean` of the points at Xi_k (tangents_[k] itself, or a buffer it was swapped
-  // into); leaves tangents_[k] at the final Xi_k.
-  void iterate_mean(int k, const VectorXd& w, double nk, int steps, const MatrixXd& at_mean) {
+  // mean <- Exp_mean(sum_i w_i Log_mean(x_i) / N_k), at most `steps` times and until the update is small;
+  // `tangents` holds Log_mean of the points on entry and is kept at the final mean.
+  void iterate_mean(VectorXd& mean, const MatrixXd& points, const VectorXd& w, double nk, int steps,
+                    MatrixXd& tangents) const {
     VectorXd step(d_), next(m_.point_size());
     for (int it = 0; it < steps; ++it) {
-      step.noalias() = (it == 0 ? at_mean : tangents_[k]) * w;
+      step.noalias() = tangents * w;
       step /= nk;
-      if (step.norm() <= opt_.mean_tolerance) {
-        if (it == 0 && &at_mean != &tangents_[k]) tangents_[k] = at_mean;
-        return;
-      }
-      m_.exp(means_[k], step, next);
-      means_[k].swap(next);
-      compute_tangents(m_, means_[k], x_, tangents_[k]);
+      if (step.norm() <= opt_.mean_tolerance) return;
+      m_.exp(mean, step, next);
+      mean.swap(next);
+      compute_tangents(m_, mean, points, tangents);
     }
   }
 
@@ -263,8 +282,8 @@ class Em {
   VectorXd priors_;
   std::vector<MatrixXd> tangents_;
   MatrixXd resp_;
-  VectorXd old_mean_;  // the M-step's previous mean, covariance and tangents, restored if Q would decrease
-  MatrixXd old_cov_, old_tangents_;
+  VectorXd old_mean_;             // the M-step's previous mean and covariance, restored if Q would decrease
+  MatrixXd old_cov_, candidate_;  // candidate_: tangents at the M-step's candidate mean
 };
 
 void check_options(const GmmFitOptions& o) {
