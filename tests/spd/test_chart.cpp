@@ -16,7 +16,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 // Chart maps at one base equal the one-shot maps, for every size and for ill-conditioned points.
-TEST(SpdChart, MapsEqualSpdLogExpAndTransportFactor) {
+TEST(SpdChart, MapsEqualSpdLogExpAndTransport) {
   std::mt19937 rng(21);
   for (int d = 1; d <= 6; ++d) {
     for (double condition : {10.0, 1e8}) {
@@ -36,8 +36,16 @@ TEST(SpdChart, MapsEqualSpdLogExpAndTransportFactor) {
         MatrixXd e(d, d);
         chart.exp_mandel(mandel::vec(u), e);
         EXPECT_LT((e - exp_ref).norm(), 1e-12 * exp_ref.norm()) << "D = " << d;
-        const MatrixXd t_ref = spd::transport_factor(base, x);
-        EXPECT_LT((chart.transport_factor(x) - t_ref).norm(), 1e-12 * t_ref.norm()) << "D = " << d;
+        // GMR's case, a point near the base; both ways of evaluating the transport (whitened at the start
+        // here, at the end in the reference) lose accuracy in proportion to the condition number.
+        const MatrixXd near = spd::exp(base, spd::transport(MatrixXd::Identity(d, d), base, 0.3 * u));
+        const MatrixXd t_ref = spd::transport_factor(near, base);
+        const MatrixXd sum_ref = spd::log(base, near) + spd::transport(near, base, u);
+        SymMatrix factor;
+        chart.log_and_transport(near, mandel::vec(u), v, factor);
+        const double tol = 1e-15 * condition;
+        EXPECT_LT((factor - t_ref).norm(), tol * t_ref.norm()) << "D = " << d;
+        EXPECT_LT((v - mandel::vec(sum_ref)).norm(), tol * (sum_ref.norm() + 1.0)) << "D = " << d;
       }
     }
   }
@@ -52,7 +60,8 @@ TEST(SpdChart, BadInputIsAnError) {
   VectorXd v(3);
   EXPECT_THROW(chart.log_mandel(not_spd, v), InvalidInput);
   EXPECT_THROW(chart.log(MatrixXd::Identity(3, 3)), InvalidInput);
-  EXPECT_THROW(chart.transport_factor(not_spd), InvalidInput);
+  SymMatrix factor;
+  EXPECT_THROW(chart.log_and_transport(not_spd, VectorXd::Zero(3), v, factor), InvalidInput);
 }
 
 TEST(ProductManifold, LogManyEqualsLogColumnByColumn) {

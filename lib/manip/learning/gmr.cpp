@@ -128,7 +128,6 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
   log_h_ = VectorXd::Zero(k_count);
   v_ = VectorXd::Zero(d_in);
   work_ = VectorXd::Zero(d_in);
-  transported_ = VectorXd::Zero(d_out);
   step_ = VectorXd::Zero(d_out);
   next_ = VectorXd::Zero(output_manifold_.point_size());
   b_ = MatrixXd::Zero(d_out, k_count);
@@ -138,45 +137,21 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
   for (const Factor& f : output_manifold_.factors()) spd_outputs_ += f.kind == Factor::Kind::Spd ? 1 : 0;
   factors_.assign(static_cast<std::size_t>(k_count * spd_outputs_), SymMatrix::Identity(1, 1));
   estimate_charts_.resize(static_cast<std::size_t>(spd_outputs_));
-  for (int k = 0; k < k_count; ++k) {
-    const VectorXd& from = components_[k].mean_out;
-    for (int i = 0; i < static_cast<int>(output_manifold_.factors().size()); ++i) {
-      const Factor& f = output_manifold_.factors()[i];
-      if (f.kind != Factor::Kind::Spd) continue;
-      mean_charts_.emplace_back(ConstSquare(from.data() + output_manifold_.point_offset(i), f.dim, f.dim));
-    }
-  }
 }
 
-void Gmr::log_at_mean(int k, VectorRef mean) {
+void Gmr::update_delta(int k, VectorRef mean) {
   const ProductManifold& m = output_manifold_;
   const VectorXd& x = components_[k].mean_out;
   for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
     const Factor& f = m.factors()[i];
-    const int p = m.point_offset(i), t = m.tangent_offset(i);
-    if (f.kind == Factor::Kind::Euclidean) {
-      delta_.col(k).segment(t, f.dim) = x.segment(p, f.dim) - mean.segment(p, f.dim);
-    } else {
-      estimate_charts_[j++].log_mandel(ConstSquare(x.data() + p, f.dim, f.dim),
-                                       delta_.col(k).segment(t, f.tangent_size()));
-    }
-  }
-}
-
-void Gmr::transport_regression(int k, VectorRef mean) {
-  const ProductManifold& m = output_manifold_;
-  for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
-    const Factor& f = m.factors()[i];
     const int p = m.point_offset(i), t = m.tangent_offset(i), n = f.tangent_size();
     if (f.kind == Factor::Kind::Euclidean) {
-      transported_.segment(t, n) = b_.col(k).segment(t, n);
-      continue;
+      delta_.col(k).segment(t, n) = x.segment(p, n) - mean.segment(p, n) + b_.col(k).segment(t, n);
+    } else {
+      estimate_charts_[j].log_and_transport(ConstSquare(x.data() + p, f.dim, f.dim), b_.col(k).segment(t, n),
+                                            delta_.col(k).segment(t, n), factors_[k * spd_outputs_ + j]);
+      ++j;
     }
-    SymMatrix& e = factors_[k * spd_outputs_ + j++];
-    e = mean_charts_[k * spd_outputs_ + j - 1].transport_factor(ConstSquare(mean.data() + p, f.dim, f.dim));
-    const SymMatrix u = mandel::mat(b_.col(k).segment(t, n));
-    const SymMatrix moved = e * u * e.transpose();
-    transported_.segment(t, n) = mandel::vec(moved);
   }
 }
 
@@ -235,9 +210,7 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
     }
     for (int k = 0; k < k_count; ++k) {
       if (h(k) < kNegligibleResponsibility) continue;
-      log_at_mean(k, mean);
-      transport_regression(k, mean);
-      delta_.col(k) += transported_;
+      update_delta(k, mean);
       step_ += h(k) * delta_.col(k);
     }
     if (step_.norm() <= options_.tolerance) {

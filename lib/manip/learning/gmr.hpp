@@ -5,8 +5,9 @@
 // remaining factors, in order, are the output X_OO. With only Euclidean factors this is classical GMR.
 //
 // Transport uses the factor E = spd::transport_factor(from, to) of each SPD output factor, U -> E U E^T,
-// computed once per component and iteration and reused for the covariance (T C T^T, T = Mandel matrix of
-// U -> E U E^T, equal to Eq:PT4thcov).
+// computed with the logarithm from one eigendecomposition per component and iteration (Chart::
+// log_and_transport) and reused for the covariance (T C T^T, T = Mandel matrix of U -> E U E^T, equal to
+// Eq:PT4thcov).
 //
 // Implementation of Eq:SPD_GMRmeanParam: with T_k the block-diagonal transport from Xi_k to
 // X^ = (X_II, Xi^_OO), the transported blocks satisfy S~_OI S~_II^-1 = T_O S_OI S_II^-1 T_I^-1, and
@@ -78,10 +79,9 @@ class Gmr {
     double log_prior = 0.0;
   };
 
-  // transported_ = Gamma_{Xi_OO,k -> mean}(b_k), storing the factors E of the SPD output factors.
-  void transport_regression(int k, VectorRef mean);
-  // delta_.col(k) = Log_mean(Xi_OO,k) with the charts at mean of the SPD output factors.
-  void log_at_mean(int k, VectorRef mean);
+  // delta_.col(k) = Log_mean(Xi_OO,k) + Gamma_{Xi_OO,k -> mean}(b_k) with the charts at mean of the SPD
+  // output factors, storing the transport factors E of component k.
+  void update_delta(int k, VectorRef mean);
   // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors stored for component k.
   void output_transport_matrix(int k);
 
@@ -91,10 +91,9 @@ class Gmr {
   std::vector<Component> components_;
   GmrPrediction prediction_;
   // Workspace.
-  Eigen::VectorXd log_h_, v_, work_, transported_, step_, next_;
+  Eigen::VectorXd log_h_, v_, work_, step_, next_;
   Eigen::MatrixXd b_, delta_, transport_, product_;
   std::vector<SymMatrix> factors_;  // E = transport_factor(Xi_OO,k, mean) per component and SPD output factor
-  std::vector<spd::Chart> mean_charts_;      // Chart at Xi_OO,k per component and SPD output factor
   std::vector<spd::Chart> estimate_charts_;  // Chart at the current estimate per SPD output factor
   int spd_outputs_ = 0;
 };

@@ -79,15 +79,19 @@ void Chart::exp_mandel(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) const {
   });
 }
 
-SymMatrix Chart::transport_factor(MatrixRef to) const {
-  detail::check_symmetric(to, "spd::Chart::transport_factor: end point");
-  require_size(to, dim(), "spd::Chart::transport_factor");
-  return with_size(dim(), [&]<int N>(Size<N>) -> SymMatrix {
+void Chart::log_and_transport(MatrixRef x, VectorRef u, Eigen::Ref<Eigen::VectorXd> out,
+                              SymMatrix& factor) const {
+  with_size(dim(), [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
-    const Square<N> a_root = a * detail::function_of<N>(detail::whiten<N>(a, to), detail::Sqrt{},
-                                                        "spd::Chart::transport_factor: end point");
-    // a_root A^-1 = (A^-T a_root^T)^T
-    return a.template triangularView<Eigen::Lower>().transpose().solve(a_root.transpose()).transpose();
+    const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
+    detail::require_positive(e, "spd::Chart::log_and_transport: point");
+    const Square<N> root_inverse = detail::apply(e, [](double l) { return 1.0 / std::sqrt(l); });
+    const Square<N> v = detail::whiten<N>(a, detail::from_mandel<N>(u.data(), dim()));
+    const Square<N> sum = detail::apply(e, detail::Log{}) + root_inverse * v * root_inverse;
+    detail::to_mandel<N>(detail::unwhiten<N>(a, sum), out.data());
+    const Square<N> a_root = a * root_inverse;
+    // E = A Y^-1/2 A^-1 = (A^-T (A Y^-1/2)^T)^T
+    factor = a.template triangularView<Eigen::Lower>().transpose().solve(a_root.transpose()).transpose();
   });
 }
 

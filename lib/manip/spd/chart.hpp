@@ -36,9 +36,13 @@ class Chart {
   void log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) const;
   /// Exp_base(mat(v)) for Mandel coordinates v (length D(D+1)/2, finite) into out (D x D). Allocates nothing.
   void exp_mandel(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) const;
-  /// E = (to base^-1)^(1/2) of spd::transport_factor(base, to); throws InvalidInput unless to is SPD of the
-  /// base's size.
-  SymMatrix transport_factor(MatrixRef to) const;
+  /// Log_base(x) + Gamma_{x -> base}(u) in Mandel coordinates into out, for u in Mandel coordinates at x
+  /// (length D(D+1)/2), and the transport's factor E = (base x^-1)^(1/2) of spd::transport_factor(x, base)
+  /// into factor (D x D), from one eigendecomposition of A^-1 x A^-T: in those coordinates the base is I,
+  /// Log is log(Y) and the transport from Y to I is V -> Y^-1/2 V Y^-1/2. This is GMR's conditional-mean
+  /// update (Eq:SPD_GMRmeanParam). For x already validated, as log_mandel. Relative accuracy of the order of
+  /// machine epsilon times the base's condition number. Allocates nothing.
+  void log_and_transport(MatrixRef x, VectorRef u, Eigen::Ref<Eigen::VectorXd> out, SymMatrix& factor) const;
 
  private:
   SymMatrix factor_;
