@@ -67,6 +67,40 @@ TEST(AccelerationTracking, StepMatchesEquation) {
     }
     EXPECT_LT((qddot - expected).norm(), 1e-8 * (1.0 + expected.norm())) << static_cast<int>(p);
   }
+  // TaskPriority, with the metric at M through M^-1/2 (the same least squares as L^-1 . L^-T): qddot =
+  // Jx^+ a_x + N ((W Jm N)^+ W (ref - Jm_dot qdot - Jm Jx^+ a_x) - K_d,null qdot). On 4 joints, J N has
+  // rank 2 < D~ = 3: a least-squares solution, which depends on the metric W.
+  const Robot robot4 = parse_planar_chain("n=4;length=1");
+  test::VelocityEllipsoidProvider provider4(robot4, "ee", {0, 1}, {0, 1});
+  const TrackingState s4 = test::state_at(provider4, test::random_q(4, rng), test::random_q(4, rng, 1.0));
+  Target t4 = t;
+  t4.M = test::state_at(provider4, test::random_q(4, rng)).M;
+  t4.x = s4.x + Eigen::Vector2d(0.1, 0.2);
+  AccelerationSettings cfg;
+  cfg.priority = Priority::Secondary;
+  cfg.nullspace = NullspaceLaw::TaskPriority;
+  cfg.stiffness_M = Gain::scalar(4.0);
+  cfg.nullspace_damping = 0.7;
+  cfg.damping.rule = Damping::Rule::None;
+  AccelerationTracking c(provider4.dimensions(), cfg);
+  Eigen::VectorXd qddot(4);
+  c.compute(s4, t4, qddot);
+  const SymMatrix isqrt = spd::sym_pow(s4.M, -0.5);
+  Eigen::Matrix3d w;
+  for (int k = 0; k < 3; ++k) {
+    const SymMatrix u = isqrt * mandel::mat(Eigen::Vector3d::Unit(k)) * isqrt;
+    w.col(k) = mandel::vec(u);
+  }
+  const Eigen::MatrixXd px = test::reference_pinv(s4.Jx);
+  const Eigen::MatrixXd n = Eigen::MatrixXd::Identity(4, 4) - px * s4.Jx;
+  const Eigen::VectorXd ax =
+      2.0 * (t4.x_dot - s4.Jx * s4.qdot) + (t4.x - s4.x) + t4.x_ddot - s4.Jx_dot * s4.qdot;
+  const Eigen::VectorXd r = c.reference_acceleration() - s4.Jm_dot * s4.qdot - s4.Jm * px * ax;
+  const Eigen::VectorXd expected =
+      px * ax + n * (test::reference_pinv(w * s4.Jm * n, 2) * w * r - 0.7 * s4.qdot);
+  const Eigen::VectorXd euclidean = px * ax + n * (test::reference_pinv(s4.Jm * n, 2) * r - 0.7 * s4.qdot);
+  EXPECT_GT((euclidean - expected).norm(), 1e-3 * expected.norm());  // the metric matters here
+  EXPECT_LT((qddot - expected).norm(), 1e-8 * (1.0 + expected.norm()));
 }
 
 TEST(AccelerationTracking, ConvergesAsMainTask) {
@@ -140,6 +174,44 @@ TEST(AccelerationTracking, SecondaryNullspaceDampingKeepsJointVelocitiesBounded)
   std::cout << "K_d,null = 0: joint speed over the last 4 s between " << b.joint_speed.tail(4000).minCoeff()
             << " and " << b.joint_speed.tail(4000).maxCoeff() << "\n";
   EXPECT_GT(b.joint_speed.tail(4000).maxCoeff(), 50.0 * a.joint_speed.tail(end / 10).maxCoeff());
+}
+
+// A poorly conditioned case (sigma(Jm) = 914, 141, 3 at q0; the position held, the target ellipsoid out of
+// the nullspace's reach): the paper's law (NullspaceLaw::Projected, K_d,null = 2) diverges within 0.4 s,
+// its nullspace acceleration Jm^+ Jm_dot qdot growing as qdot^2 / sigma_min(Jm). TaskPriority (the
+// metric's damped least squares in the nullspace) keeps the position controller's error, bounded joint
+// speeds (max 7.3 rad/s), and brings the distance down to its nearest minimum over the self-motions
+// (4.104 -> 4.095), at rest after 10 s. The position error it adds (1.4e-3 m) is the double integrator's,
+// O(dt qdot^2): 1.7e-4 m with dt = 1e-4.
+TEST(AccelerationTracking, TaskPriorityNullspaceStaysBoundedWhereJmIsPoorlyConditioned) {
+  const Robot robot = parse_planar_chain("n=4;length=4");
+  test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
+  const Eigen::Vector4d q0(0.1, 0.2, 0.3, 0.4), qd(1.2, -0.8, 0.9, 0.4);
+  Reference ref;
+  ref.M.push_back(test::state_at(provider, qd).M);
+  ref.x.push_back(test::state_at(provider, q0).x);
+  SimulationSettings sim;
+  sim.dt = 1e-3;
+  sim.steps = 10000;
+  AccelerationSettings cfg;
+  cfg.priority = Priority::Secondary;
+  AccelerationTracking projected(provider.dimensions(), cfg);
+  EXPECT_THROW(simulate(provider, projected, ref, q0, sim), ComputationError);
+  cfg.nullspace = NullspaceLaw::TaskPriority;
+  AccelerationTracking priority(provider.dimensions(), cfg);
+  const Trajectory a = simulate(provider, priority, ref, q0, sim);
+  PositionOnlyAcceleration position(1.0, 2.0);
+  const Trajectory base = simulate(provider, position, ref, q0, sim);
+  const int end = sim.steps;
+  std::cout << "max |qdot| " << a.joint_speed.maxCoeff() << ", final " << a.joint_speed(end)
+            << ", max position error " << a.position_error.maxCoeff() << ", distance " << a.distance(0)
+            << " -> " << a.distance.minCoeff() << " (min), " << a.distance.maxCoeff() << " (max), "
+            << a.distance(end) << "\n";
+  EXPECT_LT((a.position_error - base.position_error).cwiseAbs().maxCoeff(), 2e-3);
+  EXPECT_LT(a.joint_speed.maxCoeff(), 10.0);
+  EXPECT_LT(a.joint_speed(end), 1e-3);
+  EXPECT_LT(a.distance.maxCoeff(), a.distance(0) + 1e-3);
+  EXPECT_LT(a.distance(end), a.distance(0) - 5e-3);
 }
 
 TEST(AccelerationTracking, RejectsANegativeNullspaceDamping) {

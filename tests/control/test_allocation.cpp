@@ -57,11 +57,13 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
       cfg.priority = p;
       gradient.emplace_back(dims, cfg);
     }
-  for (Priority p : {Priority::Main, Priority::Secondary}) {
-    AccelerationSettings cfg;
-    cfg.priority = p;
-    acceleration.emplace_back(dims, cfg);
-  }
+  for (NullspaceLaw law : {NullspaceLaw::Projected, NullspaceLaw::TaskPriority})
+    for (Priority p : {Priority::Main, Priority::Secondary}) {
+      AccelerationSettings cfg;
+      cfg.priority = p;
+      cfg.nullspace = law;
+      acceleration.emplace_back(dims, cfg);
+    }
   PositionTracking position(dims, PositionSettings{});
   std::vector<Controller*> controllers = {&position};
   for (auto& c : tracking) controllers.push_back(&c);

@@ -74,6 +74,12 @@ SymMatrix tracking_error(const TrackingState& s, const Target& target) {
   }
 }
 
+void whiten(const Eigen::LLT<SymMatrix>& llt, SymMatrix& u) {
+  llt.matrixL().solveInPlace(u);
+  u.transposeInPlace();
+  llt.matrixL().solveInPlace(u);
+}
+
 void position_command(const TrackingState& state, const Target& target, const Gain& gain,
                       Eigen::Ref<Eigen::VectorXd> ex, Eigen::Ref<Eigen::VectorXd> scratch) {
   const int r = state.dims.task_rows;

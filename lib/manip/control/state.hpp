@@ -11,6 +11,7 @@
 // - The tracking error of the ellipsoid is Log_M(M_hat) (GUIDE section 4).
 // - Units: SI, radians, seconds.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "manip/control/gain.hpp"
@@ -95,6 +96,10 @@ class Controller {
   virtual void compute(const TrackingState& state, const Target& target,
                        Eigen::Ref<Eigen::VectorXd> command) = 0;
 };
+
+/// u <- L^-1 u L^-T for M = L L^T factorised in llt (D x D): the congruence under which the affine-invariant
+/// norm at M becomes the Frobenius norm, |L^-1 u L^-T|_F = |u|_M (Eq:SPDdist). Allocates nothing.
+void whiten(const Eigen::LLT<SymMatrix>& llt, SymMatrix& u);
 
 /// ex = K_x (x_hat - x) + xdot_hat (xdot_hat optional): the task-space velocity command of the position
 /// task (first term of Eq:ManipTrackSecTask); ex and scratch have r entries. Throws InvalidInput if

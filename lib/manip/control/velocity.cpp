@@ -22,12 +22,11 @@ double log_det(const Eigen::LLT<SymMatrix>& llt) {
   return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
 }
 
-// Rank of J N: N projects onto the (n - r)-dimensional nullspace of the position task.
+}  // namespace
+
 int nullspace_rank(const Dimensions& dims) {
   return std::min(std::min(dims.mandel(), dims.joints), std::max(dims.joints - dims.task_rows, 0));
 }
-
-}  // namespace
 
 ManipulabilityTracking::ManipulabilityTracking(const Dimensions& dims, TrackingSettings settings)
     : settings_(std::move(settings)),
@@ -72,9 +71,7 @@ void ManipulabilityTracking::cholesky_jacobian_terms(const TrackingState& state,
   error_ = spd::cholesky_vec(dl_);
   for (int k = 0; k < dims_.joints; ++k) {
     x_ = mandel::mat(state.Jm.col(k));
-    llt_.matrixL().solveInPlace(x_);  // L^-1 dM
-    x_.transposeInPlace();
-    llt_.matrixL().solveInPlace(x_);  // L^-1 dM L^-T
+    whiten(llt_, x_);  // L^-1 dM L^-T
     x_.triangularView<Eigen::StrictlyUpper>().setZero();
     x_.diagonal() *= 0.5;
     dl_.noalias() = l_ * x_;

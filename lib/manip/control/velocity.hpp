@@ -38,6 +38,10 @@ enum class NullspaceLaw {
   TaskPriority
 };
 
+/// Rank bound of J N, N the projector onto the (n - r)-dimensional nullspace of the position task:
+/// min(D~, n, n - r).
+int nullspace_rank(const Dimensions& dims);
+
 struct TrackingSettings {
   Formulation formulation = Formulation::Geometric;
   Priority priority = Priority::Main;
