@@ -10,6 +10,7 @@
 #include <iostream>
 #include <random>
 
+#include "manip/control/position.hpp"
 #include "manip/control/simulation.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
@@ -346,19 +347,6 @@ TEST(ManipulabilityTracking, DistanceDecaysAtThePredictedExponentialRatePanda) {
   expect_exponential_decay(panda, "panda_hand_tcp", {0, 1, 2}, 22);
 }
 
-// The position-only controller qdot = Jx^+ K_x (x_hat - x): the reference level of the position error.
-class PositionOnly final : public Controller {
- public:
-  explicit PositionOnly(double k) : k_(k) {}
-  Order order() const override { return Order::Velocity; }
-  void compute(const TrackingState& s, const Target& t, Eigen::Ref<Eigen::VectorXd> qdot) override {
-    qdot = test::reference_pinv(s.Jx) * (k_ * (t.x - s.x));
-  }
-
- private:
-  double k_;
-};
-
 // With Jx of full row rank, Jx (I - Jx^+ Jx) = 0: the manipulability term cannot move the task, so every
 // nullspace variant's position error follows the position-only controller's (up to the Euler step).
 // (The projected minimum-norm manipulability velocity is not a descent direction of the distance in
@@ -394,7 +382,9 @@ TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
   test::VelocityEllipsoidProvider& provider = nc.provider;
   const Reference& ref = nc.ref;
   const SimulationSettings& sim = nc.sim;
-  PositionOnly position(5.0);
+  // The reference level of the position error: qdot = Jx^+ K_x (x_hat - x), the nullspace controllers'
+  // first term with their damping.
+  PositionTracking position(provider.dimensions(), PositionSettings{Gain::scalar(5.0), Damping{}});
   const Trajectory base = nc.run(position);
   ASSERT_LT(base.position_error(sim.steps), 1e-2 * base.position_error(0));
   // At every sample of its own run, the task velocity Jx qdot equals the position controller's K_x e (the
