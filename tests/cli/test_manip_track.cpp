@@ -287,6 +287,25 @@ TEST_F(ManipTrack, NullspaceLawAndNullspaceDampingReachTheControllers) {
                  "--nullspace-damping: must be finite and >= 0");
 }
 
+// The poorly conditioned acceleration case of tests/control/test_acceleration.cpp at the tool's defaults
+// (dt = 0.01 s): the paper's law fails (exit 1 at step 45, non-finite), task-priority holds the tip
+// (distance 4.104 -> 4.097, at most 5.1 rad/s).
+TEST_F(ManipTrack, AccelerationTaskPriorityRunsWhereTheProjectedLawDiverges) {
+  const std::string task =
+      "--robot 'planar:n=4;length=4' --q0 0.1,0.2,0.3,0.4 --target-q 1.2,-0.8,0.9,0.4 --hold-position "
+      "--priority nullspace --order acceleration --steps 300 ";
+  const Result projected = run(task + "-o projected.h5");
+  EXPECT_EQ(projected.code, 1);
+  EXPECT_NE(projected.err.find("non-finite"), std::string::npos) << projected.err;
+  const Result r = run(task + "--nullspace-law task-priority -o priority.h5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto run0 = read_trajectory(path("priority.h5")).runs.at(0);
+  const Eigen::VectorXd& distance = run0.diagnostics.at("distance");
+  EXPECT_LT(distance(300), distance(0));
+  EXPECT_LT(run0.diagnostics.at("position_error").maxCoeff(), 2e-2);
+  EXPECT_NE(run0.meta.command.find("--nullspace-law task-priority "), std::string::npos) << run0.meta.command;
+}
+
 TEST_F(ManipTrack, ReferenceOfTheWrongDimensionIsRefused) {
   write_reference("ref3.h5", 3);
   expect_refused(

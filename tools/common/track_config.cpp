@@ -339,7 +339,8 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
   app.add_option("--gain-xd", o.gain_xd, "Acceleration: damping of the position task, 1/s (default: 2)");
   app.add_option("--nullspace-law", o.nullspace_law,
                  "--priority nullspace: projected, the paper's N J^+ K_M e (Eq:ManipTrackSecTask), or "
-                 "task-priority, N (J N)^+ K_M e (default: projected)")
+                 "task-priority, N (J N)^+ K_M e (acceleration: the least squares of J N qddot in the "
+                 "metric at M, for poorly conditioned J) (default: projected)")
       ->check(CLI::IsMember({"projected", "task-priority"}));
   app.add_option(
       "--nullspace-damping", o.nullspace_damping,
@@ -615,10 +616,10 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   if (!(o.nullspace_damping >= 0.0) || !std::isfinite(o.nullspace_damping))
     throw InvalidInput("--nullspace-damping: must be finite and >= 0, got " +
                        std::to_string(o.nullspace_damping));
-  if (o.nullspace_law != "projected" && (p.priority != control::Priority::Secondary || p.acceleration ||
+  if (o.nullspace_law != "projected" && (p.priority != control::Priority::Secondary ||
                                          gradient(p.controller) || p.controller == ControllerKind::Position))
     throw InvalidInput("--nullspace-law " + o.nullspace_law +
-                       ": only with --priority nullspace and a velocity manipulability controller");
+                       ": only with --priority nullspace and a manipulability tracking controller");
   p.damping.rule = pick<control::Damping::Rule>(o.damping, "--damping",
                                                 {{"none", control::Damping::Rule::None},
                                                  {"constant", control::Damping::Rule::Constant},
@@ -744,6 +745,7 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
         s.stiffness_x = p.gain_x;
         s.damping_x = p.gain_xd;
         s.nullspace_damping = p.nullspace_damping;
+        s.nullspace = p.nullspace_law;
         s.damping = p.damping;
         return std::make_unique<control::AccelerationTracking>(dims, std::move(s));
       }
