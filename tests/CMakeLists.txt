@@ -10,6 +10,13 @@ target_compile_definitions(manip_test_support INTERFACE
 target_include_directories(manip_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(manip_test_support INTERFACE GTest::gtest_main)
 
+# Test helpers whose bodies instantiate Eigen's SVD, compiled once instead of in every test file that
+# includes kinematics_test_models.hpp (it made each such file several seconds slower to compile).
+add_library(manip_test_models STATIC support/kinematics_test_models.cpp)
+manip_warnings(manip_test_models)
+target_link_libraries(manip_test_models PUBLIC manip_kinematics manip_test_support)
+set(suites_using_test_models kinematics manipulability)
+
 # All unit-test executables, so the sanitizer build can build just them.
 add_custom_target(unit_tests)
 
@@ -38,6 +45,9 @@ foreach(suite IN LISTS suites)
     target_link_libraries(test_${suite} PRIVATE manip)
   endif()
   target_link_libraries(test_${suite} PRIVATE manip_test_support)
+  if(suite IN_LIST suites_using_test_models)
+    target_link_libraries(test_${suite} PRIVATE manip_test_models)
+  endif()
   gtest_discover_tests(test_${suite} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   add_dependencies(unit_tests test_${suite})
 endforeach()

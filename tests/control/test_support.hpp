@@ -2,8 +2,7 @@
 // Shared by the control tests: models, seeded configurations, and the independent reference formulas the
 // controllers are checked against.
 
-#include <Eigen/QR>
-#include <Eigen/SVD>
+#include <Eigen/Core>
 #include <random>
 #include <string>
 
@@ -18,18 +17,12 @@ inline std::string control_robot_path(const std::string& file) {
 }
 
 /// Moore-Penrose pseudo-inverse by complete orthogonal decomposition (independent of PseudoInverse).
-inline Eigen::MatrixXd reference_pinv(const Eigen::MatrixXd& j) {
-  return Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(j).pseudoInverse();
-}
+/// test_support.cpp: the decompositions are compiled once, not in every test file.
+Eigen::MatrixXd reference_pinv(const Eigen::MatrixXd& j);
 
 /// Moore-Penrose pseudo-inverse of a matrix of known rank: the largest `rank` singular values inverted, the
 /// others taken as zeros (by SVD; for J N, whose structural zeros are rounding-level, not exact).
-inline Eigen::MatrixXd reference_pinv(const Eigen::MatrixXd& j, int rank) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  Eigen::VectorXd inv = Eigen::VectorXd::Zero(svd.singularValues().size());
-  inv.head(rank) = svd.singularValues().head(rank).cwiseInverse();
-  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
-}
+Eigen::MatrixXd reference_pinv(const Eigen::MatrixXd& j, int rank);
 
 /// Random configuration in [-pi, pi]^n.
 inline Eigen::VectorXd random_q(int n, std::mt19937& rng, double range = 3.14159) {

@@ -4,7 +4,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <functional>
 #include <random>
@@ -114,36 +113,10 @@ inline Eigen::VectorXd random_configuration(const Robot& robot, std::mt19937& rn
   return q;
 }
 
-/// A random configuration where the `rows` x n tip Jacobian of every tip has singular values >= 1e-2.
-inline Eigen::VectorXd nonsingular_configuration(const Robot& robot, const std::vector<std::string>& tips,
-                                                 std::mt19937& rng, const std::vector<int>& rows = {}) {
-  Data data(robot);
-  Jacobian jac;
-  for (int attempt = 0; attempt < 1000; ++attempt) {
-    const Eigen::VectorXd q = random_configuration(robot, rng);
-    forward_kinematics(robot, data, q);
-    bool ok = true;
-    for (const std::string& tip : tips) {
-      tip_jacobian(robot, data, robot.body_index(tip), jac);
-      Eigen::MatrixXd sub = jac;
-      if (!rows.empty()) {
-        sub.resize(static_cast<Eigen::Index>(rows.size()), jac.cols());
-        for (std::size_t r = 0; r < rows.size(); ++r)
-          sub.row(static_cast<Eigen::Index>(r)) = jac.row(rows[r]);
-      }
-      const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXd>(sub).singularValues();
-      const Eigen::Index rank = std::min(sub.rows(), sub.cols());
-      // Joints that do not move the tip give zero singular values only when cols < rows; require the
-      // leading min(rows, moving joints) values to be clear of zero.
-      int moving = 0;
-      for (Eigen::Index c = 0; c < jac.cols(); ++c) moving += sub.col(c).norm() > 0.0 ? 1 : 0;
-      const Eigen::Index needed = std::min<Eigen::Index>(rank, moving);
-      if (needed > 0 && s(needed - 1) < 1e-2) ok = false;
-    }
-    if (ok) return q;
-  }
-  return random_configuration(robot, rng);
-}
+/// A random configuration where the `rows` x n tip Jacobian of every tip has singular values >= 1e-2
+/// (kinematics_test_models.cpp: its SVD is compiled once, not in every test file).
+Eigen::VectorXd nonsingular_configuration(const Robot& robot, const std::vector<std::string>& tips,
+                                          std::mt19937& rng, const std::vector<int>& rows = {});
 
 /// Central finite difference of f at q: n blocks side by side, block k = (f(q + h e_k) - f(q - h e_k)) / 2h.
 inline Eigen::MatrixXd finite_difference(const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& f,
