@@ -62,6 +62,12 @@ TEST(SpdChart, BadInputIsAnError) {
   EXPECT_THROW(chart.log(MatrixXd::Identity(3, 3)), InvalidInput);
   SymMatrix factor;
   EXPECT_THROW(chart.log_and_transport(not_spd, VectorXd::Zero(3), v, factor), InvalidInput);
+  MatrixXd many = MatrixXd::Identity(2, 2).reshaped().replicate(1, 8);  // one vectorised block
+  MatrixXd many_out(3, 8);
+  chart.log_mandel_many(many, many_out);
+  EXPECT_LT(many_out.norm(), 1e-15);
+  many.col(5) = not_spd.reshaped();
+  EXPECT_THROW(chart.log_mandel_many(many, many_out), InvalidInput);
 }
 
 TEST(ProductManifold, LogManyEqualsLogColumnByColumn) {
@@ -69,7 +75,7 @@ TEST(ProductManifold, LogManyEqualsLogColumnByColumn) {
   for (int d : {2, 3, 4}) {
     const ProductManifold m({Factor::euclidean(2), Factor::spd(d), Factor::spd(2)});
     VectorXd base(m.point_size());
-    MatrixXd points(m.point_size(), 7);
+    MatrixXd points(m.point_size(), 21);  // 2x2 factors: two blocks of 8 columns and a remainder
     for (int j = -1; j < points.cols(); ++j) {
       VectorXd p(m.point_size());
       p.head(2) = VectorXd::Random(2);

@@ -1,6 +1,7 @@
 #include "manip/spd/chart.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "manip/error.hpp"
@@ -27,6 +28,37 @@ void log_mandel_at(const Square<N>& a, MatrixRef x, double* out) {
   const Square<N> log_y =
       detail::function_of<N>(detail::whiten<N>(a, x), detail::Log{}, "spd::Chart::log_mandel: point");
   detail::to_mandel<N>(detail::unwhiten<N>(a, log_y), out);
+}
+
+// log_mandel_at<2> of the kBlock columns of points (4 x N, a 2x2 matrix per column) from column `first`,
+// lane by lane in arrays that Eigen vectorises, logarithm included. With the factor A = [a 0; b c],
+// Y = A^-1 X A^-T = V diag(l) V^T by the Jacobi rotation of detail::eigen<2> (tangent t, cs^2 = 1 / (1 +
+// t^2), sn = t cs), log(Y) = sum_i log(l_i) v_i v_i^T and Log = A log(Y) A^T, entry by entry.
+constexpr int kBlock = 8;
+using Lanes = Eigen::Array<double, kBlock, 1>;
+
+void log_mandel_block_2x2(const Square<2>& f, MatrixRef points, Eigen::Index first,
+                          Eigen::Ref<Eigen::MatrixXd> out) {
+  const double a = f(0, 0), b = f(1, 0), c = f(1, 1), ia = 1.0 / a, ic = 1.0 / c;
+  const auto row = [&](int r) -> Lanes { return points.row(r).segment(first, kBlock).transpose().array(); };
+  const Lanes x00 = row(0), x01 = 0.5 * (row(1) + row(2)), x11 = row(3);
+  // Z = A^-1 X, then Y = Z A^-T, as detail::whiten.
+  const Lanes z00 = x00 * ia, z01 = x01 * ia, z10 = (x01 - b * z00) * ic, z11 = (x11 - b * z01) * ic;
+  const Lanes y00 = z00 * ia, y10 = z10 * ia, y11 = (z11 - b * y10) * ic;
+  const Lanes y01 = 0.5 * ((z01 - b * y00) * ic + y10);
+  const Lanes theta = 0.5 * (y11 - y00) / y01;
+  const Lanes sign = (theta >= 0.0).select(Lanes::Ones(), -Lanes::Ones());
+  const Lanes t = (y01 == 0.0).select(Lanes::Zero(), sign / (theta.abs() + (theta.square() + 1.0).sqrt()));
+  const Lanes la = y00 - t * y01, lb = y11 + t * y01;
+  if (!((la > 0.0) && (lb > 0.0)).all()) {
+    throw InvalidInput("spd::Chart::log_mandel: point: not symmetric positive definite");
+  }
+  const Lanes fa = la.log(), fb = lb.log();
+  const Lanes c2 = 1.0 / (1.0 + t.square()), s2 = t.square() * c2;
+  const Lanes g00 = fa * c2 + fb * s2, g11 = fa * s2 + fb * c2, g01 = (fb - fa) * t * c2;
+  out.row(0).segment(first, kBlock) = (a * a * g00).matrix().transpose();
+  out.row(1).segment(first, kBlock) = (b * b * g00 + 2.0 * b * c * g01 + c * c * g11).matrix().transpose();
+  out.row(2).segment(first, kBlock) = (std::numbers::sqrt2 * a * (b * g00 + c * g01)).matrix().transpose();
 }
 
 }  // namespace
@@ -65,7 +97,11 @@ void Chart::log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) c
   const int d = dim();
   with_size(d, [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
-    for (Eigen::Index j = 0; j < points.cols(); ++j) {
+    Eigen::Index j = 0;
+    if constexpr (N == 2) {
+      for (; j + kBlock <= points.cols(); j += kBlock) log_mandel_block_2x2(a, points, j, out);
+    }
+    for (; j < points.cols(); ++j) {
       log_mandel_at<N>(a, Eigen::Map<const Eigen::MatrixXd>(points.col(j).data(), d, d), out.col(j).data());
     }
   });
