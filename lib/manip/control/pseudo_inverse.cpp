@@ -73,18 +73,22 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   lambda_ = 0.0;
   if (rows_ == 0 || cols_ == 0 || rank_ == 0) return false;
   if (rows_ <= cols_)
-    full_.noalias() = j.lazyProduct(j.transpose());
+    gram_.noalias() = j.lazyProduct(j.transpose());
   else
-    full_.noalias() = j.transpose().lazyProduct(j);
+    gram_.noalias() = j.transpose().lazyProduct(j);
   // Gram diagonal = squared norms of J's rows (wide) or columns (tall): keep those above the structural
   // zeros, and factorise A's Gram matrix.
-  const double zero2 = kStructuralZero * kStructuralZero * full_.trace();
+  const double zero2 = kStructuralZero * kStructuralZero * gram_.trace();
   Eigen::Index g = 0;
-  kept_.resize(full_.rows());
-  for (Eigen::Index i = 0; i < full_.rows(); ++i)
-    if (full_(i, i) > zero2) kept_(g++) = static_cast<int>(i);
+  kept_.resize(gram_.rows());
+  for (Eigen::Index i = 0; i < gram_.rows(); ++i)
+    if (gram_(i, i) > zero2) kept_(g++) = static_cast<int>(i);
   kept_.conservativeResize(g);
-  gram_ = full_(kept_, kept_);
+  reduced_ = g < gram_.rows();
+  if (reduced_) {
+    full_ = gram_;
+    gram_ = full_(kept_, kept_);
+  }
   const bool zero_judged = rank_ > g;  // an exact zero is among the rank_ largest singular values
   const Eigen::Index rank = std::min<Eigen::Index>(rank_, g);
   if (g == 0) {
@@ -127,15 +131,23 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   return true;
 }
 
-void PseudoInverse::apply_gram_inverse(GramVector& y) {
-  r_ = y(kept_);
+void PseudoInverse::apply_kept_inverse(GramVector& y) {
   if (fast_) {
-    llt_.solveInPlace(r_);
+    llt_.solveInPlace(y);
   } else {
-    z_.noalias() = eigen_.eigenvectors().transpose() * r_;
+    z_.noalias() = eigen_.eigenvectors().transpose() * y;
     z_.array() *= factor_.array();
-    r_.noalias() = eigen_.eigenvectors() * z_;
+    y.noalias() = eigen_.eigenvectors() * z_;
   }
+}
+
+void PseudoInverse::apply_gram_inverse(GramVector& y) {
+  if (!reduced_) {
+    apply_kept_inverse(y);
+    return;
+  }
+  r_ = y(kept_);
+  apply_kept_inverse(r_);
   y.setZero();
   y(kept_) = r_;
 }
@@ -153,8 +165,12 @@ void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Da
   } else {
     shifted_.noalias() = eigen_.eigenvectors() * factor_.asDiagonal() * eigen_.eigenvectors().transpose();
   }
-  weighted_.setZero(full_.rows(), full_.rows());
-  weighted_(kept_, kept_) = shifted_;
+  if (reduced_) {
+    weighted_.setZero(std::min(rows_, cols_), std::min(rows_, cols_));
+    weighted_(kept_, kept_) = shifted_;
+  } else {
+    weighted_ = shifted_;
+  }
   if (rows_ <= cols_)
     pinv_.noalias() = j.transpose() * weighted_;
   else

@@ -73,10 +73,13 @@ class PseudoInverse {
   bool factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping);
   // y <- W y, W = (Gram + lambda^2 I)^-1 or U f(S) U^T on the kept indices, 0 on the structural zeros.
   void apply_gram_inverse(GramVector& y);
+  // The same on a vector of the kept indices only.
+  void apply_kept_inverse(GramVector& y);
 
   int rows_, cols_, rank_;
   bool fast_ = false;
-  GramIndex kept_;  // indices of the full Gram matrix that are not structural zeros
+  bool reduced_ = false;  // some structural zeros: gram_ is the kept part of full_
+  GramIndex kept_;        // indices of the full Gram matrix that are not structural zeros
   Gram full_, gram_, shifted_, weighted_;
   GramVector factor_, y_, z_, r_;
   Eigen::LLT<Gram> llt_;
