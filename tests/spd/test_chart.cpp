@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <random>
 
 #include "manip/error.hpp"
@@ -51,6 +53,32 @@ TEST(SpdChart, MapsEqualSpdLogExpAndTransport) {
   }
 }
 
+// log_mandel_many's vectorised blocks against Log evaluated in long double.
+TEST(SpdChart, LogManyBlocksAreAccurateForIllConditionedPoints) {
+  using Long = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const auto sym_function = [](const Long& s, long double (*f)(long double)) {
+    const Eigen::SelfAdjointEigenSolver<Long> e(s);
+    return Long(e.eigenvectors() * e.eigenvalues().unaryExpr(f).asDiagonal() * e.eigenvectors().transpose());
+  };
+  std::mt19937 rng(23);
+  for (int d : {2, 3}) {
+    const MatrixXd base = testing::random_spd(rng, d, 1e4);
+    MatrixXd points(d * d, 16);
+    for (Eigen::Index j = 0; j < points.cols(); ++j)
+      points.col(j) = testing::random_spd(rng, d, 1e4).reshaped();
+    MatrixXd many(mandel::size(d), points.cols());
+    Chart(base).log_mandel_many(points, many);
+    const Long root = sym_function(base.cast<long double>(), [](long double l) { return std::sqrt(l); });
+    const Long inverse_root = root.inverse();
+    for (Eigen::Index j = 0; j < points.cols(); ++j) {
+      const Long y = inverse_root * points.col(j).reshaped(d, d).cast<long double>() * inverse_root;
+      const Long log_y = sym_function(0.5L * (y + y.transpose()), [](long double l) { return std::log(l); });
+      const VectorXd exact = mandel::vec(MatrixXd((root * log_y * root).cast<double>()));
+      EXPECT_LT((many.col(j) - exact).norm(), 1e-10 * exact.norm()) << "D = " << d << ", column " << j;
+    }
+  }
+}
+
 TEST(SpdChart, BadInputIsAnError) {
   MatrixXd not_spd = MatrixXd::Identity(2, 2);
   not_spd(1, 1) = -1.0;
@@ -92,7 +120,9 @@ TEST(ProductManifold, LogManyEqualsLogColumnByColumn) {
     VectorXd one(m.tangent_size());
     for (int j = 0; j < points.cols(); ++j) {
       m.log(base, points.col(j), one);
-      EXPECT_LT((many.col(j) - one).norm(), 1e-12 * (one.norm() + 1.0)) << "D = " << d << ", column " << j;
+      // Blocks of 2x2 and 3x3 points use Jacobi rotations, single points Eigen's QR iteration: with base and
+      // points of condition 1e4 (whitened up to 1e8) they agree to the conditioning, not to rounding.
+      EXPECT_LT((many.col(j) - one).norm(), 1e-9 * (one.norm() + 1.0)) << "D = " << d << ", column " << j;
     }
     MatrixXd wrong(m.tangent_size(), points.cols() - 1);
     EXPECT_THROW(m.log_many(base, points, wrong), InvalidInput);

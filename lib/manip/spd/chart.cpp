@@ -61,6 +61,95 @@ void log_mandel_block_2x2(const Square<2>& f, MatrixRef points, Eigen::Index fir
   out.row(2).segment(first, kBlock) = (std::numbers::sqrt2 * a * (b * g00 + c * g01)).matrix().transpose();
 }
 
+// The same for 3x3, with the eigendecomposition by cyclic Jacobi rotations (the 2x2 rotation above applied
+// to the pairs (0,1), (0,2), (1,2), V accumulating them) until every off-diagonal entry is negligible
+// relative to its diagonal pair (y_pq^2 <= 1e-31 y_pp y_qq in every lane: relative accuracy for the small
+// eigenvalues of an ill-conditioned Y), or for at most kMaxSweeps sweeps.
+constexpr int kMaxSweeps = 10;
+
+void log_mandel_block_3x3(const Square<3>& f, MatrixRef points, Eigen::Index first,
+                          Eigen::Ref<Eigen::MatrixXd> out) {
+  const auto entry = [&](int i, int j) -> Lanes {
+    return 0.5 * (points.row(i + 3 * j).segment(first, kBlock).transpose().array() +
+                  points.row(j + 3 * i).segment(first, kBlock).transpose().array());
+  };
+  Lanes x[3][3], z[3][3], y[3][3], v[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) x[i][j] = entry(i, j);
+  const Eigen::Vector3d inverse = f.diagonal().cwiseInverse();
+  for (int j = 0; j < 3; ++j) {  // Z = A^-1 X, then Y = Z A^-T, as detail::whiten
+    for (int i = 0; i < 3; ++i) {
+      Lanes sum = x[i][j];
+      for (int k = 0; k < i; ++k) sum -= f(i, k) * z[k][j];
+      z[i][j] = sum * inverse(i);
+    }
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int i = 0; i < 3; ++i) {
+      Lanes sum = z[r][i];
+      for (int k = 0; k < i; ++k) sum -= f(i, k) * y[r][k];
+      y[r][i] = sum * inverse(i);
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < i; ++j) y[i][j] = y[j][i] = 0.5 * (y[i][j] + y[j][i]);
+    for (int j = 0; j < 3; ++j) v[i][j] = Lanes::Constant(i == j ? 1.0 : 0.0);
+  }
+  constexpr int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+    bool converged = true;
+    for (const auto& [p, q] : pairs) {
+      converged = converged && (y[p][q].square() <= 1e-31 * (y[p][p] * y[q][q]).abs()).all();
+    }
+    if (converged) break;
+    for (const auto& [p, q] : pairs) {
+      const int r = 3 - p - q;
+      const Lanes apq = y[p][q], theta = 0.5 * (y[q][q] - y[p][p]) / apq;
+      const Lanes sign = (theta >= 0.0).select(Lanes::Ones(), -Lanes::Ones());
+      const Lanes t =
+          (apq == 0.0).select(Lanes::Zero(), sign / (theta.abs() + (theta.square() + 1.0).sqrt()));
+      const Lanes c = 1.0 / (t.square() + 1.0).sqrt(), s = t * c;
+      y[p][p] -= t * apq;
+      y[q][q] += t * apq;
+      y[p][q] = y[q][p] = Lanes::Zero();
+      const Lanes arp = y[r][p], arq = y[r][q];
+      y[r][p] = y[p][r] = c * arp - s * arq;
+      y[r][q] = y[q][r] = s * arp + c * arq;
+      for (auto& row : v) {
+        const Lanes vp = row[p], vq = row[q];
+        row[p] = c * vp - s * vq;
+        row[q] = s * vp + c * vq;
+      }
+    }
+  }
+  if (!((y[0][0] > 0.0) && (y[1][1] > 0.0) && (y[2][2] > 0.0)).all()) {
+    throw InvalidInput("spd::Chart::log_mandel: point: not symmetric positive definite");
+  }
+  const Lanes logs[3] = {y[0][0].log(), y[1][1].log(), y[2][2].log()};
+  Lanes g[3][3], h[3][3];  // G = V log(Lambda) V^T, H = A G, Log = H A^T
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      g[i][j] = v[i][0] * logs[0] * v[j][0] + v[i][1] * logs[1] * v[j][1] + v[i][2] * logs[2] * v[j][2];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      h[i][j] = Lanes::Zero();
+      for (int k = 0; k <= i; ++k) h[i][j] += f(i, k) * g[k][j];
+    }
+  }
+  const auto log_entry = [&](int i, int j) {
+    Lanes sum = Lanes::Zero();
+    for (int k = 0; k <= j; ++k) sum += h[i][k] * f(j, k);
+    return sum;
+  };
+  constexpr int order[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {1, 2}, {0, 2}};  // mandel.hpp ordering
+  for (int m = 0; m < 6; ++m) {
+    const auto [i, j] = order[m];
+    const Lanes value =
+        i == j ? log_entry(i, i) : std::numbers::sqrt2 * 0.5 * (log_entry(i, j) + log_entry(j, i));
+    out.row(m).segment(first, kBlock) = value.matrix().transpose();
+  }
+}
+
 }  // namespace
 
 Chart::Chart(MatrixRef base) { reset(base); }
@@ -100,6 +189,8 @@ void Chart::log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) c
     Eigen::Index j = 0;
     if constexpr (N == 2) {
       for (; j + kBlock <= points.cols(); j += kBlock) log_mandel_block_2x2(a, points, j, out);
+    } else if constexpr (N == 3) {
+      for (; j + kBlock <= points.cols(); j += kBlock) log_mandel_block_3x3(a, points, j, out);
     }
     for (; j < points.cols(); ++j) {
       log_mandel_at<N>(a, Eigen::Map<const Eigen::MatrixXd>(points.col(j).data(), d, d), out.col(j).data());
