@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # check_transfer.sh TOOLS_DIR OUT_DIR: runs the transfer pipeline on the built tools and checks that the
 # student with the manipulability term ends closer to the demonstrated ellipsoids than without it, that
-# its path error stays small, and that the figures were written. The pipeline takes about 15 s, so it runs
+# its path error stays small, and that the figures were written. The pipeline takes about 3 s, so it runs
 # at full size: a coarser control period (0.02 s) already degrades the nullspace tracking.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
