@@ -62,10 +62,11 @@ struct GmmFitResult {
 };
 
 /// Fits a GMM on `manifold` to points (point_size x N) by EM: E-step Eq:SPD_Estep, M-step with the iterated
-/// tangent-space mean, covariance and priors of Eq:SPD_GMM (the new mean is kept only if it does not lower
-/// the M-step objective, which makes the log-likelihood non-decreasing). Throws InvalidInput for bad options,
-/// a row count other than point_size, non-finite or non-SPD points, or fewer points than components; throws
-/// ComputationError if a covariance becomes singular (only possible with zero regularization).
+/// tangent-space mean, covariance and priors of Eq:SPD_GMM (the new covariance and the new mean are each
+/// kept only if they do not lower the M-step objective, which makes the log-likelihood non-decreasing).
+/// Throws InvalidInput for bad options, a row count other than point_size, non-finite or non-SPD points, or
+/// fewer points than components; throws ComputationError if a covariance becomes singular (only possible with
+/// zero regularization).
 GmmFitResult fit_gmm(const spd::ProductManifold& manifold, const Eigen::MatrixXd& points,
                      const GmmFitOptions& options = {});
 
