@@ -282,8 +282,8 @@ class Em {
   VectorXd priors_;
   std::vector<MatrixXd> tangents_;
   MatrixXd resp_;
-  VectorXd old_mean_;             // the M-step's previous mean and covariance, restored if Q would decrease
-  MatrixXd old_cov_, candidate_;  // candidate_: tangents at the M-step's candidate mean
+  VectorXd old_mean_;             // the M-step's previous mean, restored if Q would decrease
+  MatrixXd old_cov_, candidate_;  // the best covariance so far; the tangents at the candidate mean
 };
 
 void check_options(const GmmFitOptions& o) {
