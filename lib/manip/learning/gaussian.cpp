@@ -41,6 +41,13 @@ void TangentGaussian::log_densities(const Eigen::MatrixXd& u, Eigen::Ref<Eigen::
   out = (log_normalizer_ - 0.5 * w.colwise().squaredNorm().array()).transpose();
 }
 
+double TangentGaussian::expected_log_density(const Eigen::MatrixXd& scatter, double weight) const {
+  const auto l = lower_.triangularView<Eigen::Lower>();
+  const Eigen::MatrixXd half = l.solve(scatter);           // L^-1 S
+  const double trace = l.solve(half.transpose()).trace();  // tr(L^-1 S L^-T) = tr(cov^-1 S)
+  return weight * log_normalizer_ - 0.5 * trace;
+}
+
 double log_sum_exp(VectorRef v) {
   if (v.size() == 0) return -std::numeric_limits<double>::infinity();
   const double m = v.maxCoeff();

@@ -22,6 +22,9 @@ class TangentGaussian {
   double log_density(VectorRef u, Eigen::Ref<Eigen::VectorXd> work) const;
   /// log N(u_i | 0, cov) of every column u_i of u (dim() x N) into out (length N).
   void log_densities(const Eigen::MatrixXd& u, Eigen::Ref<Eigen::VectorXd> out) const;
+  /// sum_i w_i log N(u_i | 0, cov) from the weighted scatter S = sum_i w_i u_i u_i^T (dim() x dim()) and
+  /// W = sum_i w_i: W (log normaliser) - tr(cov^-1 S) / 2, without visiting the points.
+  double expected_log_density(const Eigen::MatrixXd& scatter, double weight) const;
 
  private:
   Eigen::MatrixXd lower_;

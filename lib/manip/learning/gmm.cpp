@@ -59,12 +59,13 @@ void compute_tangents(const ProductManifold& m, const VectorXd& mean, const Matr
 }
 
 // Sum over points of log sum_k pi_k N(Log_{Xi_k}(x_i) | 0, S_k) (Eq:SPD_GMM); fills the responsibilities
-// p(k | x_i) of Eq:SPD_Estep into resp (N x K) when it is given.
+// p(k | x_i) of Eq:SPD_Estep into resp (N x K) when it is given. The log-sum-exp runs over all points at
+// once (Eigen vectorises exp and log); a point of zero density under every component gives -infinity.
 double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const VectorXd& priors,
                               const std::vector<MatrixXd>& covariances, MatrixXd* resp) {
   const Eigen::Index n = tangents.front().cols();
   const int k_count = static_cast<int>(priors.size());
-  MatrixXd logp(k_count, n);  // one column per point, so that log_sum_exp reads it without a copy
+  MatrixXd logp(k_count, n);
   VectorXd density(n);
   for (int k = 0; k < k_count; ++k) {
     const TangentGaussian g(covariances[k], "component " + str(static_cast<long long>(k)));
@@ -72,13 +73,12 @@ double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const Vecto
     logp.row(k) = density.transpose().array() +
                   (priors(k) > 0.0 ? std::log(priors(k)) : -std::numeric_limits<double>::infinity());
   }
-  double total = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double lse = log_sum_exp(logp.col(i));
-    total += lse;
-    if (resp) resp->row(i) = (logp.col(i).array() - lse).exp().transpose();
-  }
-  return total;
+  const Eigen::ArrayXd top = logp.colwise().maxCoeff().transpose().array().unaryExpr(
+      [](double v) { return std::isfinite(v) ? v : 0.0; });
+  const Eigen::ArrayXXd e = (logp.array().rowwise() - top.transpose()).exp();
+  const Eigen::ArrayXd sum = e.colwise().sum().transpose();
+  if (resp) *resp = (e.rowwise() / sum.transpose()).transpose().matrix();
+  return (top + sum.log()).sum();
 }
 
 double uniform01(std::mt19937& rng) { return static_cast<double>(rng()) / 4294967296.0; }
@@ -156,35 +156,36 @@ class Em {
   // S + regularization I is not Q's maximiser, and can lower Q when S is nearly singular), then the iterated
   // tangent-space mean, warm-started from the previous mean, at most mean_max_iterations steps, with the
   // covariance re-estimated at it (the weighted Karcher mean maximises Q only for an isotropic covariance).
-  // The tangents at the candidate mean are computed once per step and reused by the covariance, by the
-  // check and by the next E-step.
+  // Q_k comes from the weighted scatter of the tangents (TangentGaussian::expected_log_density). The
+  // tangents at the candidate mean are computed once per step and reused by the next E-step.
   void m_step() {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = resp_.col(k);
       const double nk = w.sum();
+      priors_(k) = nk / n_;
       if (nk <= kMinWeight) {
-        update_covariance(k, w, nk);
+        estimate_covariance(nk);
+        covs_[k].swap(candidate_cov_);
         continue;
       }
-      double best = expected_log_density(k, w);
-      old_cov_ = covs_[k];
-      update_covariance(k, w, nk);
-      const double q = expected_log_density(k, w);
-      if (q < best) {
-        covs_[k] = old_cov_;
-      } else {
+      weighted_scatter(tangents_[k], w);
+      double best = expected_log_density(k, covs_[k], nk);
+      estimate_covariance(nk);
+      const double q = expected_log_density(k, candidate_cov_, nk);
+      if (q >= best) {
         best = q;
-        old_cov_ = covs_[k];
+        covs_[k].swap(candidate_cov_);
       }
       old_mean_ = means_[k];
       candidate_ = tangents_[k];
-      iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, candidate_);
-      candidate_.swap(tangents_[k]);
-      update_covariance(k, w, nk);
-      if (expected_log_density(k, w) < best) {
-        means_[k].swap(old_mean_);
+      if (iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, candidate_) == 0) continue;
+      weighted_scatter(candidate_, w);
+      estimate_covariance(nk);
+      if (expected_log_density(k, candidate_cov_, nk) >= best) {
         tangents_[k].swap(candidate_);
-        covs_[k].swap(old_cov_);
+        covs_[k].swap(candidate_cov_);
+      } else {
+        means_[k].swap(old_mean_);
       }
     }
   }
@@ -214,11 +215,28 @@ class Em {
     return labels;
   }
 
-  // sum_i w_i log N(Log_{Xi_k}(x_i) | 0, S_k).
-  double expected_log_density(int k, const VectorXd& w) const {
-    VectorXd l(n_);
-    TangentGaussian(covs_[k], "component " + str(static_cast<long long>(k))).log_densities(tangents_[k], l);
-    return w.dot(l);
+  // Q_k = sum_i w_i log N(u_i | 0, cov) for the tangents whose weighted scatter is in scatter_.
+  double expected_log_density(int k, const MatrixXd& cov, double nk) const {
+    return TangentGaussian(cov, "component " + str(static_cast<long long>(k)))
+        .expected_log_density(scatter_, nk);
+  }
+
+  // scatter_ = sum_i w_i u_i u_i^T over the columns u_i of tangents.
+  void weighted_scatter(const MatrixXd& tangents, const VectorXd& w) {
+    weighted_.noalias() = tangents * w.asDiagonal();
+    scatter_.noalias() = weighted_ * tangents.transpose();
+    scatter_ = 0.5 * (scatter_ + scatter_.transpose()).eval();
+  }
+
+  // candidate_cov_ = scatter_ / N_k + regularization I (Eq:SPD_GMM); regularization I alone for a
+  // component without data.
+  void estimate_covariance(double nk) {
+    if (nk > kMinWeight) {
+      candidate_cov_ = scatter_ / nk;
+    } else {
+      candidate_cov_.setZero(d_, d_);
+    }
+    candidate_cov_.diagonal().array() += opt_.regularization;
   }
 
   // Xi_k <- the iterated tangent-space mean of the points labelled k, started from Xi_k (unchanged if
@@ -241,36 +259,27 @@ class Em {
       assignment_mean(labels, k);
       compute_tangents(m_, means_[k], x_, tangents_[k]);
       const VectorXd w = one_hot(labels, k);
-      update_covariance(k, w, w.sum());
+      weighted_scatter(tangents_[k], w);
+      estimate_covariance(w.sum());
+      covs_[k] = candidate_cov_;
+      priors_(k) = w.sum() / n_;
     }
   }
 
   // mean <- Exp_mean(sum_i w_i Log_mean(x_i) / N_k), at most `steps` times and until the update is small;
-  // `tangents` holds Log_mean of the points on entry and is kept at the final mean.
-  void iterate_mean(VectorXd& mean, const MatrixXd& points, const VectorXd& w, double nk, int steps,
-                    MatrixXd& tangents) const {
+  // `tangents` holds Log_mean of the points on entry and is kept at the final mean. Returns the updates made.
+  int iterate_mean(VectorXd& mean, const MatrixXd& points, const VectorXd& w, double nk, int steps,
+                   MatrixXd& tangents) const {
     VectorXd step(d_), next(m_.point_size());
     for (int it = 0; it < steps; ++it) {
       step.noalias() = tangents * w;
       step /= nk;
-      if (step.norm() <= opt_.mean_tolerance) return;
+      if (step.norm() <= opt_.mean_tolerance) return it;
       m_.exp(mean, step, next);
       mean.swap(next);
       compute_tangents(m_, mean, points, tangents);
     }
-  }
-
-  // S_k = sum_i w_i u_i u_i^T / N_k + regularization I, pi_k = N_k / N (Eq:SPD_GMM).
-  void update_covariance(int k, const VectorXd& w, double nk) {
-    if (nk > kMinWeight) {
-      covs_[k].noalias() = (tangents_[k] * w.asDiagonal()) * tangents_[k].transpose();
-      covs_[k] /= nk;
-      covs_[k] = 0.5 * (covs_[k] + covs_[k].transpose()).eval();
-    } else {
-      covs_[k].setZero();
-    }
-    covs_[k].diagonal().array() += opt_.regularization;
-    priors_(k) = nk / n_;
+    return steps;
   }
 
   const ProductManifold& m_;
@@ -282,8 +291,9 @@ class Em {
   VectorXd priors_;
   std::vector<MatrixXd> tangents_;
   MatrixXd resp_;
-  VectorXd old_mean_;             // the M-step's previous mean, restored if Q would decrease
-  MatrixXd old_cov_, candidate_;  // the best covariance so far; the tangents at the candidate mean
+  VectorXd old_mean_;                            // the M-step's previous mean, restored if Q would decrease
+  MatrixXd candidate_;                           // the tangents at the candidate mean
+  MatrixXd weighted_, scatter_, candidate_cov_;  // w_i u_i, their scatter, the covariance it gives
 };
 
 void check_options(const GmmFitOptions& o) {
