@@ -7,6 +7,7 @@
 
 #include "learning_data.hpp"
 #include "manip/error.hpp"
+#include "manip/learning/gaussian.hpp"
 #include "manip/learning/gmm.hpp"
 #include "manip/learning/gmr.hpp"
 #include "manip/spd/geometry.hpp"
@@ -53,6 +54,25 @@ void expect_non_decreasing(const std::vector<double>& ll) {
   ASSERT_GE(ll.size(), 2u);
   for (std::size_t i = 1; i < ll.size(); ++i) {
     EXPECT_GE(ll[i], ll[i - 1] - 1e-10 * std::abs(ll[i - 1])) << "EM step " << i;
+  }
+}
+
+// The M-step's Q_k from the weighted scatter equals the weighted sum of log densities over the points.
+TEST(TangentGaussian, ExpectedLogDensityFromScatterIsTheWeightedSum) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int d : {1, 4, 7}) {
+    MatrixXd a(d, d), u(d, 50);
+    for (double& v : a.reshaped()) v = n01(rng);
+    for (double& v : u.reshaped()) v = 3.0 * n01(rng);
+    VectorXd w(u.cols());
+    for (double& v : w) v = unit(rng);
+    const TangentGaussian g(a * a.transpose() + 0.1 * MatrixXd::Identity(d, d), "test");
+    VectorXd l(u.cols());
+    g.log_densities(u, l);
+    const MatrixXd scatter = u * w.asDiagonal() * u.transpose();
+    EXPECT_NEAR(g.expected_log_density(scatter, w.sum()), w.dot(l), 1e-10 * w.dot(l.cwiseAbs())) << d;
   }
 }
 
