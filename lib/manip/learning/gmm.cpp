@@ -98,6 +98,7 @@ class Em {
         priors_(VectorXd::Constant(k_, 1.0 / k_)),
         tangents_(k_, MatrixXd(d_, n_)),
         resp_(n_, k_),
+        next_mean_(m.point_size()),
         candidate_(d_, n_) {}
 
   // K contiguous groups of equal size after sorting by the first coordinate.
@@ -153,11 +154,12 @@ class Em {
   // M-step (Eq:SPD_GMM) from the responsibilities of the last E-step, as a generalised EM: each candidate
   // below is kept only if it raises the expected log-density Q_k of its component, so the log-likelihood
   // cannot decrease. Candidates: the covariance re-estimated at the current mean (the regularised estimate
-  // S + regularization I is not Q's maximiser, and can lower Q when S is nearly singular), then the iterated
-  // tangent-space mean, warm-started from the previous mean, at most mean_max_iterations steps, with the
-  // covariance re-estimated at it (the weighted Karcher mean maximises Q only for an isotropic covariance).
-  // Q_k comes from the weighted scatter of the tangents (TangentGaussian::expected_log_density). The
-  // tangents at the candidate mean are computed once per step and reused by the next E-step.
+  // S + regularization I is not Q's maximiser, and can lower Q when S is nearly singular), then each step
+  // of the iterated tangent-space mean, warm-started from the previous mean, with the covariance
+  // re-estimated at it; the iteration stops at the first step that would lower Q (the weighted Karcher
+  // mean maximises Q only for an isotropic covariance), after mean_max_iterations steps, or when the step
+  // is below mean_tolerance. Q_k comes from the weighted scatter of the tangents
+  // (TangentGaussian::expected_log_density); the tangents at the kept mean are reused by the next E-step.
   void m_step() {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = resp_.col(k);
@@ -170,23 +172,17 @@ class Em {
       }
       weighted_scatter(tangents_[k], w);
       double best = expected_log_density(k, covs_[k], nk);
-      estimate_covariance(nk);
-      const double q = expected_log_density(k, candidate_cov_, nk);
-      if (q >= best) {
+      const auto raises_q = [&](const MatrixXd& tangents) {
+        weighted_scatter(tangents, w);
+        estimate_covariance(nk);
+        const double q = expected_log_density(k, candidate_cov_, nk);
+        if (q < best) return false;
         best = q;
         covs_[k].swap(candidate_cov_);
-      }
-      old_mean_ = means_[k];
-      candidate_ = tangents_[k];
-      if (iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, candidate_) == 0) continue;
-      weighted_scatter(candidate_, w);
-      estimate_covariance(nk);
-      if (expected_log_density(k, candidate_cov_, nk) >= best) {
-        tangents_[k].swap(candidate_);
-        covs_[k].swap(candidate_cov_);
-      } else {
-        means_[k].swap(old_mean_);
-      }
+        return true;
+      };
+      raises_q(tangents_[k]);
+      iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, tangents_[k], raises_q);
     }
   }
 
@@ -250,7 +246,7 @@ class Em {
     MatrixXd at_mean(d_, own.cols());
     compute_tangents(m_, means_[k], own, at_mean);
     iterate_mean(means_[k], own, VectorXd::Ones(own.cols()), static_cast<double>(own.cols()),
-                 kInitMeanIterations, at_mean);
+                 kInitMeanIterations, at_mean, [](const MatrixXd&) { return true; });
   }
 
   // Means and covariances of hard assignments, the mean iteration started from means_[k].
@@ -266,20 +262,24 @@ class Em {
     }
   }
 
-  // mean <- Exp_mean(sum_i w_i Log_mean(x_i) / N_k), at most `steps` times and until the update is small;
-  // `tangents` holds Log_mean of the points on entry and is kept at the final mean. Returns the updates made.
-  int iterate_mean(VectorXd& mean, const MatrixXd& points, const VectorXd& w, double nk, int steps,
-                   MatrixXd& tangents) const {
-    VectorXd step(d_), next(m_.point_size());
+  // mean <- Exp_mean(sum_i w_i Log_mean(x_i) / N_k), at most `steps` times, until the update is small or
+  // keep(tangents at the candidate) refuses the candidate; `tangents` holds Log_mean of the points on entry
+  // and is kept at the final mean.
+  template <class Keep>
+  void iterate_mean(VectorXd& mean, const MatrixXd& points, const VectorXd& w, double nk, int steps,
+                    MatrixXd& tangents, const Keep& keep) {
+    step_.resize(d_);
     for (int it = 0; it < steps; ++it) {
-      step.noalias() = tangents * w;
-      step /= nk;
-      if (step.norm() <= opt_.mean_tolerance) return it;
-      m_.exp(mean, step, next);
-      mean.swap(next);
-      compute_tangents(m_, mean, points, tangents);
+      step_.noalias() = tangents * w;
+      step_ /= nk;
+      if (step_.norm() <= opt_.mean_tolerance) return;
+      m_.exp(mean, step_, next_mean_);
+      candidate_.resize(d_, points.cols());
+      compute_tangents(m_, next_mean_, points, candidate_);
+      if (!keep(candidate_)) return;
+      mean.swap(next_mean_);
+      tangents.swap(candidate_);
     }
-    return steps;
   }
 
   const ProductManifold& m_;
@@ -291,7 +291,7 @@ class Em {
   VectorXd priors_;
   std::vector<MatrixXd> tangents_;
   MatrixXd resp_;
-  VectorXd old_mean_;                            // the M-step's previous mean, restored if Q would decrease
+  VectorXd step_, next_mean_;                    // a mean step and the candidate mean it gives
   MatrixXd candidate_;                           // the tangents at the candidate mean
   MatrixXd weighted_, scatter_, candidate_cov_;  // w_i u_i, their scatter, the covariance it gives
 };
