@@ -62,8 +62,9 @@ struct GmmFitResult {
 };
 
 /// Fits a GMM on `manifold` to points (point_size x N) by EM: E-step Eq:SPD_Estep, M-step with the iterated
-/// tangent-space mean, covariance and priors of Eq:SPD_GMM (the new covariance and the new mean are each
-/// kept only if they do not lower the M-step objective, which makes the log-likelihood non-decreasing).
+/// tangent-space mean, covariance and priors of Eq:SPD_GMM (the new covariance and each step of the mean,
+/// with the covariance re-estimated at it, are kept only if they do not lower the M-step objective, which
+/// makes the log-likelihood non-decreasing; the mean iteration stops at the first step that would).
 /// Throws InvalidInput for bad options, a row count other than point_size, non-finite or non-SPD points, or
 /// fewer points than components; throws ComputationError if a covariance becomes singular (only possible with
 /// zero regularization).
