@@ -172,8 +172,7 @@ class Em {
       }
       weighted_scatter(tangents_[k], w);
       double best = expected_log_density(k, covs_[k], nk);
-      const auto raises_q = [&](const MatrixXd& tangents) {
-        weighted_scatter(tangents, w);
+      const auto covariance_raises_q = [&] {  // the covariance re-estimated from scatter_
         estimate_covariance(nk);
         const double q = expected_log_density(k, candidate_cov_, nk);
         if (q < best) return false;
@@ -181,8 +180,12 @@ class Em {
         covs_[k].swap(candidate_cov_);
         return true;
       };
-      raises_q(tangents_[k]);
-      iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, tangents_[k], raises_q);
+      covariance_raises_q();
+      iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, tangents_[k],
+                   [&](const MatrixXd& tangents) {
+                     weighted_scatter(tangents, w);
+                     return covariance_raises_q();
+                   });
     }
   }
 
@@ -217,11 +220,15 @@ class Em {
         .expected_log_density(scatter_, nk);
   }
 
-  // scatter_ = sum_i w_i u_i u_i^T over the columns u_i of tangents.
+  // scatter_ = sum_i w_i u_i u_i^T over the columns u_i of tangents, entry by entry as dot products of
+  // the transposed tangents' contiguous columns (for d x N with small d, faster than a matrix product).
   void weighted_scatter(const MatrixXd& tangents, const VectorXd& w) {
-    weighted_.noalias() = tangents * w.asDiagonal();
-    scatter_.noalias() = weighted_ * tangents.transpose();
-    scatter_ = 0.5 * (scatter_ + scatter_.transpose()).eval();
+    coordinates_ = tangents.transpose();
+    scatter_.resize(d_, d_);
+    for (int a = 0; a < d_; ++a) {
+      weighted_ = coordinates_.col(a).cwiseProduct(w);
+      for (int b = 0; b <= a; ++b) scatter_(a, b) = scatter_(b, a) = weighted_.dot(coordinates_.col(b));
+    }
   }
 
   // candidate_cov_ = scatter_ / N_k + regularization I (Eq:SPD_GMM); regularization I alone for a
@@ -291,9 +298,10 @@ class Em {
   VectorXd priors_;
   std::vector<MatrixXd> tangents_;
   MatrixXd resp_;
-  VectorXd step_, next_mean_;                    // a mean step and the candidate mean it gives
-  MatrixXd candidate_;                           // the tangents at the candidate mean
-  MatrixXd weighted_, scatter_, candidate_cov_;  // w_i u_i, their scatter, the covariance it gives
+  VectorXd step_, next_mean_;                       // a mean step and the candidate mean it gives
+  MatrixXd candidate_;                              // the tangents at the candidate mean
+  MatrixXd coordinates_, scatter_, candidate_cov_;  // tangents^T, their weighted scatter, its covariance
+  VectorXd weighted_;                               // one tangent coordinate times w
 };
 
 void check_options(const GmmFitOptions& o) {
