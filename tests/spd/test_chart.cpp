@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <random>
@@ -79,6 +80,40 @@ TEST(SpdChart, LogManyBlocksAreAccurateForIllConditionedPoints) {
   }
 }
 
+// log_and_transport_many (vectorised blocks for 2x2 and 3x3, with a partly filled block) against the
+// one-point path, for points near the base (GMR's case) and ill-conditioned ones (condition 1e8 relative to
+// the base): Jacobi rotations and Eigen's solver agree to the conditioning.
+TEST(SpdChart, LogAndTransportManyEqualsOnePointPath) {
+  std::mt19937 rng(24);
+  for (int d = 1; d <= 6; ++d) {
+    for (double condition : {10.0, 1e8}) {
+      const MatrixXd base = testing::random_spd(rng, d, 100.0);
+      const Chart chart(base);
+      const MatrixXd l = base.llt().matrixL();
+      const int n = 6, m = mandel::size(d);
+      MatrixXd points(d * d, n), tangents(m, n);
+      for (int j = 0; j < n; ++j) {
+        const MatrixXd u = testing::random_symmetric(rng, d);
+        const MatrixXd x = j % 2 == 0 ? MatrixXd(spd::exp(base, 0.3 * u))
+                                      : MatrixXd(l * testing::random_spd(rng, d, condition) * l.transpose());
+        points.col(j) = x.reshaped();
+        tangents.col(j) = mandel::vec(testing::random_symmetric(rng, d));
+      }
+      MatrixXd out(m, n);
+      SymMatrix factors[n];
+      chart.log_and_transport_many(points, tangents, out, factors);
+      for (int j = 0; j < n; ++j) {
+        VectorXd one(m);
+        SymMatrix factor;
+        chart.log_and_transport(points.col(j).reshaped(d, d), tangents.col(j), one, factor);
+        const double tol = 1e-12 + 2e-15 * condition;  // observed: 1e-13, and 3e-8 at condition 1e8
+        EXPECT_LT((out.col(j) - one).norm(), tol * (one.norm() + 1.0)) << "D = " << d << ", column " << j;
+        EXPECT_LT((factors[j] - factor).norm(), tol * factor.norm()) << "D = " << d << ", column " << j;
+      }
+    }
+  }
+}
+
 TEST(SpdChart, BadInputIsAnError) {
   MatrixXd not_spd = MatrixXd::Identity(2, 2);
   not_spd(1, 1) = -1.0;
@@ -96,6 +131,18 @@ TEST(SpdChart, BadInputIsAnError) {
   EXPECT_LT(many_out.norm(), 1e-15);
   many.col(5) = not_spd.reshaped();
   EXPECT_THROW(chart.log_mandel_many(many, many_out), InvalidInput);
+  for (int d : {2, 3, 4}) {  // a partly filled block of 2x2 and 3x3 points, and one point at a time
+    MatrixXd points = MatrixXd::Identity(d, d).reshaped().replicate(1, 3);
+    MatrixXd minus = MatrixXd::Identity(d, d);
+    minus(d - 1, d - 1) = -1.0;
+    points.col(1) = minus.reshaped();
+    MatrixXd out(mandel::size(d), 3);
+    SymMatrix factors[3];
+    EXPECT_THROW(Chart(MatrixXd::Identity(d, d))
+                     .log_and_transport_many(points, MatrixXd::Zero(mandel::size(d), 3), out, factors),
+                 InvalidInput)
+        << "D = " << d;
+  }
 }
 
 TEST(ProductManifold, LogManyEqualsLogColumnByColumn) {

@@ -1,10 +1,11 @@
 #include "manip/spd/chart.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <string>
 
 #include "manip/error.hpp"
+#include "manip/spd/lanes.hpp"
 #include "manip/spd/whitening.hpp"
 
 namespace manip::spd {
@@ -30,101 +31,67 @@ void log_mandel_at(const Square<N>& a, MatrixRef x, double* out) {
   detail::to_mandel<N>(detail::unwhiten<N>(a, log_y), out);
 }
 
-// log_mandel_at<N> (N = 2 or 3) of the kBlock columns of points (N*N x M, one matrix per column) from
-// column `first`, lane by lane in arrays that Eigen vectorises, logarithm included: Y = A^-1 X A^-T as
-// detail::whiten, then cyclic Jacobi rotations (that of detail::eigen<2>, on every pair (p, q), V
-// accumulating them) until every off-diagonal entry is negligible relative to its diagonal pair
-// (y_pq^2 <= 1e-31 |y_pp y_qq| in every lane: relative accuracy for the small eigenvalues of an
-// ill-conditioned Y) or for at most kMaxSweeps sweeps (2x2: one rotation), and Log = A V log(Lambda) V^T A^T.
+// log_mandel_at<N> (N = 2 or 3) of the kBlock columns of points from column `first`, in lanes (lanes.hpp):
+// Log = A V log(Lambda) V^T A^T.
 constexpr int kBlock = 8;
-constexpr int kMaxSweeps = 10;
-using Lanes = Eigen::Array<double, kBlock, 1>;
 
 template <int N>
 void log_mandel_block(const Square<N>& f, MatrixRef points, Eigen::Index first,
                       Eigen::Ref<Eigen::MatrixXd> out) {
-  Lanes z[N][N], y[N][N], v[N][N];
-  const Eigen::Matrix<double, N, 1> inverse = f.diagonal().cwiseInverse();
-  for (int j = 0; j < N; ++j) {  // Z = A^-1 X (X symmetrised), then Y = Z A^-T
-    for (int i = 0; i < N; ++i) {
-      Lanes sum = 0.5 * (points.row(i + N * j).segment(first, kBlock).transpose().array() +
-                         points.row(j + N * i).segment(first, kBlock).transpose().array());
-      for (int k = 0; k < i; ++k) sum -= f(i, k) * z[k][j];
-      z[i][j] = sum * inverse(i);
-    }
+  using detail::Lanes;
+  detail::LaneMatrix<N, kBlock> x, y, v;
+  detail::load<N, kBlock>(points, first, kBlock, x);
+  detail::whiten_lanes<N, kBlock>(f, x, y);
+  detail::jacobi<N, kBlock>(y, v, "spd::Chart::log_mandel: point");
+  Lanes<kBlock> logs[N];
+  for (int i = 0; i < N; ++i) logs[i] = y[i][i].log();
+  detail::spectral<N, kBlock>(v, logs, x);
+  detail::store_unwhitened<N, kBlock>(f, x, first, kBlock, out);
+}
+
+// log_and_transport (GMR's update, Eq:SPD_GMRmeanParam) of the columns first .. first + count (count <=
+// kTransportBlock) in lanes (lanes.hpp), as the one-point path computes it: Log + transport =
+// A (log(Y) + Y^-1/2 (A^-1 U A^-T) Y^-1/2) A^T and E = A Y^-1/2 A^-1. 4 lanes: the blocks are bound by
+// throughput (8 lanes take twice as long) and a GMR query has about 4 components with weight.
+constexpr int kTransportBlock = 4;
+
+template <int N>
+void log_and_transport_block(const Square<N>& f, MatrixRef points, MatrixRef tangents, Eigen::Index first,
+                             int count, Eigen::Ref<Eigen::MatrixXd> out, SymMatrix* factors) {
+  constexpr int W = kTransportBlock;
+  using detail::Lanes;
+  detail::LaneMatrix<N, W> x, y, v, root, product;
+  detail::load<N, W>(points, first, count, x);
+  detail::whiten_lanes<N, W>(f, x, y);
+  detail::jacobi<N, W>(y, v, "spd::Chart::log_and_transport: point");
+  Lanes<W> logs[N], roots[N];
+  for (int i = 0; i < N; ++i) {
+    logs[i] = y[i][i].log();
+    roots[i] = 1.0 / y[i][i].sqrt();
   }
-  for (int r = 0; r < N; ++r) {
-    for (int i = 0; i < N; ++i) {
-      Lanes sum = z[r][i];
-      for (int k = 0; k < i; ++k) sum -= f(i, k) * y[r][k];
+  detail::spectral<N, W>(v, roots, root);  // Y^-1/2
+  detail::load_mandel<N, W>(tangents, first, count, x);
+  detail::whiten_lanes<N, W>(f, x, y);
+  detail::multiply<N, W>(root, y, product, false);
+  detail::multiply<N, W>(product, root, y, true);
+  detail::spectral<N, W>(v, logs, x);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) x[i][j] += y[i][j];
+  detail::store_unwhitened<N, W>(f, x, first, count, out);
+  detail::left_factor<N, W>(f, root, product);
+  const Eigen::Matrix<double, N, 1> inverse = f.diagonal().cwiseInverse();
+  for (int r = 0; r < N; ++r) {  // E A = A Y^-1/2, row by row
+    for (int i = N - 1; i >= 0; --i) {
+      Lanes<W> sum = product[r][i];
+      for (int k = i + 1; k < N; ++k) sum -= y[r][k] * f(k, i);
       y[r][i] = sum * inverse(i);
     }
   }
-  for (int i = 0; i < N; ++i) {
-    for (int j = 0; j < i; ++j) y[i][j] = y[j][i] = 0.5 * (y[i][j] + y[j][i]);
-    for (int j = 0; j < N; ++j) v[i][j] = Lanes::Constant(i == j ? 1.0 : 0.0);
-  }
-  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
-    bool converged = true;
-    for (int p = 0; p < N; ++p)
-      for (int q = p + 1; q < N; ++q)
-        converged = converged && (y[p][q].square() <= 1e-31 * (y[p][p] * y[q][q]).abs()).all();
-    if (converged) break;
-    for (int p = 0; p < N; ++p) {
-      for (int q = p + 1; q < N; ++q) {
-        const Lanes apq = y[p][q], theta = 0.5 * (y[q][q] - y[p][p]) / apq;
-        const Lanes sign = (theta >= 0.0).select(Lanes::Ones(), -Lanes::Ones());
-        const Lanes t =
-            (apq == 0.0).select(Lanes::Zero(), sign / (theta.abs() + (theta.square() + 1.0).sqrt()));
-        const Lanes c = 1.0 / (t.square() + 1.0).sqrt(), s = t * c;
-        y[p][p] -= t * apq;
-        y[q][q] += t * apq;
-        y[p][q] = y[q][p] = Lanes::Zero();
-        for (int r = 0; r < N; ++r) {
-          if (r == p || r == q) continue;
-          const Lanes arp = y[r][p], arq = y[r][q];
-          y[r][p] = y[p][r] = c * arp - s * arq;
-          y[r][q] = y[q][r] = s * arp + c * arq;
-        }
-        for (auto& row : v) {
-          const Lanes vp = row[p], vq = row[q];
-          row[p] = c * vp - s * vq;
-          row[q] = s * vp + c * vq;
-        }
-      }
-    }
-  }
-  Lanes logs[N];
-  for (int i = 0; i < N; ++i) {
-    if (!(y[i][i] > 0.0).all())
-      throw InvalidInput("spd::Chart::log_mandel: point: not symmetric positive definite");
-    logs[i] = y[i][i].log();
-  }
-  Lanes g[N][N], h[N][N];  // G = V log(Lambda) V^T, H = A G, Log = H A^T
-  for (int i = 0; i < N; ++i) {
-    for (int j = 0; j < N; ++j) {
-      g[i][j] = Lanes::Zero();
-      for (int k = 0; k < N; ++k) g[i][j] += v[i][k] * logs[k] * v[j][k];
-    }
-  }
-  for (int i = 0; i < N; ++i) {
-    for (int j = 0; j < N; ++j) {
-      h[i][j] = Lanes::Zero();
-      for (int k = 0; k <= i; ++k) h[i][j] += f(i, k) * g[k][j];
-    }
-  }
-  const auto log_entry = [&](int i, int j) {
-    Lanes sum = Lanes::Zero();
-    for (int k = 0; k <= j; ++k) sum += h[i][k] * f(j, k);
-    return sum;
-  };
-  int m = 0;  // mandel.hpp ordering: the diagonal, then the off-diagonals by distance from it
-  for (int i = 0; i < N; ++i) out.row(m++).segment(first, kBlock) = log_entry(i, i).matrix().transpose();
-  for (int offset = 1; offset < N; ++offset) {
-    for (int i = 0; i + offset < N; ++i) {
-      const Lanes value = std::numbers::sqrt2 * 0.5 * (log_entry(i, i + offset) + log_entry(i + offset, i));
-      out.row(m++).segment(first, kBlock) = value.matrix().transpose();
-    }
+  for (int l = 0; l < count; ++l) {
+    SymMatrix& e = factors[first + l];
+    e.resize(N, N);
+    for (int r = 0; r < N; ++r)
+      for (int i = 0; i < N; ++i) e(r, i) = y[r][i](l);
   }
 }
 
@@ -195,6 +162,25 @@ void Chart::log_and_transport(MatrixRef x, VectorRef u, Eigen::Ref<Eigen::Vector
     const Square<N> a_root = a * root_inverse;
     // E = A Y^-1/2 A^-1 = (A^-T (A Y^-1/2)^T)^T
     factor = a.template triangularView<Eigen::Lower>().transpose().solve(a_root.transpose()).transpose();
+  });
+}
+
+void Chart::log_and_transport_many(MatrixRef points, MatrixRef tangents, Eigen::Ref<Eigen::MatrixXd> out,
+                                   SymMatrix* factors) const {
+  const int d = dim();
+  with_size(d, [&]<int N>(Size<N>) {
+    const Square<N> a = detail::view<N>(factor_);
+    if constexpr (N == 2 || N == 3) {
+      for (Eigen::Index j = 0; j < points.cols(); j += kTransportBlock) {
+        const int count = static_cast<int>(std::min<Eigen::Index>(kTransportBlock, points.cols() - j));
+        log_and_transport_block<N>(a, points, tangents, j, count, out, factors);
+      }
+    } else {
+      for (Eigen::Index j = 0; j < points.cols(); ++j) {
+        log_and_transport(Eigen::Map<const Eigen::MatrixXd>(points.col(j).data(), d, d), tangents.col(j),
+                          out.col(j), factors[j]);
+      }
+    }
   });
 }
 

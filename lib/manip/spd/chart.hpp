@@ -43,6 +43,12 @@ class Chart {
   /// update (Eq:SPD_GMRmeanParam). For x already validated, as log_mandel. Relative accuracy of the order of
   /// machine epsilon times the base's condition number. Allocates nothing.
   void log_and_transport(MatrixRef x, VectorRef u, Eigen::Ref<Eigen::VectorXd> out, SymMatrix& factor) const;
+  /// log_and_transport of every column: points (D*D x N, as log_mandel_many), tangents (D(D+1)/2 x N) into
+  /// out (D(D+1)/2 x N) and factor j into factors[j] (an array of N). 2x2 and 3x3
+  /// points go in vectorised blocks, eigendecomposed by Jacobi rotations as in log_mandel_many (the
+  /// one-point path uses Eigen's solver: both agree to the conditioning). Allocates nothing.
+  void log_and_transport_many(MatrixRef points, MatrixRef tangents, Eigen::Ref<Eigen::MatrixXd> out,
+                              SymMatrix* factors) const;
 
  private:
   SymMatrix factor_;
