@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include "manip/error.hpp"
 #include "manip/spd/geometry.hpp"
@@ -47,14 +48,34 @@ std::vector<int> entries(const ProductManifold& m, const std::vector<int>& facto
 // sqrt2 off it.
 void congruence_matrix(const SymMatrix& e, Eigen::Ref<MatrixXd> out) {
   const int d = static_cast<int>(e.rows()), n = mandel::size(d);
+  std::pair<int, int> index[kMaxMandelDim];
+  double s[kMaxMandelDim];
+  for (int r = 0; r < n; ++r) {
+    index[r] = mandel::index(d, r);
+    s[r] = index[r].first == index[r].second ? 1.0 : std::numbers::sqrt2;
+  }
   for (int c = 0; c < n; ++c) {
-    const auto [a, b] = mandel::index(d, c);
+    const auto [a, b] = index[c];
     for (int r = 0; r < n; ++r) {
-      const auto [i, j] = mandel::index(d, r);
-      const double scale = (i == j ? 1.0 : std::numbers::sqrt2) * (a == b ? 1.0 : std::numbers::sqrt2);
-      out(r, c) = 0.5 * scale * (e(i, a) * e(j, b) + e(i, b) * e(j, a));
+      const auto [i, j] = index[r];
+      out(r, c) = 0.5 * s[r] * s[c] * (e(i, a) * e(j, b) + e(i, b) * e(j, a));
     }
   }
+}
+
+// cov += h (T C T^T + delta delta^T) for n x n matrices (n = cov.rows(), M = n or Eigen::Dynamic), on
+// fixed-size types for the output sizes of one 2x2 or 3x3 SPD factor.
+template <int M>
+void add_component(double h, const MatrixXd& t, const MatrixXd& c, const double* delta, MatrixXd& work,
+                   MatrixXd& cov) {
+  using Square = Eigen::Matrix<double, M, M>;
+  const Eigen::Index n = cov.rows();
+  const Eigen::Map<const Square> tm(t.data(), n, n), cm(c.data(), n, n);
+  const Eigen::Map<const Eigen::Matrix<double, M, 1>> dm(delta, n);
+  Eigen::Map<Square> wm(work.data(), n, n), covm(cov.data(), n, n);
+  wm.noalias() = tm * cm;
+  covm.noalias() += h * wm * tm.transpose();
+  covm.noalias() += h * dm * dm.transpose();
 }
 
 }  // namespace
@@ -135,33 +156,60 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
   transport_ = MatrixXd::Zero(d_out, d_out);
   product_ = MatrixXd::Zero(d_out, d_out);
   for (const Factor& f : output_manifold_.factors()) spd_outputs_ += f.kind == Factor::Kind::Spd ? 1 : 0;
+  active_.assign(static_cast<std::size_t>(k_count), 0);
+  for (const Factor& f : output_manifold_.factors()) {
+    if (f.kind != Factor::Kind::Spd) continue;
+    points_.push_back(MatrixXd::Zero(f.point_size(), k_count));
+    tangents_.push_back(MatrixXd::Zero(f.tangent_size(), k_count));
+    updates_.push_back(MatrixXd::Zero(f.tangent_size(), k_count));
+  }
   factors_.assign(static_cast<std::size_t>(k_count * spd_outputs_), SymMatrix::Identity(1, 1));
   estimate_charts_.resize(static_cast<std::size_t>(spd_outputs_));
 }
 
-void Gmr::update_delta(int k, VectorRef mean) {
+void Gmr::update_delta(VectorRef mean) {
   const ProductManifold& m = output_manifold_;
-  const VectorXd& x = components_[k].mean_out;
+  const int k_count = static_cast<int>(components_.size());
   for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
     const Factor& f = m.factors()[i];
     const int p = m.point_offset(i), t = m.tangent_offset(i), n = f.tangent_size();
     if (f.kind == Factor::Kind::Euclidean) {
-      delta_.col(k).segment(t, n) = x.segment(p, n) - mean.segment(p, n) + b_.col(k).segment(t, n);
+      for (int a = 0; a < active_count_; ++a) {
+        const int k = active_[a];
+        delta_.col(k).segment(t, n) =
+            components_[k].mean_out.segment(p, n) - mean.segment(p, n) + b_.col(k).segment(t, n);
+      }
+      continue;
+    }
+    estimate_charts_[j].log_and_transport_many(points_[j].leftCols(active_count_),
+                                               tangents_[j].leftCols(active_count_), updates_[j],
+                                               &factors_[j * k_count]);
+    for (int a = 0; a < active_count_; ++a) delta_.col(active_[a]).segment(t, n) = updates_[j].col(a);
+    ++j;
+  }
+}
+
+void Gmr::exp_step(VectorRef mean) {
+  const ProductManifold& m = output_manifold_;
+  for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
+    const Factor& f = m.factors()[i];
+    const int p = m.point_offset(i), t = m.tangent_offset(i), n = f.tangent_size();
+    if (f.kind == Factor::Kind::Euclidean) {
+      next_.segment(p, n) = mean.segment(p, n) + step_.segment(t, n);
     } else {
-      estimate_charts_[j].log_and_transport(ConstSquare(x.data() + p, f.dim, f.dim), b_.col(k).segment(t, n),
-                                            delta_.col(k).segment(t, n), factors_[k * spd_outputs_ + j]);
-      ++j;
+      estimate_charts_[j++].exp_mandel(step_.segment(t, n),
+                                       Eigen::Map<MatrixXd>(next_.data() + p, f.dim, f.dim));
     }
   }
 }
 
-void Gmr::output_transport_matrix(int k) {
+void Gmr::output_transport_matrix(int a) {
   transport_.setIdentity();
   const ProductManifold& m = output_manifold_;
   for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
     const Factor& f = m.factors()[i];
     if (f.kind != Factor::Kind::Spd) continue;
-    const SymMatrix& e = factors_[k * spd_outputs_ + j++];
+    const SymMatrix& e = factors_[j++ * components_.size() + a];
     const int t = m.tangent_offset(i);
     congruence_matrix(e, transport_.block(t, t, f.tangent_size(), f.tangent_size()));
   }
@@ -192,6 +240,21 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
   }
   VectorXd& h = prediction_.responsibilities;
   h = (log_h_.array() - log_sum_exp(log_h_)).exp();
+  active_count_ = 0;
+  for (int k = 0; k < k_count; ++k) {
+    if (h(k) >= kNegligibleResponsibility) active_[active_count_++] = k;
+  }
+  for (int i = 0, j = 0; i < static_cast<int>(output_manifold_.factors().size()); ++i) {
+    const Factor& f = output_manifold_.factors()[i];
+    if (f.kind != Factor::Kind::Spd) continue;
+    const int p = output_manifold_.point_offset(i), t = output_manifold_.tangent_offset(i);
+    for (int a = 0; a < active_count_; ++a) {
+      const int k = active_[a];
+      points_[j].col(a) = components_[k].mean_out.segment(p, f.point_size());
+      tangents_[j].col(a) = b_.col(k).segment(t, f.tangent_size());
+    }
+    ++j;
+  }
   VectorXd& mean = prediction_.mean;
   Eigen::Index start = 0;
   h.maxCoeff(&start);
@@ -208,29 +271,27 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
             ConstSquare(mean.data() + output_manifold_.point_offset(i), f.dim, f.dim));
       }
     }
-    for (int k = 0; k < k_count; ++k) {
-      if (h(k) < kNegligibleResponsibility) continue;
-      update_delta(k, mean);
-      step_ += h(k) * delta_.col(k);
-    }
+    update_delta(mean);
+    for (int a = 0; a < active_count_; ++a) step_ += h(active_[a]) * delta_.col(active_[a]);
     if (step_.norm() <= options_.tolerance) {
       prediction_.converged = true;
       break;
     }
     if (prediction_.iterations >= options_.max_iterations) break;
-    output_manifold_.exp(mean, step_, next_);
+    exp_step(mean);
     mean.swap(next_);
     ++prediction_.iterations;
   }
   // Eq:SPD_GMRcov with the conditional covariances transported to the estimate (Eq:SPD_GMRpt).
   MatrixXd& cov = prediction_.covariance;
   cov.setZero();
-  for (int k = 0; k < k_count; ++k) {
-    if (h(k) < kNegligibleResponsibility) continue;
-    output_transport_matrix(k);
-    product_.noalias() = transport_ * components_[k].conditional;
-    cov.noalias() += h(k) * product_ * transport_.transpose();
-    cov.noalias() += h(k) * delta_.col(k) * delta_.col(k).transpose();
+  const auto add = cov.rows() == 3   ? add_component<3>
+                   : cov.rows() == 6 ? add_component<6>
+                                     : add_component<Eigen::Dynamic>;
+  for (int a = 0; a < active_count_; ++a) {
+    const int k = active_[a];
+    output_transport_matrix(a);
+    add(h(k), transport_, components_[k].conditional, delta_.col(k).data(), product_, cov);
   }
   cov.noalias() -= step_ * step_.transpose();
   product_ = cov.transpose();

@@ -6,8 +6,8 @@
 //
 // Transport uses the factor E = spd::transport_factor(from, to) of each SPD output factor, U -> E U E^T,
 // computed with the logarithm from one eigendecomposition per component and iteration (Chart::
-// log_and_transport) and reused for the covariance (T C T^T, T = Mandel matrix of U -> E U E^T, equal to
-// Eq:PT4thcov).
+// log_and_transport_many, all components at once) and reused for the covariance (T C T^T, T = Mandel matrix
+// of U -> E U E^T, equal to Eq:PT4thcov).
 //
 // Implementation of Eq:SPD_GMRmeanParam: with T_k the block-diagonal transport from Xi_k to
 // X^ = (X_II, Xi^_OO), the transported blocks satisfy S~_OI S~_II^-1 = T_O S_OI S_II^-1 T_I^-1, and
@@ -79,11 +79,13 @@ class Gmr {
     double log_prior = 0.0;
   };
 
-  // delta_.col(k) = Log_mean(Xi_OO,k) + Gamma_{Xi_OO,k -> mean}(b_k) with the charts at mean of the SPD
-  // output factors, storing the transport factors E of component k.
-  void update_delta(int k, VectorRef mean);
-  // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors stored for component k.
-  void output_transport_matrix(int k);
+  // delta_.col(k) for the active components k: Log_mean(Xi_OO,k) + Gamma_{Xi_OO,k -> mean}(b_k), with the
+  // charts at mean of the SPD output factors, storing their transport factors E.
+  void update_delta(VectorRef mean);
+  // next_ = Exp_mean(step_) (Eq:SPD_GMRmean) with the charts at mean.
+  void exp_step(VectorRef mean);
+  // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors of active component a.
+  void output_transport_matrix(int a);
 
   std::vector<int> input_factors_, output_factors_;
   spd::ProductManifold input_manifold_, output_manifold_;
@@ -93,7 +95,11 @@ class Gmr {
   // Workspace.
   Eigen::VectorXd log_h_, v_, work_, step_, next_;
   Eigen::MatrixXd b_, delta_, transport_, product_;
-  std::vector<SymMatrix> factors_;  // E = transport_factor(Xi_OO,k, mean) per component and SPD output factor
+  std::vector<int> active_;  // the components with h_k >= kNegligibleResponsibility, active_count_ of them
+  int active_count_ = 0;
+  // Per SPD output factor j: Xi_OO,k (D*D x K) and b_k (Mandel x K) of the active components, their updates.
+  std::vector<Eigen::MatrixXd> points_, tangents_, updates_;
+  std::vector<SymMatrix> factors_;  // E = transport_factor(Xi_OO,k, mean) of active component a at j * K + a
   std::vector<spd::Chart> estimate_charts_;  // Chart at the current estimate per SPD output factor
   int spd_outputs_ = 0;
 };
