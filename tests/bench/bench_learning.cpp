@@ -17,22 +17,27 @@ using manip::learning::Gmr;
 using manip::spd::Factor;
 using manip::spd::ProductManifold;
 
-// Arguments: D, and 1 for the fast settings (LL tolerance 1e-4, one mean step per M-step) or 0 for the
-// defaults with LL tolerance 1e-6 (K = 5, time-bin init, regularization 1e-8, up to 20 mean steps per
-// M-step to mean_tolerance 1e-10). The em_iterations counter
-// reports the EM iterations run; on the 2x2 data EM itself converges slowly (a Euclidean GMM on the same
-// points needs about as many iterations), and many mean steps are rejected by the generalised-EM check
-// (gmm.cpp).
+// Arguments: D, and the settings:
+// 0: the library's defaults (K = 5, time-bin init, regularization 1e-8, each mean iterated to
+//    mean_tolerance 1e-10 within at most 20 steps per M-step) with LL tolerance 1e-6;
+// 1: those of the authors' MATLAB example of this fit (ManipulabilityLearning.m, 4 x 100 points, K = 5):
+//    regularization 1e-4, 10 EM iterations of at most 10 mean steps each.
+// The em_iterations counter reports the EM iterations run. On the 2x2 data with regularization 1e-8, EM
+// creeps along a plateau for about 100 iterations (a Euclidean GMM on the same points needs about as many).
 void BM_FitTimeSpd(benchmark::State& state) {
   const int d = static_cast<int>(state.range(0));
-  const bool fast = state.range(1) != 0;
   std::mt19937 rng(1);
   const Eigen::MatrixXd points = manip::testing::ellipsoid_demos(4, 100, d, rng);
   const ProductManifold m({Factor::euclidean(1), Factor::spd(d)});
   GmmFitOptions options;
   options.components = 5;
-  options.tolerance = fast ? 1e-4 : 1e-6;
-  if (fast) options.mean_max_iterations = 1;
+  options.tolerance = 1e-6;
+  if (state.range(1) == 1) {
+    options.regularization = 1e-4;
+    options.tolerance = 0.0;
+    options.max_iterations = 10;
+    options.mean_max_iterations = 10;
+  }
   int iterations = 0;
   for (auto _ : state) {
     const auto fit = fit_gmm(m, points, options);
