@@ -234,6 +234,32 @@ TEST(Gmr, OutputsOfAFittedModelAreAlwaysSpd) {
   }
 }
 
+// GMR is equivariant under scaling the SPD output (Log_{sX}(sY) = s Log_X(Y)): on a model whose ellipsoids
+// are scaled by s it converges as on the original, to s times its result.
+TEST(Gmr, ConvergesForEllipsoidsOfAnyScale) {
+  std::mt19937 rng(8);
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(3)});
+  const Gmm model = fit_gmm(m, testing::ellipsoid_demos(4, 100, 3, rng)).model;
+  Gmr unit(model, {0});
+  for (double s : {1e-3, 1e5, 1e8}) {
+    Gmm scaled = model;
+    VectorXd scaling = VectorXd::Constant(7, s);  // tangent coordinates: time, then 6 Mandel
+    scaling(0) = 1.0;
+    for (int k = 0; k < model.components(); ++k) {
+      scaled.means[k].tail(9) *= s;
+      scaled.covariances[k] = scaling.asDiagonal() * model.covariances[k] * scaling.asDiagonal();
+    }
+    Gmr gmr(scaled, {0});
+    for (double t : {0.0, 0.3, 0.77, 1.0, 1.4}) {
+      const GmrPrediction& a = unit.regress(scalar(t));
+      const GmrPrediction& b = gmr.regress(scalar(t));
+      EXPECT_TRUE(b.converged) << "s = " << s << ", t = " << t;
+      EXPECT_LT((b.mean - s * a.mean).norm(), 1e-9 * s * a.mean.norm()) << "s = " << s << ", t = " << t;
+      EXPECT_LE(b.iterations, a.iterations + 1) << "s = " << s << ", t = " << t;
+    }
+  }
+}
+
 TEST(Gmr, BadQueriesAndFactorsAreInvalid) {
   const GeodesicDemo demo;
   GmmFitOptions options;

@@ -1,6 +1,7 @@
 #include "manip/learning/gmr.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -273,7 +274,7 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
     }
     update_delta(mean);
     for (int a = 0; a < active_count_; ++a) step_ += h(active_[a]) * delta_.col(active_[a]);
-    if (step_.norm() <= options_.tolerance) {
+    if (step_.norm() <= options_.tolerance * std::max(1.0, mean.norm())) {
       prediction_.converged = true;
       break;
     }
