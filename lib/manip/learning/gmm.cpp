@@ -279,7 +279,7 @@ class Em {
     for (int it = 0; it < steps; ++it) {
       step_.noalias() = tangents * w;
       step_ /= nk;
-      if (step_.norm() <= opt_.mean_tolerance) return;
+      if (step_.norm() <= opt_.mean_tolerance * std::max(1.0, mean.norm())) return;
       m_.exp(mean, step_, next_mean_);
       candidate_.resize(d_, points.cols());
       compute_tangents(m_, next_mean_, points, candidate_);

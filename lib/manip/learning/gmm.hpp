@@ -49,7 +49,9 @@ struct GmmFitOptions {
   /// 1 lets the iteration continue across EM iterations: a third of the SPD logarithms on the benchmark
   /// data, but a slightly different fitted model.
   int mean_max_iterations = 20;
-  double mean_tolerance = 1e-10;  ///< stop the mean iteration when its tangent update's norm is below
+  /// Stop the mean iteration when its tangent update's norm is at most mean_tolerance max(1, |mean|), |mean|
+  /// the norm of the flat point (relative for large data, so that any scale converges).
+  double mean_tolerance = 1e-10;
 };
 
 struct GmmFitResult {
