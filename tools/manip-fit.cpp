@@ -187,7 +187,7 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
   if (!fit.converged) {
     warnings.push_back("EM stopped at --max-iterations " + std::to_string(s.options.max_iterations) +
                        " before the log-likelihood changed by less than --tolerance " +
-                       json(s.options.tolerance).dump() + " of its value");
+                       json(s.options.tolerance).dump() + " of its value (or of the number of points)");
   }
   drop_empty_components(fit.model, warnings);
 
@@ -287,7 +287,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--tolerance", s.options.tolerance,
-                 "Stop EM when the log-likelihood changes by at most this fraction of its value")
+                 "Stop EM when the log-likelihood changes by at most this fraction of its value (of the "
+                 "number of points, if larger)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--seed", s.options.seed, "Seed of the k-means++ initialisation")->capture_default_str();

@@ -113,7 +113,7 @@ TEST_F(FitRegress, DemonstrationsToModelsToReference) {
       EXPECT_EQ(model["iterations"], 200);
       EXPECT_EQ(model["warnings"],
                 json({"EM stopped at --max-iterations 200 before the log-likelihood changed by less than "
-                      "--tolerance 1e-08 of its value"}));
+                      "--tolerance 1e-08 of its value (or of the number of points)"}));
     }
   }
   EXPECT_EQ(fit["models"][0]["channel"], "x");

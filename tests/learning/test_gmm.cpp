@@ -137,6 +137,24 @@ TEST(FitGmm, LogLikelihoodNeverDecreases) {
   }
 }
 
+// EM stops at the first iteration whose LL change is within tolerance max(|LL|, N), also where the data's
+// units put LL near zero (ellipsoids scaled by 2.8: LL about 7 for 400 points).
+TEST(FitGmm, StopsAtTheDocumentedLogLikelihoodChange) {
+  for (double scale : {1.0, 2.8}) {
+    std::mt19937 rng(1);
+    MatrixXd x = testing::ellipsoid_demos(4, 100, 2, rng);
+    x.bottomRows(4) *= scale;
+    GmmFitOptions options;
+    options.tolerance = 1e-6;
+    const GmmFitResult fit = fit_gmm(ProductManifold({Factor::euclidean(1), Factor::spd(2)}), x, options);
+    ASSERT_TRUE(fit.converged);
+    const std::vector<double>& ll = fit.log_likelihood;
+    int first = 0;
+    while (std::abs(ll[first + 1] - ll[first]) > 1e-6 * std::max(std::abs(ll[first]), 400.0)) ++first;
+    EXPECT_EQ(fit.iterations, first + 1) << "scale " << scale;
+  }
+}
+
 TEST(FitGmm, SingleEuclideanComponentIsSampleMeanAndCovariance) {
   const ProductManifold m({Factor::euclidean(2), Factor::euclidean(1)});
   const MatrixXd x = MatrixXd::Random(3, 50);

@@ -383,7 +383,8 @@ GmmFitResult fit_gmm(const ProductManifold& manifold, const MatrixXd& points, co
     history.push_back(em.e_step());
     ++iterations;
     const double prev = history[history.size() - 2], cur = history.back();
-    if (std::abs(cur - prev) <= options.tolerance * std::abs(prev)) {
+    if (std::abs(cur - prev) <=
+        options.tolerance * std::max(std::abs(prev), static_cast<double>(points.cols()))) {
       converged = true;
       break;
     }

@@ -43,8 +43,10 @@ struct GmmFitOptions {
   GmmInit init = GmmInit::TimeBins;  ///< initialisation
   std::uint32_t seed = 0;            ///< seed of the std::mt19937 used by k-means++
   double regularization = 1e-8;      ///< added to every covariance diagonal after each M-step
-  double tolerance = 1e-8;           ///< stop when |LL_t - LL_{t-1}| <= tolerance |LL_{t-1}|
-  int max_iterations = 200;          ///< cap on EM iterations
+  /// Stop when |LL_t - LL_{t-1}| <= tolerance max(|LL_{t-1}|, N) for N points: relative, but never finer
+  /// than tolerance per point (LL crosses zero when the data's units change).
+  double tolerance = 1e-8;
+  int max_iterations = 200;  ///< cap on EM iterations
   /// Cap on the steps of the iterated tangent-space mean per M-step, warm-started from the previous mean.
   /// 1 lets the iteration continue across EM iterations: a third of the SPD logarithms on the benchmark
   /// data, but a slightly different fitted model.
