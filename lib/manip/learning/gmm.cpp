@@ -98,6 +98,7 @@ class Em {
         priors_(VectorXd::Constant(k_, 1.0 / k_)),
         tangents_(k_, MatrixXd(d_, n_)),
         resp_(n_, k_),
+        step_(d_),
         next_mean_(m.point_size()),
         candidate_(d_, n_) {}
 
@@ -275,7 +276,6 @@ class Em {
   template <class Keep>
   void iterate_mean(VectorXd& mean, const MatrixXd& points, const VectorXd& w, double nk, int steps,
                     MatrixXd& tangents, const Keep& keep) {
-    step_.resize(d_);
     for (int it = 0; it < steps; ++it) {
       step_.noalias() = tangents * w;
       step_ /= nk;
