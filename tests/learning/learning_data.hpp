@@ -51,8 +51,9 @@ inline Eigen::MatrixXd rotating_ellipsoid(int d, double angle, double stretch) {
 }
 
 /// `demos` time-driven demonstrations of `steps` points (t, M_t), t in [0, 1], D x D ellipsoids rotating
-/// by pi and stretching, each demonstration perturbed in phase and size.
-inline Eigen::MatrixXd ellipsoid_demos(int demos, int steps, int d, std::mt19937& rng) {
+/// by pi and stretching from 1 to 1 + stretch along their first axis, each demonstration perturbed in
+/// phase and size.
+inline Eigen::MatrixXd ellipsoid_demos(int demos, int steps, int d, std::mt19937& rng, double stretch = 3.0) {
   std::normal_distribution<double> n01;
   Eigen::MatrixXd points(1 + d * d, demos * steps);
   for (int j = 0; j < demos; ++j) {
@@ -61,7 +62,7 @@ inline Eigen::MatrixXd ellipsoid_demos(int demos, int steps, int d, std::mt19937
       const double t = static_cast<double>(i) / (steps - 1);
       points(0, j * steps + i) = t;
       points.col(j * steps + i).tail(d * d) =
-          (size * rotating_ellipsoid(d, std::numbers::pi * t + phase, 1.0 + 3.0 * t)).reshaped();
+          (size * rotating_ellipsoid(d, std::numbers::pi * t + phase, 1.0 + stretch * t)).reshaped();
     }
   }
   return points;

@@ -260,6 +260,25 @@ TEST(Gmr, ConvergesForEllipsoidsOfAnyScale) {
   }
 }
 
+// Ellipsoids stretching to condition 1e4 leave one slow linear mode in the iterated mean (successive
+// steps aligned, each 0.3 to 0.8 times the last): without extrapolating along it, a third of these queries
+// ran into the cap of 50 iterations.
+TEST(Gmr, ConvergesOnNearlySingularEllipsoids) {
+  std::mt19937 rng(1);
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  GmmFitOptions options;
+  options.components = 5;
+  Gmr gmr(fit_gmm(m, testing::ellipsoid_demos(4, 100, 2, rng, 1e4), options).model, {0});
+  int total = 0;
+  for (int i = 0; i < 100; ++i) {
+    const GmrPrediction& p = gmr.regress(scalar(i / 99.0));
+    EXPECT_TRUE(p.converged) << "t = " << i / 99.0 << " after " << p.iterations << " iterations";
+    EXPECT_TRUE(spd::is_spd(Eigen::Map<const MatrixXd>(p.mean.data(), 2, 2))) << "t = " << i / 99.0;
+    total += p.iterations;
+  }
+  EXPECT_LT(total, 20 * 100);
+}
+
 TEST(Gmr, BadQueriesAndFactorsAreInvalid) {
   const GeodesicDemo demo;
   GmmFitOptions options;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -25,6 +26,10 @@ using ConstSquare = Eigen::Map<const MatrixXd>;
 
 // Components whose responsibility h_k is below this contribute nothing measurable and are skipped.
 constexpr double kNegligibleResponsibility = 1e-14;
+// Gmr::extrapolate_step: the cosine above which two successive steps count as aligned, and the largest
+// ratio r extrapolated (a step of at most 1 / (1 - r) = 10 times the update).
+constexpr double kAligned = 0.99;
+constexpr double kMaxRatio = 0.9;
 
 std::vector<int> validated_outputs(const Gmm& model, const std::vector<int>& inputs) {
   validate(model);
@@ -44,24 +49,44 @@ std::vector<int> entries(const ProductManifold& m, const std::vector<int>& facto
   return idx;
 }
 
-// Mandel matrix of U -> E U E^T (Eq:MandelVector) in closed form, the entries of mandel::matrix_of for this
-// map: T(r, c) = s_r s_c (E_ia E_jb + E_ib E_ja) / 2 for r = (i, j), c = (a, b), s = 1 on the diagonal and
-// sqrt2 off it.
-void congruence_matrix(const SymMatrix& e, Eigen::Ref<MatrixXd> out) {
-  const int d = static_cast<int>(e.rows()), n = mandel::size(d);
-  std::pair<int, int> index[kMaxMandelDim];
-  double s[kMaxMandelDim];
-  for (int r = 0; r < n; ++r) {
-    index[r] = mandel::index(d, r);
-    s[r] = index[r].first == index[r].second ? 1.0 : std::numbers::sqrt2;
+// Row (i, j) of a Mandel coordinate and its scale s: 1 on the diagonal, sqrt2 off it (Eq:MandelVector).
+struct MandelEntry {
+  int i, j;
+  double s;
+};
+using MandelTable = std::array<MandelEntry, kMaxMandelDim>;
+
+constexpr MandelTable mandel_table(int d) {
+  MandelTable t{};
+  for (int r = 0; r < mandel::size(d); ++r) {
+    const auto [i, j] = mandel::index(d, r);
+    t[r] = {i, j, i == j ? 1.0 : std::numbers::sqrt2};
   }
+  return t;
+}
+
+// Mandel matrix of U -> E U E^T (Eq:MandelVector) in closed form, the entries of mandel::matrix_of for this
+// map: T(r, c) = s_r s_c (E_ia E_jb + E_ib E_ja) / 2 for r = (i, j), c = (a, b). D > 0: for D x D factors
+// on fixed-size types, the table built at compile time; D = Eigen::Dynamic: any size.
+template <int D>
+void congruence_matrix(const SymMatrix& e, Eigen::Ref<MatrixXd> out) {
+  constexpr bool kAny = D == Eigen::Dynamic;
+  constexpr int kN = kAny ? Eigen::Dynamic : mandel::size(D), kMaxD = kAny ? kMaxSpdDim : D,
+                kMaxN = kAny ? kMaxMandelDim : kN;
+  static constexpr MandelTable kFixed = mandel_table(kAny ? 1 : D);
+  const int d = kAny ? static_cast<int>(e.rows()) : D, n = mandel::size(d);
+  MandelTable runtime;
+  const MandelEntry* index = kFixed.data();
+  if constexpr (kAny) index = (runtime = mandel_table(d)).data();
+  const Eigen::Map<const Eigen::Matrix<double, D, D, 0, kMaxD, kMaxD>> f(e.data(), d, d);
+  Eigen::Matrix<double, kN, kN, 0, kMaxN, kMaxN> t(n, n);
   for (int c = 0; c < n; ++c) {
-    const auto [a, b] = index[c];
     for (int r = 0; r < n; ++r) {
-      const auto [i, j] = index[r];
-      out(r, c) = 0.5 * s[r] * s[c] * (e(i, a) * e(j, b) + e(i, b) * e(j, a));
+      const MandelEntry row = index[r], col = index[c];
+      t(r, c) = 0.5 * row.s * col.s * (f(row.i, col.i) * f(row.j, col.j) + f(row.i, col.j) * f(row.j, col.i));
     }
   }
+  out = t;
 }
 
 // cov += h (T C T^T + delta delta^T) for n x n matrices (n = cov.rows(), M = n or Eigen::Dynamic), on
@@ -151,6 +176,7 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
   v_ = VectorXd::Zero(d_in);
   work_ = VectorXd::Zero(d_in);
   step_ = VectorXd::Zero(d_out);
+  previous_step_ = VectorXd::Zero(d_out);
   next_ = VectorXd::Zero(output_manifold_.point_size());
   b_ = MatrixXd::Zero(d_out, k_count);
   delta_ = MatrixXd::Zero(d_out, k_count);
@@ -204,6 +230,14 @@ void Gmr::exp_step(VectorRef mean) {
   }
 }
 
+void Gmr::extrapolate_step() {
+  const bool first = prediction_.iterations == 0;
+  const double pp = previous_step_.squaredNorm(), dot = previous_step_.dot(step_), r = dot / pp;
+  previous_step_ = step_;
+  if (first || dot < kAligned * std::sqrt(pp * step_.squaredNorm()) || r <= 0.0 || r > kMaxRatio) return;
+  step_ /= 1.0 - r;
+}
+
 void Gmr::output_transport_matrix(int a) {
   transport_.setIdentity();
   const ProductManifold& m = output_manifold_;
@@ -212,7 +246,10 @@ void Gmr::output_transport_matrix(int a) {
     if (f.kind != Factor::Kind::Spd) continue;
     const SymMatrix& e = factors_[j++ * components_.size() + a];
     const int t = m.tangent_offset(i);
-    congruence_matrix(e, transport_.block(t, t, f.tangent_size(), f.tangent_size()));
+    const auto congruence = f.dim == 2   ? congruence_matrix<2>
+                            : f.dim == 3 ? congruence_matrix<3>
+                                         : congruence_matrix<Eigen::Dynamic>;
+    congruence(e, transport_.block(t, t, f.tangent_size(), f.tangent_size()));
   }
 }
 
@@ -279,6 +316,7 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
       break;
     }
     if (prediction_.iterations >= options_.max_iterations) break;
+    extrapolate_step();
     exp_step(mean);
     mean.swap(next_);
     ++prediction_.iterations;

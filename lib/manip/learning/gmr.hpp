@@ -85,6 +85,13 @@ class Gmr {
   // delta_.col(k) for the active components k: Log_mean(Xi_OO,k) + Gamma_{Xi_OO,k -> mean}(b_k), with the
   // charts at mean of the SPD output factors, storing their transport factors E.
   void update_delta(VectorRef mean);
+  // Aitken's extrapolation of the fixed-point iteration along one direction: where the update step_ is
+  // aligned with the previous one and r times as long (0 < r < 1), as where one slow linear mode remains
+  // (nearly singular ellipsoids: r up to 0.8), the iteration would go on along that direction by r^n
+  // times the update, so step_ becomes their sum, step_ / (1 - r). The fixed point and the convergence test
+  // are unchanged. The previous step lies in the previous estimate's tangent space, close to the current
+  // one when r is small.
+  void extrapolate_step();
   // next_ = Exp_mean(step_) (Eq:SPD_GMRmean) with the charts at mean.
   void exp_step(VectorRef mean);
   // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors of active component a.
@@ -96,7 +103,7 @@ class Gmr {
   std::vector<Component> components_;
   GmrPrediction prediction_;
   // Workspace.
-  Eigen::VectorXd log_h_, v_, work_, step_, next_;
+  Eigen::VectorXd log_h_, v_, work_, step_, previous_step_, next_;
   Eigen::MatrixXd b_, delta_, transport_, product_;
   std::vector<int> active_;  // the components with h_k >= kNegligibleResponsibility, active_count_ of them
   int active_count_ = 0;

@@ -16,14 +16,7 @@ int dim(int n) {
                      ": expected D(D+1)/2 for some D in 1..6 (1, 3, 6, 10, 15 or 21)");
 }
 
-std::pair<int, int> index(int d, int k) {
-  if (k < d) return {k, k};
-  k -= d;
-  for (int offset = 1; offset < d; ++offset) {
-    const int count = d - offset;  // entries on this superdiagonal
-    if (k < count) return {k, k + offset};
-    k -= count;
-  }
+void throw_index_out_of_range(int d) {
   throw InvalidInput("Mandel index out of range for a " + std::to_string(d) + "x" + std::to_string(d) +
                      " matrix");
 }

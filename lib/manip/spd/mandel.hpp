@@ -13,11 +13,24 @@ namespace manip::mandel {
 /// Length D(D+1)/2 of the Mandel vector of a D x D symmetric matrix.
 constexpr int size(int dim) { return dim * (dim + 1) / 2; }
 
+/// Throws InvalidInput: a Mandel index out of range for a dim x dim matrix.
+[[noreturn]] void throw_index_out_of_range(int dim);
+
 /// D such that size(D) == n; throws InvalidInput if n is not a triangular number <= 21.
 int dim(int n);
 
-/// Row/column (i, j), i <= j, of the k-th Mandel coordinate of a D x D matrix.
-std::pair<int, int> index(int dim, int k);
+/// Row/column (i, j), i <= j, of the k-th Mandel coordinate of a D x D matrix; throws InvalidInput for k
+/// out of range. constexpr, so that fixed-size code can tabulate it at compile time.
+constexpr std::pair<int, int> index(int dim, int k) {
+  if (k < dim) return {k, k};
+  k -= dim;
+  for (int offset = 1; offset < dim; ++offset) {
+    const int count = dim - offset;  // entries on this superdiagonal
+    if (k < count) return {k, k + offset};
+    k -= count;
+  }
+  throw_index_out_of_range(dim);
+}
 
 /// Mandel vector of the symmetric part (s + s^T)/2 of s (D <= 6); throws InvalidInput if s is not square.
 MandelVector vec(MatrixRef s);
