@@ -36,22 +36,59 @@ TEST(SpdChart, MapsEqualSpdLogExpAndTransport) {
         chart.log_mandel(x, v);
         EXPECT_LT((v - mandel::vec(log_ref)).norm(), 1e-12 * scale) << "D = " << d;
         EXPECT_LT((chart.exp(u) - exp_ref).norm(), 1e-12 * exp_ref.norm()) << "D = " << d;
-        MatrixXd e(d, d);
-        chart.exp_mandel(mandel::vec(u), e);
-        EXPECT_LT((e - exp_ref).norm(), 1e-12 * exp_ref.norm()) << "D = " << d;
         // GMR's case, a point near the base; both ways of evaluating the transport (whitened at the start
         // here, at the end in the reference) lose accuracy in proportion to the condition number.
         const MatrixXd near = spd::exp(base, spd::transport(MatrixXd::Identity(d, d), base, 0.3 * u));
         const MatrixXd t_ref = spd::transport_factor(near, base);
         const MatrixXd sum_ref = spd::log(base, near) + spd::transport(near, base, u);
-        SymMatrix factor;
-        chart.log_and_transport(near, mandel::vec(u), v, factor);
+        SymMatrix root, factor;
+        chart.log_and_transport(near, mandel::vec(u), v, root);
+        chart.transport_factor(root, factor);
         const double tol = 1e-15 * condition;
         EXPECT_LT((factor - t_ref).norm(), tol * t_ref.norm()) << "D = " << d;
         EXPECT_LT((v - mandel::vec(sum_ref)).norm(), tol * (sum_ref.norm() + 1.0)) << "D = " << d;
       }
     }
   }
+}
+
+// Chart::advance equals spd::exp and leaves the chart at the new base, for steps on both sides of the
+// Taylor polynomial's radius (|A^-1 U A^-T|_F = 0.06) and a large one.
+TEST(SpdChart, AdvanceMovesTheChartToExp) {
+  const auto sym_exp = [](const MatrixXd& w) {
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> e(w);
+    return MatrixXd(e.eigenvectors() * e.eigenvalues().array().exp().matrix().asDiagonal() *
+                    e.eigenvectors().transpose());
+  };
+  std::mt19937 rng(23);
+  for (int d = 1; d <= 6; ++d) {
+    for (double condition : {10.0, 1e8}) {
+      const MatrixXd base = testing::random_spd(rng, d, condition);
+      const MatrixXd a = base.llt().matrixL();
+      for (double size : {1e-9, 1e-3, 0.059, 0.061, 2.0}) {
+        MatrixXd w = testing::random_symmetric(rng, d);
+        w *= size / w.norm();
+        // Exp_base(A W A^T) = A e^W A^T; the whitening of u = A W A^T loses accuracy with the condition.
+        const MatrixXd u = a * w * a.transpose(), next = a * sym_exp(w) * a.transpose();
+        const double tol = 1e-15 * condition * next.norm();
+        Chart chart(base);
+        MatrixXd out(d, d);
+        chart.advance(mandel::vec(u), out);
+        EXPECT_LT((out - next).norm(), tol) << "D = " << d << ", |W| = " << size;
+        if (condition < 100.0) {
+          EXPECT_LT((out - spd::exp(base, u)).norm(), tol) << "D = " << d;
+        }
+        const MatrixXd factor = chart.factor();
+        EXPECT_TRUE(factor.isLowerTriangular(0.0)) << "D = " << d;
+        EXPECT_LT((factor * factor.transpose() - next).norm(), tol) << "D = " << d;
+        const MatrixXd x = testing::random_spd(rng, d, 10.0), log_ref = spd::log(next, x);
+        EXPECT_LT((chart.log(x) - log_ref).norm(), 1e-15 * condition * (log_ref.norm() + 1.0)) << "D = " << d;
+      }
+    }
+  }
+  Chart chart(MatrixXd::Identity(2, 2));
+  MatrixXd out(2, 2);
+  EXPECT_THROW(chart.advance(Eigen::Vector3d(1e3, 0.0, 0.0), out), InvalidInput);
 }
 
 // log_mandel_many's vectorised blocks against Log evaluated in long double.
@@ -100,15 +137,15 @@ TEST(SpdChart, LogAndTransportManyEqualsOnePointPath) {
         tangents.col(j) = mandel::vec(testing::random_symmetric(rng, d));
       }
       MatrixXd out(m, n);
-      SymMatrix factors[n];
-      chart.log_and_transport_many(points, tangents, out, factors);
+      SymMatrix roots[n];
+      chart.log_and_transport_many(points, tangents, out, roots);
       for (int j = 0; j < n; ++j) {
         VectorXd one(m);
-        SymMatrix factor;
-        chart.log_and_transport(points.col(j).reshaped(d, d), tangents.col(j), one, factor);
+        SymMatrix root;
+        chart.log_and_transport(points.col(j).reshaped(d, d), tangents.col(j), one, root);
         const double tol = 1e-12 + 2e-15 * condition;  // observed: 1e-13, and 3e-8 at condition 1e8
         EXPECT_LT((out.col(j) - one).norm(), tol * (one.norm() + 1.0)) << "D = " << d << ", column " << j;
-        EXPECT_LT((factors[j] - factor).norm(), tol * factor.norm()) << "D = " << d << ", column " << j;
+        EXPECT_LT((roots[j] - root).norm(), tol * root.norm()) << "D = " << d << ", column " << j;
       }
     }
   }
@@ -123,8 +160,8 @@ TEST(SpdChart, BadInputIsAnError) {
   VectorXd v(3);
   EXPECT_THROW(chart.log_mandel(not_spd, v), InvalidInput);
   EXPECT_THROW(chart.log(MatrixXd::Identity(3, 3)), InvalidInput);
-  SymMatrix factor;
-  EXPECT_THROW(chart.log_and_transport(not_spd, VectorXd::Zero(3), v, factor), InvalidInput);
+  SymMatrix root;
+  EXPECT_THROW(chart.log_and_transport(not_spd, VectorXd::Zero(3), v, root), InvalidInput);
   MatrixXd many = MatrixXd::Identity(2, 2).reshaped().replicate(1, 8);  // one vectorised block
   MatrixXd many_out(3, 8);
   chart.log_mandel_many(many, many_out);
@@ -137,9 +174,9 @@ TEST(SpdChart, BadInputIsAnError) {
     minus(d - 1, d - 1) = -1.0;
     points.col(1) = minus.reshaped();
     MatrixXd out(mandel::size(d), 3);
-    SymMatrix factors[3];
+    SymMatrix roots[3];
     EXPECT_THROW(Chart(MatrixXd::Identity(d, d))
-                     .log_and_transport_many(points, MatrixXd::Zero(mandel::size(d), 3), out, factors),
+                     .log_and_transport_many(points, MatrixXd::Zero(mandel::size(d), 3), out, roots),
                  InvalidInput)
         << "D = " << d;
   }

@@ -190,7 +190,7 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
     tangents_.push_back(MatrixXd::Zero(f.tangent_size(), k_count));
     updates_.push_back(MatrixXd::Zero(f.tangent_size(), k_count));
   }
-  factors_.assign(static_cast<std::size_t>(k_count * spd_outputs_), SymMatrix::Identity(1, 1));
+  roots_.assign(static_cast<std::size_t>(k_count * spd_outputs_), SymMatrix::Identity(1, 1));
   estimate_charts_.resize(static_cast<std::size_t>(spd_outputs_));
 }
 
@@ -210,7 +210,7 @@ void Gmr::update_delta(VectorRef mean) {
     }
     estimate_charts_[j].log_and_transport_many(points_[j].leftCols(active_count_),
                                                tangents_[j].leftCols(active_count_), updates_[j],
-                                               &factors_[j * k_count]);
+                                               &roots_[j * k_count]);
     for (int a = 0; a < active_count_; ++a) delta_.col(active_[a]).segment(t, n) = updates_[j].col(a);
     ++j;
   }
@@ -224,8 +224,8 @@ void Gmr::exp_step(VectorRef mean) {
     if (f.kind == Factor::Kind::Euclidean) {
       next_.segment(p, n) = mean.segment(p, n) + step_.segment(t, n);
     } else {
-      estimate_charts_[j++].exp_mandel(step_.segment(t, n),
-                                       Eigen::Map<MatrixXd>(next_.data() + p, f.dim, f.dim));
+      estimate_charts_[j++].advance(step_.segment(t, n),
+                                    Eigen::Map<MatrixXd>(next_.data() + p, f.dim, f.dim));
     }
   }
 }
@@ -244,12 +244,13 @@ void Gmr::output_transport_matrix(int a) {
   for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
     const Factor& f = m.factors()[i];
     if (f.kind != Factor::Kind::Spd) continue;
-    const SymMatrix& e = factors_[j++ * components_.size() + a];
+    estimate_charts_[j].transport_factor(roots_[j * components_.size() + a], factor_);
+    ++j;
     const int t = m.tangent_offset(i);
     const auto congruence = f.dim == 2   ? congruence_matrix<2>
                             : f.dim == 3 ? congruence_matrix<3>
                                          : congruence_matrix<Eigen::Dynamic>;
-    congruence(e, transport_.block(t, t, f.tangent_size(), f.tangent_size()));
+    congruence(factor_, transport_.block(t, t, f.tangent_size(), f.tangent_size()));
   }
 }
 
@@ -300,15 +301,14 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
   // Eq:SPD_GMRmeanParam and Eq:SPD_GMRmean, iterated in the tangent space of the estimate.
   prediction_.iterations = 0;
   prediction_.converged = false;
+  for (int i = 0, j = 0; i < static_cast<int>(output_manifold_.factors().size()); ++i) {
+    const Factor& f = output_manifold_.factors()[i];
+    if (f.kind == Factor::Kind::Spd) {
+      estimate_charts_[j++].reset(ConstSquare(mean.data() + output_manifold_.point_offset(i), f.dim, f.dim));
+    }
+  }
   for (;;) {
     step_.setZero();
-    for (int i = 0, j = 0; i < static_cast<int>(output_manifold_.factors().size()); ++i) {
-      const Factor& f = output_manifold_.factors()[i];
-      if (f.kind == Factor::Kind::Spd) {
-        estimate_charts_[j++].reset(
-            ConstSquare(mean.data() + output_manifold_.point_offset(i), f.dim, f.dim));
-      }
-    }
     update_delta(mean);
     for (int a = 0; a < active_count_; ++a) step_ += h(active_[a]) * delta_.col(active_[a]);
     if (step_.norm() <= options_.tolerance * std::max(1.0, mean.norm())) {

@@ -6,8 +6,9 @@
 //
 // Transport uses the factor E = spd::transport_factor(from, to) of each SPD output factor, U -> E U E^T,
 // computed with the logarithm from one eigendecomposition per component and iteration (Chart::
-// log_and_transport_many, all components at once) and reused for the covariance (T C T^T, T = Mandel matrix
-// of U -> E U E^T, equal to Eq:PT4thcov).
+// log_and_transport_many, all components at once); the covariance (T C T^T, T = Mandel matrix of
+// U -> E U E^T, equal to Eq:PT4thcov) forms E from the last iteration's. The estimate's chart moves with
+// each step (Chart::advance).
 //
 // Implementation of Eq:SPD_GMRmeanParam: with T_k the block-diagonal transport from Xi_k to
 // X^ = (X_II, Xi^_OO), the transported blocks satisfy S~_OI S~_II^-1 = T_O S_OI S_II^-1 T_I^-1, and
@@ -83,7 +84,7 @@ class Gmr {
   };
 
   // delta_.col(k) for the active components k: Log_mean(Xi_OO,k) + Gamma_{Xi_OO,k -> mean}(b_k), with the
-  // charts at mean of the SPD output factors, storing their transport factors E.
+  // charts at mean of the SPD output factors, storing the roots for their transport factors.
   void update_delta(VectorRef mean);
   // Aitken's extrapolation of the fixed-point iteration along one direction: where the update step_ is
   // aligned with the previous one and r times as long (0 < r < 1), as where one slow linear mode remains
@@ -92,7 +93,7 @@ class Gmr {
   // are unchanged. The previous step lies in the previous estimate's tangent space, close to the current
   // one when r is small.
   void extrapolate_step();
-  // next_ = Exp_mean(step_) (Eq:SPD_GMRmean) with the charts at mean.
+  // next_ = Exp_mean(step_) (Eq:SPD_GMRmean) with the charts at mean, which move to next_.
   void exp_step(VectorRef mean);
   // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors of active component a.
   void output_transport_matrix(int a);
@@ -109,7 +110,11 @@ class Gmr {
   int active_count_ = 0;
   // Per SPD output factor j: Xi_OO,k (D*D x K) and b_k (Mandel x K) of the active components, their updates.
   std::vector<Eigen::MatrixXd> points_, tangents_, updates_;
-  std::vector<SymMatrix> factors_;  // E = transport_factor(Xi_OO,k, mean) of active component a at j * K + a
+  // Per SPD output factor j and active component a, at j * K + a: the root Y^-1/2 of Xi_OO,k whitened at
+  // the estimate (Chart::log_and_transport), from which the transport factor E is computed for the
+  // covariance (only the last iteration's are needed).
+  std::vector<SymMatrix> roots_;
+  SymMatrix factor_;                         // E of one component and factor
   std::vector<spd::Chart> estimate_charts_;  // Chart at the current estimate per SPD output factor
   int spd_outputs_ = 0;
 };

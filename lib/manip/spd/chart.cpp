@@ -1,5 +1,6 @@
 #include "manip/spd/chart.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -31,6 +32,24 @@ void log_mandel_at(const Square<N>& a, MatrixRef x, double* out) {
   detail::to_mandel<N>(detail::unwhiten<N>(a, log_y), out);
 }
 
+// e^W of a symmetric W. Within kTaylorRadius of zero (Frobenius norm) the Taylor polynomial of degree 8:
+// its remainder, about |W|^9 / 9! <= 3e-17, is below half an ulp of 1, so it is the
+// exponential to rounding, without an eigendecomposition. Elsewhere V e^Lambda V^T.
+constexpr double kTaylorRadius = 0.06;
+
+template <int N>
+Square<N> exp_whitened(const Square<N>& w) {
+  if (w.norm() > kTaylorRadius) return detail::function_of<N>(w, detail::Exp{}, nullptr);
+  // Paterson-Stockmeyer: sum_k W^k / k! = A0 + W^4 A1 with A0, A1 in I, W, W^2, W^3 (and W^4 / 8! in A1),
+  // four products.
+  const Square<N> identity = Square<N>::Identity(w.rows(), w.cols());
+  const Square<N> w2 = w * w, w3 = w2 * w, w4 = w2 * w2;
+  const Square<N> a0 = identity + w + w2 / 2.0 + w3 / 6.0;
+  const Square<N> a1 = identity / 24.0 + w / 120.0 + w2 / 720.0 + w3 / 5040.0 + w4 / 40320.0;
+  const Square<N> p = a0 + w4 * a1;
+  return 0.5 * (p + p.transpose());
+}
+
 // log_mandel_at<N> (N = 2 or 3) of the kBlock columns of points from column `first`, in lanes (lanes.hpp):
 // Log = A V log(Lambda) V^T A^T.
 constexpr int kBlock = 8;
@@ -51,25 +70,25 @@ void log_mandel_block(const Square<N>& f, MatrixRef points, Eigen::Index first,
 
 // log_and_transport (GMR's update, Eq:SPD_GMRmeanParam) of the columns first .. first + count (count <=
 // kTransportBlock) in lanes (lanes.hpp), as the one-point path computes it: Log + transport =
-// A (log(Y) + Y^-1/2 (A^-1 U A^-T) Y^-1/2) A^T and E = A Y^-1/2 A^-1. 4 lanes: the blocks are bound by
+// A (log(Y) + Y^-1/2 (A^-1 U A^-T) Y^-1/2) A^T, and the roots Y^-1/2. 4 lanes: the blocks are bound by
 // throughput (8 lanes take twice as long) and a GMR query has about 4 components with weight.
 constexpr int kTransportBlock = 4;
 
 template <int N>
 void log_and_transport_block(const Square<N>& f, MatrixRef points, MatrixRef tangents, Eigen::Index first,
-                             int count, Eigen::Ref<Eigen::MatrixXd> out, SymMatrix* factors) {
+                             int count, Eigen::Ref<Eigen::MatrixXd> out, SymMatrix* roots) {
   constexpr int W = kTransportBlock;
   using detail::Lanes;
   detail::LaneMatrix<N, W> x, y, v, root, product;
   detail::load<N, W>(points, first, count, x);
   detail::whiten_lanes<N, W>(f, x, y);
   detail::jacobi<N, W>(y, v, "spd::Chart::log_and_transport: point");
-  Lanes<W> logs[N], roots[N];
+  Lanes<W> logs[N], inverse_roots[N];
   for (int i = 0; i < N; ++i) {
     logs[i] = y[i][i].log();
-    roots[i] = 1.0 / y[i][i].sqrt();
+    inverse_roots[i] = 1.0 / y[i][i].sqrt();
   }
-  detail::spectral<N, W>(v, roots, root);  // Y^-1/2
+  detail::spectral<N, W>(v, inverse_roots, root);  // Y^-1/2
   detail::load_mandel<N, W>(tangents, first, count, x);
   detail::whiten_lanes<N, W>(f, x, y);
   detail::multiply<N, W>(root, y, product, false);
@@ -78,20 +97,11 @@ void log_and_transport_block(const Square<N>& f, MatrixRef points, MatrixRef tan
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) x[i][j] += y[i][j];
   detail::store_unwhitened<N, W>(f, x, first, count, out);
-  detail::left_factor<N, W>(f, root, product);
-  const Eigen::Matrix<double, N, 1> inverse = f.diagonal().cwiseInverse();
-  for (int r = 0; r < N; ++r) {  // E A = A Y^-1/2, row by row
-    for (int i = N - 1; i >= 0; --i) {
-      Lanes<W> sum = product[r][i];
-      for (int k = i + 1; k < N; ++k) sum -= y[r][k] * f(k, i);
-      y[r][i] = sum * inverse(i);
-    }
-  }
   for (int l = 0; l < count; ++l) {
-    SymMatrix& e = factors[first + l];
-    e.resize(N, N);
-    for (int r = 0; r < N; ++r)
-      for (int i = 0; i < N; ++i) e(r, i) = y[r][i](l);
+    SymMatrix& r = roots[first + l];
+    r.resize(N, N);
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) r(i, j) = root[i][j](l);
   }
 }
 
@@ -141,16 +151,22 @@ void Chart::log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) c
   });
 }
 
-void Chart::exp_mandel(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) const {
+void Chart::advance(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) {
   with_size(dim(), [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
-    const Square<N> u = detail::from_mandel<N>(v.data(), dim());
-    out = detail::unwhiten<N>(a, detail::function_of<N>(detail::whiten<N>(a, u), detail::Exp{}, nullptr));
+    const Square<N> e = exp_whitened<N>(detail::whiten<N>(a, detail::from_mandel<N>(v.data(), dim())));
+    const Eigen::LLT<Square<N>> llt(e);
+    if (llt.info() != Eigen::Success || !e.allFinite()) {
+      throw InvalidInput("spd::Chart::advance: the exponential of the step is not finite");
+    }
+    out = detail::unwhiten<N>(a, e);
+    const Square<N> l = llt.matrixL();
+    factor_ = a * l;
   });
 }
 
 void Chart::log_and_transport(MatrixRef x, VectorRef u, Eigen::Ref<Eigen::VectorXd> out,
-                              SymMatrix& factor) const {
+                              SymMatrix& root) const {
   with_size(dim(), [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
     const auto e = detail::eigen<N>(detail::whiten<N>(a, x));
@@ -159,26 +175,41 @@ void Chart::log_and_transport(MatrixRef x, VectorRef u, Eigen::Ref<Eigen::Vector
     const Square<N> v = detail::whiten<N>(a, detail::from_mandel<N>(u.data(), dim()));
     const Square<N> sum = detail::apply(e, detail::Log{}) + root_inverse * v * root_inverse;
     detail::to_mandel<N>(detail::unwhiten<N>(a, sum), out.data());
-    const Square<N> a_root = a * root_inverse;
-    // E = A Y^-1/2 A^-1 = (A^-T (A Y^-1/2)^T)^T
-    factor = a.template triangularView<Eigen::Lower>().transpose().solve(a_root.transpose()).transpose();
+    root = root_inverse;
+  });
+}
+
+void Chart::transport_factor(const SymMatrix& root, SymMatrix& factor) const {
+  with_size(dim(), [&]<int N>(Size<N>) {
+    const Square<N> a = detail::view<N>(factor_);
+    const Square<N> a_root = a * detail::view<N>(root);
+    // E A = A Y^-1/2, solved row by row by back substitution (A lower triangular).
+    const Eigen::Index d = a.rows();
+    factor.resize(d, d);
+    for (Eigen::Index r = 0; r < d; ++r) {
+      for (Eigen::Index i = d - 1; i >= 0; --i) {
+        double sum = a_root(r, i);
+        for (Eigen::Index k = i + 1; k < d; ++k) sum -= factor(r, k) * a(k, i);
+        factor(r, i) = sum / a(i, i);
+      }
+    }
   });
 }
 
 void Chart::log_and_transport_many(MatrixRef points, MatrixRef tangents, Eigen::Ref<Eigen::MatrixXd> out,
-                                   SymMatrix* factors) const {
+                                   SymMatrix* roots) const {
   const int d = dim();
   with_size(d, [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
     if constexpr (N == 2 || N == 3) {
       for (Eigen::Index j = 0; j < points.cols(); j += kTransportBlock) {
         const int count = static_cast<int>(std::min<Eigen::Index>(kTransportBlock, points.cols() - j));
-        log_and_transport_block<N>(a, points, tangents, j, count, out, factors);
+        log_and_transport_block<N>(a, points, tangents, j, count, out, roots);
       }
     } else {
       for (Eigen::Index j = 0; j < points.cols(); ++j) {
         log_and_transport(Eigen::Map<const Eigen::MatrixXd>(points.col(j).data(), d, d), tangents.col(j),
-                          out.col(j), factors[j]);
+                          out.col(j), roots[j]);
       }
     }
   });
