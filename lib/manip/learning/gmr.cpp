@@ -275,7 +275,7 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
     const Component& c = components_[k];
     input_manifold_.log(c.mean_in, input, v_);
     log_h_(k) = c.log_prior + c.input_density.log_density(v_, work_);
-    b_.col(k).noalias() = c.regression * v_;
+    b_.col(k).noalias() = c.regression.lazyProduct(v_);  // coefficient-wise: small, often 1 column
   }
   VectorXd& h = prediction_.responsibilities;
   h = (log_h_.array() - log_sum_exp(log_h_)).exp();
