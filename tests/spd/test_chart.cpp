@@ -53,7 +53,7 @@ TEST(SpdChart, MapsEqualSpdLogExpAndTransport) {
 }
 
 // Chart::advance equals spd::exp and leaves the chart at the new base, for steps on both sides of the
-// Taylor polynomial's radius (|A^-1 U A^-T|_F = 0.06) and a large one.
+// Taylor polynomial's radius (|A^-1 U A^-T|_F = 0.06) and of the scaling and squaring's (0.96).
 TEST(SpdChart, AdvanceMovesTheChartToExp) {
   const auto sym_exp = [](const MatrixXd& w) {
     const Eigen::SelfAdjointEigenSolver<MatrixXd> e(w);
@@ -65,7 +65,7 @@ TEST(SpdChart, AdvanceMovesTheChartToExp) {
     for (double condition : {10.0, 1e8}) {
       const MatrixXd base = testing::random_spd(rng, d, condition);
       const MatrixXd a = base.llt().matrixL();
-      for (double size : {1e-9, 1e-3, 0.059, 0.061, 2.0}) {
+      for (double size : {1e-9, 1e-3, 0.059, 0.061, 0.5, 0.95, 0.97, 2.0}) {
         MatrixXd w = testing::random_symmetric(rng, d);
         w *= size / w.norm();
         // Exp_base(A W A^T) = A e^W A^T; the whitening of u = A W A^T loses accuracy with the condition.

@@ -33,20 +33,28 @@ void log_mandel_at(const Square<N>& a, MatrixRef x, double* out) {
 }
 
 // e^W of a symmetric W. Within kTaylorRadius of zero (Frobenius norm) the Taylor polynomial of degree 8:
-// its remainder, about |W|^9 / 9! <= 3e-17, is below half an ulp of 1, so it is the
-// exponential to rounding, without an eigendecomposition. Elsewhere V e^Lambda V^T.
+// its remainder, about |W|^9 / 9! <= 3e-17, is below half an ulp of 1, so it is the exponential to
+// rounding, without an eigendecomposition. Up to 2^kMaxSquarings times that radius, by scaling and
+// squaring, e^W = (e^(W / 2^s))^(2^s) (each squaring doubles the relative rounding error, at most 16 eps
+// here). Elsewhere V e^Lambda V^T.
 constexpr double kTaylorRadius = 0.06;
+constexpr int kMaxSquarings = 4;
 
 template <int N>
 Square<N> exp_whitened(const Square<N>& w) {
-  if (w.norm() > kTaylorRadius) return detail::function_of<N>(w, detail::Exp{}, nullptr);
-  // Paterson-Stockmeyer: sum_k W^k / k! = A0 + W^4 A1 with A0, A1 in I, W, W^2, W^3 (and W^4 / 8! in A1),
-  // four products.
+  const double norm = w.norm();
+  int squarings = 0;
+  while (norm > std::ldexp(kTaylorRadius, squarings) && squarings <= kMaxSquarings) ++squarings;
+  if (squarings > kMaxSquarings) return detail::function_of<N>(w, detail::Exp{}, nullptr);
+  // Paterson-Stockmeyer: sum_k V^k / k! = A0 + V^4 A1 with A0, A1 in I, V, V^2, V^3 (and V^4 / 8! in A1),
+  // four products, for V = W / 2^s.
+  const Square<N> v = std::ldexp(1.0, -squarings) * w;
   const Square<N> identity = Square<N>::Identity(w.rows(), w.cols());
-  const Square<N> w2 = w * w, w3 = w2 * w, w4 = w2 * w2;
-  const Square<N> a0 = identity + w + w2 / 2.0 + w3 / 6.0;
-  const Square<N> a1 = identity / 24.0 + w / 120.0 + w2 / 720.0 + w3 / 5040.0 + w4 / 40320.0;
-  const Square<N> p = a0 + w4 * a1;
+  const Square<N> v2 = v * v, v3 = v2 * v, v4 = v2 * v2;
+  const Square<N> a0 = identity + v + v2 / 2.0 + v3 / 6.0;
+  const Square<N> a1 = identity / 24.0 + v / 120.0 + v2 / 720.0 + v3 / 5040.0 + v4 / 40320.0;
+  Square<N> p = a0 + v4 * a1;
+  for (int i = 0; i < squarings; ++i) p = (p * p).eval();
   return 0.5 * (p + p.transpose());
 }
 

@@ -36,8 +36,8 @@ class Chart {
   void log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) const;
   /// Exp_base(mat(v)) for Mandel coordinates v (length D(D+1)/2, finite) into out (D x D), and re-bases the
   /// chart there, its factor A chol(e^W) for W = A^-1 mat(v) A^-T (lower triangular, so the Cholesky
-  /// factor of the new base) without validating or factorising out again. Near the base (|W|_F <= 0.06)
-  /// e^W is the Taylor polynomial of degree 8, equal to the exponential to rounding there. Throws
+  /// factor of the new base) without validating or factorising out again. Near the base (|W|_F <= 0.96)
+  /// e^W is the Taylor polynomial of degree 8, with scaling and squaring beyond 0.06. Throws
   /// InvalidInput if e^W is not finite. Allocates nothing.
   void advance(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out);
   /// Log_base(x) + Gamma_{x -> base}(u) in Mandel coordinates into out, for u in Mandel coordinates at x
