@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <numbers>
 #include <random>
 
 #include "manip/error.hpp"
@@ -88,7 +89,9 @@ TEST(SpdChart, AdvanceMovesTheChartToExp) {
   }
   Chart chart(MatrixXd::Identity(2, 2));
   MatrixXd out(2, 2);
-  EXPECT_THROW(chart.advance(Eigen::Vector3d(1e3, 0.0, 0.0), out), InvalidInput);
+  EXPECT_THROW(chart.advance(Eigen::Vector3d(1e3, 0.0, 0.0), out), ComputationError);
+  // e^W = [cosh 40, sinh 40; sinh 40, cosh 40]: positive definite, but singular in double precision
+  EXPECT_THROW(chart.advance(Eigen::Vector3d(0.0, 0.0, 40.0 * std::numbers::sqrt2), out), ComputationError);
 }
 
 // log_mandel_many's vectorised blocks against Log evaluated in long double.

@@ -317,7 +317,13 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
     }
     if (prediction_.iterations >= options_.max_iterations) break;
     extrapolate_step();
-    exp_step(mean);
+    try {
+      exp_step(mean);
+    } catch (const ComputationError& e) {
+      throw ComputationError("Gmr::regress: the conditional mean diverged at iteration " +
+                             std::to_string(prediction_.iterations) +
+                             " (nearly singular ellipsoids?): " + e.what());
+    }
     mean.swap(next_);
     ++prediction_.iterations;
   }

@@ -162,10 +162,12 @@ void Chart::log_mandel_many(MatrixRef points, Eigen::Ref<Eigen::MatrixXd> out) c
 void Chart::advance(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out) {
   with_size(dim(), [&]<int N>(Size<N>) {
     const Square<N> a = detail::view<N>(factor_);
-    const Square<N> e = exp_whitened<N>(detail::whiten<N>(a, detail::from_mandel<N>(v.data(), dim())));
+    const Square<N> w = detail::whiten<N>(a, detail::from_mandel<N>(v.data(), dim()));
+    const Square<N> e = exp_whitened<N>(w);
     const Eigen::LLT<Square<N>> llt(e);
     if (llt.info() != Eigen::Success || !e.allFinite()) {
-      throw InvalidInput("spd::Chart::advance: the exponential of the step is not finite");
+      throw ComputationError("spd::Chart::advance: the exponential of a step of whitened norm " +
+                             std::to_string(w.norm()) + " is not a representable SPD matrix");
     }
     out = detail::unwhiten<N>(a, e);
     const Square<N> l = llt.matrixL();

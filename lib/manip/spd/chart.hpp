@@ -38,7 +38,8 @@ class Chart {
   /// chart there, its factor A chol(e^W) for W = A^-1 mat(v) A^-T (lower triangular, so the Cholesky
   /// factor of the new base) without validating or factorising out again. Near the base (|W|_F <= 0.96)
   /// e^W is the Taylor polynomial of degree 8, with scaling and squaring beyond 0.06. Throws
-  /// InvalidInput if e^W is not finite. Allocates nothing.
+  /// ComputationError if e^W is not finite or not numerically positive definite (condition beyond 1e16).
+  /// Allocates nothing.
   void advance(VectorRef v, Eigen::Ref<Eigen::MatrixXd> out);
   /// Log_base(x) + Gamma_{x -> base}(u) in Mandel coordinates into out, for u in Mandel coordinates at x
   /// (length D(D+1)/2), from one eigendecomposition of Y = A^-1 x A^-T: in those coordinates the base is I,
