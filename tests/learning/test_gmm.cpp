@@ -76,6 +76,18 @@ TEST(TangentGaussian, ExpectedLogDensityFromScatterIsTheWeightedSum) {
   }
 }
 
+// factorize refuses a matrix that is not positive definite in floating point and keeps the last factor.
+TEST(TangentGaussian, FactorizeRefusesWhatCholeskyCannotFactor) {
+  TangentGaussian g(MatrixXd::Identity(2, 2), "test");
+  MatrixXd cov(2, 2);  // positive semi-definite, singular
+  cov << 1.0, 1.0, 1.0, 1.0;
+  EXPECT_FALSE(g.factorize(cov));
+  EXPECT_EQ(g.lower(), MatrixXd::Identity(2, 2));
+  cov(1, 1) += 1e-12;
+  EXPECT_TRUE(g.factorize(cov));
+  EXPECT_NEAR(g.lower()(1, 1), 1e-6, 1e-9);
+}
+
 TEST(FitGmm, RecoversKnownSpdMixture) {
   const Gmm truth = known_mixture();
   std::mt19937 rng(11);

@@ -20,14 +20,19 @@ TangentGaussian::TangentGaussian(const Eigen::MatrixXd& cov, const std::string& 
   if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-10 * scale) {
     throw ComputationError(what + ": covariance is not symmetric");
   }
-  const Eigen::LLT<Eigen::MatrixXd> llt(cov);
-  if (llt.info() != Eigen::Success || !(llt.matrixLLT().diagonal().array() > 0.0).all()) {
+  if (!factorize(cov)) {
     throw ComputationError(
         what + ": covariance is not positive definite (collapsed data?); use a positive regularization");
   }
+}
+
+bool TangentGaussian::factorize(const Eigen::MatrixXd& cov) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  if (llt.info() != Eigen::Success || !(llt.matrixLLT().diagonal().array() > 0.0).all()) return false;
   lower_ = llt.matrixL();
   const double log_det = 2.0 * lower_.diagonal().array().log().sum();
   log_normalizer_ = -0.5 * (static_cast<double>(cov.rows()) * kLog2Pi + log_det);
+  return true;
 }
 
 double TangentGaussian::log_density(VectorRef u, Eigen::Ref<Eigen::VectorXd> work) const {

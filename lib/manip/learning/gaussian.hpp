@@ -14,6 +14,9 @@ class TangentGaussian {
   TangentGaussian() = default;
   /// Factorises cov (n x n); throws ComputationError naming `what` unless cov is symmetric positive definite.
   TangentGaussian(const Eigen::MatrixXd& cov, const std::string& what);
+  /// Re-factorises with cov (n x n, finite, symmetric); returns false, leaving this Gaussian as it was,
+  /// unless cov is positive definite in floating point (its Cholesky factor has a positive diagonal).
+  bool factorize(const Eigen::MatrixXd& cov);
 
   int dim() const { return static_cast<int>(lower_.rows()); }
   /// Lower Cholesky factor L, cov = L L^T.
