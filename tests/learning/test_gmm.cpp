@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include "learning_data.hpp"
@@ -164,6 +165,37 @@ TEST(FitGmm, StopsAtTheDocumentedLogLikelihoodChange) {
     int first = 0;
     while (std::abs(ll[first + 1] - ll[first]) > 1e-6 * std::max(std::abs(ll[first]), 400.0)) ++first;
     EXPECT_EQ(fit.iterations, first + 1) << "scale " << scale;
+  }
+}
+
+// Demonstrations of ellipsoid_demos with first eigenvalue 1 + stretch t, all ellipsoids times scale.
+MatrixXd stretched_demos(int d, double stretch, double scale) {
+  std::mt19937 rng(1);
+  MatrixXd x = testing::ellipsoid_demos(4, 100, d, rng, stretch);
+  x.bottomRows(d * d) *= scale;
+  return x;
+}
+
+// Ellipsoids of condition 1e6 to 2e8 at scales 1e-6 to 1e6: the covariance in the Mandel coordinates at an
+// ill-conditioned mean is positive definite but not in double precision (the fit threw), and choices made
+// on the scatter's Q lowered LL. The fit must give a valid model with a non-decreasing LL.
+TEST(FitGmm, FitsHighlyAnisotropicEllipsoidsAtAnyScale) {
+  for (int d : {2, 3}) {
+    const ProductManifold m({Factor::euclidean(1), Factor::spd(d)});
+    for (double stretch : {1e6, 1e8}) {
+      for (double scale : {1e-6, 1.0, 1e6}) {
+        SCOPED_TRACE("d " + std::to_string(d) + ", stretch " + std::to_string(stretch) + ", scale " +
+                     std::to_string(scale));
+        const MatrixXd x = stretched_demos(d, stretch, scale);
+        std::optional<GmmFitResult> fit;
+        ASSERT_NO_THROW(fit.emplace(fit_gmm(m, x)));
+        EXPECT_NO_THROW(validate(fit->model));
+        expect_non_decreasing(fit->log_likelihood);
+        ASSERT_TRUE(std::isfinite(fit->log_likelihood.back()));
+        EXPECT_NEAR(log_likelihood(fit->model, x), fit->log_likelihood.back(),
+                    1e-9 * std::abs(fit->log_likelihood.back()));
+      }
+    }
   }
 }
 

@@ -30,6 +30,7 @@ std::string str(double v) {
   s.resize(static_cast<std::size_t>(std::snprintf(s.data(), s.size(), "%g", v)));
   return s;
 }
+std::string component_name(int k) { return "component " + str(static_cast<long long>(k)); }
 
 // Throws InvalidInput unless points (point_size x N) are finite with SPD factors SPD.
 void check_points(const ProductManifold& m, const MatrixXd& points, const std::string& what) {
@@ -68,7 +69,7 @@ double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const Vecto
   MatrixXd logp(k_count, n);
   VectorXd density(n);
   for (int k = 0; k < k_count; ++k) {
-    const TangentGaussian g(covariances[k], "component " + str(static_cast<long long>(k)));
+    const TangentGaussian g(covariances[k], component_name(k));
     g.log_densities(tangents[k], density);
     logp.row(k) = density.transpose().array() +
                   (priors(k) > 0.0 ? std::log(priors(k)) : -std::numeric_limits<double>::infinity());
@@ -97,10 +98,12 @@ class Em {
         covs_(k_, MatrixXd::Identity(d_, d_)),
         priors_(VectorXd::Constant(k_, 1.0 / k_)),
         tangents_(k_, MatrixXd(d_, n_)),
+        loadings_(k_, 0.0),
         resp_(n_, k_),
         step_(d_),
         next_mean_(m.point_size()),
-        candidate_(d_, n_) {}
+        candidate_(d_, n_),
+        densities_(n_) {}
 
   // K contiguous groups of equal size after sorting by the first coordinate.
   void init_time_bins() {
@@ -160,42 +163,56 @@ class Em {
   // re-estimated at it; the iteration stops at the first step that would lower Q (the weighted Karcher
   // mean maximises Q only for an isotropic covariance), after mean_max_iterations steps, or when the step
   // is below mean_tolerance. Q_k comes from the weighted scatter of the tangents
-  // (TangentGaussian::expected_log_density); the tangents at the kept mean are reused by the next E-step.
+  // (TangentGaussian::expected_log_density), or point by point as the E-step evaluates it once a
+  // covariance is too ill-conditioned for the scatter's (exceeds_scatter_accuracy); the tangents at the
+  // kept mean are reused by the next E-step.
   void m_step() {
     for (int k = 0; k < k_; ++k) {
       const VectorXd w = resp_.col(k);
       const double nk = w.sum();
       priors_(k) = nk / n_;
       if (nk <= kMinWeight) {
-        estimate_covariance(nk);
-        covs_[k].swap(candidate_cov_);
+        estimate_covariance(k, nk);
+        keep_candidate_covariance(k);
         continue;
       }
       weighted_scatter(tangents_[k], w);
-      double best = expected_log_density(k, covs_[k], nk);
-      const auto covariance_raises_q = [&] {  // the covariance re-estimated from scatter_
-        estimate_covariance(nk);
-        const double q = expected_log_density(k, candidate_cov_, nk);
+      const TangentGaussian kept(covs_[k], component_name(k));
+      bool by_points = exceeds_scatter_accuracy(kept, covs_[k]);
+      double best = by_points ? pointwise_q(kept, tangents_[k], w) : kept.expected_log_density(scatter_, nk);
+      const auto covariance_raises_q = [&](const MatrixXd& tangents) {  // covariance re-estimated at tangents
+        estimate_covariance(k, nk);
+        if (!by_points && exceeds_scatter_accuracy(candidate_density_, candidate_cov_)) {
+          by_points = true;
+          best = pointwise_q(TangentGaussian(covs_[k], component_name(k)), tangents_[k], w);
+        }
+        const double q = by_points ? pointwise_q(candidate_density_, tangents, w)
+                                   : candidate_density_.expected_log_density(scatter_, nk);
         if (q < best) return false;
         best = q;
-        covs_[k].swap(candidate_cov_);
+        keep_candidate_covariance(k);
         return true;
       };
-      covariance_raises_q();
+      covariance_raises_q(tangents_[k]);
       iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, tangents_[k],
                    [&](const MatrixXd& tangents) {
                      weighted_scatter(tangents, w);
-                     return covariance_raises_q();
+                     return covariance_raises_q(tangents);
                    });
     }
   }
 
   Gmm model() const { return Gmm{m_, priors_, means_, covs_}; }
+  /// The fraction by which component k's variances were raised to make its covariance positive definite
+  /// in double precision (estimate_covariance); 0 if they were not.
+  double loading(int k) const { return loadings_[k]; }
 
  private:
   static constexpr int kLloydIterations = 20;
   static constexpr int kInitMeanIterations = 20;  // the initial means are iterated to mean_tolerance
   static constexpr double kMinWeight = 1e-10;
+  static constexpr double kMaxLoading = 1e-6;       // see estimate_covariance
+  static constexpr double kScatterCondition = 1e8;  // see exceeds_scatter_accuracy
 
   VectorXd one_hot(const std::vector<int>& labels, int k) const {
     VectorXd w(n_);
@@ -215,10 +232,19 @@ class Em {
     return labels;
   }
 
-  // Q_k = sum_i w_i log N(u_i | 0, cov) for the tangents whose weighted scatter is in scatter_.
-  double expected_log_density(int k, const MatrixXd& cov, double nk) const {
-    return TangentGaussian(cov, "component " + str(static_cast<long long>(k)))
-        .expected_log_density(scatter_, nk);
+  // True if Q_k from the weighted scatter may differ from the E-step's pointwise sum by more than about
+  // N_k 1e-8: the difference grows as N_k eps times the condition number of the covariance's correlation
+  // matrix, estimated here by its lower bound max_a cov_aa / L_aa^2 (the variance of coordinate a over its
+  // variance given the coordinates before it; L the Cholesky factor). On ellipsoids of condition 1e5 to 1e8
+  // that bound reached 9e15, and steps kept on the scatter's Q lowered LL by up to 112.
+  static bool exceeds_scatter_accuracy(const TangentGaussian& g, const MatrixXd& cov) {
+    return (cov.diagonal().array() / g.lower().diagonal().array().square()).maxCoeff() > kScatterCondition;
+  }
+
+  // Q_k = sum_i w_i log N(u_i | 0, cov) point by point, as the E-step evaluates it.
+  double pointwise_q(const TangentGaussian& g, const MatrixXd& tangents, const VectorXd& w) {
+    g.log_densities(tangents, densities_);
+    return w.dot(densities_);
   }
 
   // scatter_ = sum_i w_i u_i u_i^T over the columns u_i of tangents, entry by entry as dot products of
@@ -232,15 +258,39 @@ class Em {
     }
   }
 
-  // candidate_cov_ = scatter_ / N_k + regularization I (Eq:SPD_GMM); regularization I alone for a
-  // component without data.
-  void estimate_covariance(double nk) {
+  // candidate_cov_ = scatter_ / N_k + regularization I (Eq:SPD_GMM), regularization I alone for a
+  // component without data, factorised into candidate_density_. In the Mandel coordinates at an
+  // ill-conditioned mean, the covariance of ellipsoids turning about it has a correlation matrix of
+  // condition up to the mean's squared condition times that of the whitened data (ellipsoids of condition
+  // 2e6: 2.4e16 in extended precision), so its Cholesky factor can fail in double precision although the
+  // estimate is positive semi-definite. Then each variance is raised by the smallest fraction d eps 10^j that
+  // makes the factor exist (candidate_loading_; d eps sufficed on all such data); beyond kMaxLoading that
+  // would change the model rather than round it, and the data has collapsed.
+  void estimate_covariance(int k, double nk) {
     if (nk > kMinWeight) {
       candidate_cov_ = scatter_ / nk;
     } else {
       candidate_cov_.setZero(d_, d_);
     }
     candidate_cov_.diagonal().array() += opt_.regularization;
+    candidate_loading_ = 0.0;
+    if (candidate_density_.factorize(candidate_cov_)) return;
+    variances_ = candidate_cov_.diagonal();
+    for (double f = d_ * std::numeric_limits<double>::epsilon(); f <= kMaxLoading; f *= 10.0) {
+      candidate_cov_.diagonal() = (1.0 + f) * variances_;
+      if (candidate_density_.factorize(candidate_cov_)) {
+        candidate_loading_ = f;
+        return;
+      }
+    }
+    throw ComputationError("fit_gmm: " + component_name(k) +
+                           ": covariance is not positive definite even with its variances raised by " +
+                           str(kMaxLoading) + " (collapsed data?); use a positive regularization");
+  }
+
+  void keep_candidate_covariance(int k) {
+    covs_[k].swap(candidate_cov_);
+    loadings_[k] = candidate_loading_;
   }
 
   // Xi_k <- the iterated tangent-space mean of the points labelled k, started from Xi_k (unchanged if
@@ -264,8 +314,8 @@ class Em {
       compute_tangents(m_, means_[k], x_, tangents_[k]);
       const VectorXd w = one_hot(labels, k);
       weighted_scatter(tangents_[k], w);
-      estimate_covariance(w.sum());
-      covs_[k] = candidate_cov_;
+      estimate_covariance(k, w.sum());
+      keep_candidate_covariance(k);
       priors_(k) = w.sum() / n_;
     }
   }
@@ -297,10 +347,15 @@ class Em {
   std::vector<MatrixXd> covs_;
   VectorXd priors_;
   std::vector<MatrixXd> tangents_;
+  std::vector<double> loadings_;  // loading() of each component
   MatrixXd resp_;
   VectorXd step_, next_mean_;                       // a mean step and the candidate mean it gives
   MatrixXd candidate_;                              // the tangents at the candidate mean
   MatrixXd coordinates_, scatter_, candidate_cov_;  // tangents^T, their weighted scatter, its covariance
+  TangentGaussian candidate_density_;               // N(0, candidate_cov_)
+  double candidate_loading_ = 0.0;                  // the loading of candidate_cov_
+  VectorXd variances_;                              // candidate_cov_'s diagonal before loading
+  VectorXd densities_;                              // log densities of the points (pointwise_q)
   VectorXd weighted_;                               // one tangent coordinate times w
 };
 
@@ -392,7 +447,12 @@ GmmFitResult fit_gmm(const ProductManifold& manifold, const MatrixXd& points, co
   GmmFitResult result{em.model(), std::move(history), iterations, converged, false, {}};
   const int d = manifold.tangent_size();
   for (int k = 0; k < result.model.components(); ++k) {
-    const std::string name = "component " + str(static_cast<long long>(k));
+    const std::string name = component_name(k);
+    if (em.loading(k) > 0.0) {
+      result.warnings.push_back(name + ": variances raised by a fraction " + str(em.loading(k)) +
+                                " to keep the covariance positive definite in double precision (its mean "
+                                "is ill-conditioned)");
+    }
     if (result.model.priors(k) == 0.0) {
       result.warnings.push_back(name + " received no data; its covariance is the regularization term");
       result.regularization_dominated = true;

@@ -62,16 +62,21 @@ struct GmmFitResult {
   int iterations = 0;                     ///< EM iterations run
   bool converged = false;                 ///< the tolerance was met before max_iterations
   bool regularization_dominated = false;  ///< some component's data spread is no larger than the regulariser
-  std::vector<std::string> warnings;      ///< one line per component that collapsed or received no data
+  /// One line per component that collapsed, received no data, or whose covariance had its variances raised
+  /// by a fraction (at most 1e-6) to be positive definite in double precision.
+  std::vector<std::string> warnings;
 };
 
 /// Fits a GMM on `manifold` to points (point_size x N) by EM: E-step Eq:SPD_Estep, M-step with the iterated
 /// tangent-space mean, covariance and priors of Eq:SPD_GMM (the new covariance and each step of the mean,
 /// with the covariance re-estimated at it, are kept only if they do not lower the M-step objective, which
-/// makes the log-likelihood non-decreasing; the mean iteration stops at the first step that would).
+/// makes the log-likelihood non-decreasing; the mean iteration stops at the first step that would). A
+/// covariance that is positive semi-definite but not
+/// positive definite in double precision (tangents at an ill-conditioned mean) has its variances raised by
+/// the smallest fraction, from tangent_size x machine epsilon, that makes it so (reported in warnings).
 /// Throws InvalidInput for bad options, a row count other than point_size, non-finite or non-SPD points, or
-/// fewer points than components; throws ComputationError if a covariance becomes singular (only possible with
-/// zero regularization).
+/// fewer points than components; throws ComputationError naming the component if a covariance is singular
+/// (collapsed data with zero regularization).
 GmmFitResult fit_gmm(const spd::ProductManifold& manifold, const Eigen::MatrixXd& points,
                      const GmmFitOptions& options = {});
 
