@@ -199,6 +199,20 @@ TEST(FitGmm, FitsHighlyAnisotropicEllipsoidsAtAnyScale) {
   }
 }
 
+// Beyond condition 1e8 a whitened point can lose positive definiteness in double precision: the fit then
+// names the component and the cause (here Log at component 2's initial mean), not the SPD module's bare
+// message.
+TEST(FitGmm, BeyondDoublePrecisionNamesTheComponent) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  try {
+    const GmmFitResult fit = fit_gmm(m, stretched_demos(2, 1e12, 1.0));
+    FAIL() << "expected ComputationError; LL " << fit.log_likelihood.back();
+  } catch (const ComputationError& e) {
+    EXPECT_NE(std::string(e.what()).find("fit_gmm: component "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("condition number"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FitGmm, SingleEuclideanComponentIsSampleMeanAndCovariance) {
   const ProductManifold m({Factor::euclidean(2), Factor::euclidean(1)});
   const MatrixXd x = MatrixXd::Random(3, 50);

@@ -302,7 +302,7 @@ class Em {
     if (members.empty()) return;
     const MatrixXd own = x_(Eigen::all, members);
     MatrixXd at_mean(d_, own.cols());
-    compute_tangents(m_, means_[k], own, at_mean);
+    initial_tangents(k, own, at_mean);
     iterate_mean(means_[k], own, VectorXd::Ones(own.cols()), static_cast<double>(own.cols()),
                  kInitMeanIterations, at_mean, [](const MatrixXd&) { return true; });
   }
@@ -311,7 +311,7 @@ class Em {
   void fit_assignment(const std::vector<int>& labels) {
     for (int k = 0; k < k_; ++k) {
       assignment_mean(labels, k);
-      compute_tangents(m_, means_[k], x_, tangents_[k]);
+      initial_tangents(k, x_, tangents_[k]);
       const VectorXd w = one_hot(labels, k);
       weighted_scatter(tangents_[k], w);
       estimate_covariance(k, w.sum());
@@ -320,9 +320,28 @@ class Em {
     }
   }
 
+  // Log_mean of the points into out; false where double precision cannot take it (a whitened point or the
+  // mean not positive definite after rounding: ellipsoids of condition beyond about 1e8).
+  bool tangents_at(const VectorXd& mean, const MatrixXd& points, MatrixXd& out) const {
+    try {
+      compute_tangents(m_, mean, points, out);
+      return true;
+    } catch (const InvalidInput&) {
+      return false;
+    }
+  }
+
+  // Log at component k's initial mean of the points into out; throws ComputationError where it fails.
+  void initial_tangents(int k, const MatrixXd& points, MatrixXd& out) const {
+    if (tangents_at(means_[k], points, out)) return;
+    throw ComputationError("fit_gmm: " + component_name(k) +
+                           ": Log of the data at its initial mean fails in double precision (ellipsoids "
+                           "of condition number above about 1e8); use better conditioned ellipsoids");
+  }
+
   // mean <- Exp_mean(sum_i w_i Log_mean(x_i) / N_k), at most `steps` times, until the update is small or
-  // keep(tangents at the candidate) refuses the candidate; `tangents` holds Log_mean of the points on entry
-  // and is kept at the final mean.
+  // the candidate is refused: keep(tangents at the candidate) is false or they cannot be computed
+  // (tangents_at); `tangents` holds Log_mean of the points on entry and is kept at the final mean.
   template <class Keep>
   void iterate_mean(VectorXd& mean, const MatrixXd& points, const VectorXd& w, double nk, int steps,
                     MatrixXd& tangents, const Keep& keep) {
@@ -332,8 +351,7 @@ class Em {
       if (step_.norm() <= opt_.mean_tolerance * std::max(1.0, mean.norm())) return;
       m_.exp(mean, step_, next_mean_);
       candidate_.resize(d_, points.cols());
-      compute_tangents(m_, next_mean_, points, candidate_);
-      if (!keep(candidate_)) return;
+      if (!tangents_at(next_mean_, points, candidate_) || !keep(candidate_)) return;
       mean.swap(next_mean_);
       tangents.swap(candidate_);
     }

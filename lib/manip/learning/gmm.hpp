@@ -70,13 +70,14 @@ struct GmmFitResult {
 /// Fits a GMM on `manifold` to points (point_size x N) by EM: E-step Eq:SPD_Estep, M-step with the iterated
 /// tangent-space mean, covariance and priors of Eq:SPD_GMM (the new covariance and each step of the mean,
 /// with the covariance re-estimated at it, are kept only if they do not lower the M-step objective, which
-/// makes the log-likelihood non-decreasing; the mean iteration stops at the first step that would). A
-/// covariance that is positive semi-definite but not
+/// makes the log-likelihood non-decreasing; the mean iteration stops at the first step that would, or whose
+/// Log cannot be computed in double precision). A covariance that is positive semi-definite but not
 /// positive definite in double precision (tangents at an ill-conditioned mean) has its variances raised by
 /// the smallest fraction, from tangent_size x machine epsilon, that makes it so (reported in warnings).
 /// Throws InvalidInput for bad options, a row count other than point_size, non-finite or non-SPD points, or
 /// fewer points than components; throws ComputationError naming the component if a covariance is singular
-/// (collapsed data with zero regularization).
+/// (collapsed data with zero regularization) or if Log at an initial mean fails (ellipsoids of condition
+/// number beyond about 1e8).
 GmmFitResult fit_gmm(const spd::ProductManifold& manifold, const Eigen::MatrixXd& points,
                      const GmmFitOptions& options = {});
 
