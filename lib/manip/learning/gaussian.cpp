@@ -41,9 +41,18 @@ double TangentGaussian::log_density(VectorRef u, Eigen::Ref<Eigen::VectorXd> wor
   return log_normalizer_ - 0.5 * work.squaredNorm();
 }
 
+// Forward substitution z = L^-1 u for all points at once: on the transposed tangents each step is one
+// operation on the contiguous column of a coordinate over all points (Eigen's triangular solve of a d x N
+// right-hand side spent most of its time packing and blocking for small d).
 void TangentGaussian::log_densities(const Eigen::MatrixXd& u, Eigen::Ref<Eigen::VectorXd> out) const {
-  const Eigen::MatrixXd w = lower_.triangularView<Eigen::Lower>().solve(u);
-  out = (log_normalizer_ - 0.5 * w.colwise().squaredNorm().array()).transpose();
+  Eigen::MatrixXd z(u.cols(), dim());
+  out.setConstant(log_normalizer_);
+  for (int j = 0; j < dim(); ++j) {
+    z.col(j) = u.row(j).transpose();
+    for (int k = 0; k < j; ++k) z.col(j) -= lower_(j, k) * z.col(k);
+    z.col(j) /= lower_(j, j);
+    out.array() -= 0.5 * z.col(j).array().square();
+  }
 }
 
 double TangentGaussian::expected_log_density(const Eigen::MatrixXd& scatter, double weight) const {

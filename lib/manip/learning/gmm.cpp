@@ -59,6 +59,10 @@ void compute_tangents(const ProductManifold& m, const VectorXd& mean, const Matr
   m.log_many(mean, points, out);
 }
 
+// Below this, exp is subnormal or zero: far below eps of the log-sum-exp's column sum (>= 1), and libm's
+// underflow path is slow (most entries, for components far away in time).
+constexpr double kExpFloor = -708.0;
+
 // Sum over points of log sum_k pi_k N(Log_{Xi_k}(x_i) | 0, S_k) (Eq:SPD_GMM); fills the responsibilities
 // p(k | x_i) of Eq:SPD_Estep into resp (N x K) when it is given. The log-sum-exp runs over all points in
 // whole-array expressions; a point of zero density under every component gives -infinity.
@@ -76,7 +80,9 @@ double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const Vecto
   }
   const Eigen::ArrayXd top = logp.colwise().maxCoeff().transpose().array().unaryExpr(
       [](double v) { return std::isfinite(v) ? v : 0.0; });
-  const Eigen::ArrayXXd e = (logp.array().rowwise() - top.transpose()).exp();
+  const Eigen::ArrayXXd e = (logp.array().rowwise() - top.transpose()).unaryExpr([](double v) {
+    return v < kExpFloor ? 0.0 : std::exp(v);
+  });
   const Eigen::ArrayXd sum = e.colwise().sum().transpose();
   if (resp) *resp = (e.rowwise() / sum.transpose()).transpose().matrix();
   return (top + sum.log()).sum();

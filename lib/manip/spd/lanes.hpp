@@ -81,12 +81,15 @@ void jacobi(LaneMatrix<N, W>& y, LaneMatrix<N, W>& v, const char* what) {
   using L = Lanes<W>;
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) v[i][j] = L::Constant(i == j ? 1.0 : 0.0);
-  for (int sweep = 0; sweep < 10; ++sweep) {
-    bool converged = true;
+  const auto converged = [&] {
     for (int p = 0; p < N; ++p)
       for (int q = p + 1; q < N; ++q)
-        converged = converged && (y[p][q].square() <= 1e-31 * (y[p][p] * y[q][q]).abs()).all();
-    if (converged) break;
+        if (!(y[p][q].square() <= 1e-31 * (y[p][p] * y[q][q]).abs()).all()) return false;
+    return true;
+  };
+  // 2x2: the one rotation diagonalises exactly, so there is nothing to test.
+  for (int sweep = 0; sweep < (N == 2 ? 1 : 10); ++sweep) {
+    if (N > 2 && converged()) break;
     for (int p = 0; p < N; ++p) {
       for (int q = p + 1; q < N; ++q) {
         const L apq = y[p][q], theta = 0.5 * (y[q][q] - y[p][p]) / apq;

@@ -67,7 +67,7 @@ void ProductManifold::log_many(VectorRef base, const Eigen::MatrixXd& points,
     const Factor& f = factors_[i];
     const int p = point_offsets_[i], t = tangent_offsets_[i];
     if (f.kind == Factor::Kind::Euclidean) {
-      out.middleRows(t, f.dim) = points.middleRows(p, f.dim).colwise() - base.segment(p, f.dim);
+      for (int r = 0; r < f.dim; ++r) out.row(t + r) = points.row(p + r).array() - base(p + r);
     } else {
       Chart(ConstSquare(base.data() + p, f.dim, f.dim))
           .log_mandel_many(points.middleRows(p, f.point_size()), out.middleRows(t, f.tangent_size()));
