@@ -43,7 +43,10 @@ echo "== 4. 5-DoF student tracks x_hat (main task) and M_hat (position nullspace
 track=("$bin/manip-track" --robot "$student" --reference "$out/reference.h5" --q0 "$student_q0" --gain-x 10
   --quiet)
 "${track[@]}" --controller position -o "$out/student-position.h5"
-"${track[@]}" --controller geometric --priority nullspace --gain-M 3 -o "$out/student-scalar.h5"
+# Scalar gain 10: gains 1.5 to 3 leave the ellipsoid error to grow until the arm nears configurations
+# that need over 100 rad/s and jumps (position error 0.5 to 7.7 m, depending on rounding-level changes
+# in the fit); from 6 to 20 the runs are smooth and agree to 2 digits whichever EM fitted the model.
+"${track[@]}" --controller geometric --priority nullspace --gain-M 10 -o "$out/student-scalar.h5"
 "${track[@]}" --controller geometric --priority nullspace --gain-M 0.01 --gain-M-precision diagonal \
   -o "$out/student-precision.h5"
 

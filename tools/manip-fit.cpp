@@ -210,6 +210,7 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
       {"seed", s.options.seed},
       {"regularization", s.options.regularization},
       {"tolerance", s.options.tolerance},
+      {"em", s.options.overrelaxation ? "overrelaxed" : "plain"},
       {"max_iterations", s.options.max_iterations},
       {"iterations", fit.iterations},
       {"converged", fit.converged},
@@ -291,6 +292,11 @@ int main(int argc, char** argv) {
                  "number of points, if larger)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  bool plain_em = false;
+  app.add_flag(
+      "--plain-em", plain_em,
+      "Run the paper's plain EM instead of the default adaptive overrelaxed EM (each iteration gains "
+      "at least as much; on time-driven data about 3 times fewer iterations)");
   app.add_option("--seed", s.options.seed, "Seed of the k-means++ initialisation")->capture_default_str();
   app.add_option("--baseline", s.baseline,
                  "Fit channel M with the Euclidean Cholesky-factor baseline instead of the SPD GMM (marked "
@@ -299,6 +305,7 @@ int main(int argc, char** argv) {
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
     const bool quiet = app.count("--quiet") > 0;
+    s.options.overrelaxation = !plain_em;
     for (std::size_t i = 0; i < channels.size(); ++i) {
       if (std::find(channels.begin(), channels.begin() + static_cast<std::ptrdiff_t>(i), channels[i]) !=
           channels.begin() + static_cast<std::ptrdiff_t>(i)) {

@@ -125,6 +125,7 @@ TEST_F(FitRegress, DemonstrationsToModelsToReference) {
   EXPECT_EQ(m.input, std::vector<std::string>{"t"});
   EXPECT_EQ(m.output, std::vector<std::string>{"M"});
   EXPECT_EQ(m.training["method"], "gmm");
+  EXPECT_EQ(m.training["em"], "overrelaxed");
   EXPECT_EQ(m.training["components"], 6);
   EXPECT_EQ(m.training["input_range"]["t"], json({{"min", {0.0}}, {"max", {kDuration}}}));
   EXPECT_NE(m.training["command"].get<std::string>().find("manip-fit demos.h5 -o model.json"),
@@ -214,6 +215,14 @@ TEST_F(FitRegress, BicChoosesKFromARange) {
   EXPECT_EQ(model["bic"].get<double>(), lowest);
   EXPECT_GT(best, 1) << "a curved path needs more than one Gaussian";
   EXPECT_EQ(formats::read_model(work("model.json")).priors.size(), static_cast<std::size_t>(best));
+}
+
+TEST_F(FitRegress, PlainEmIsAnOptionAndIsRecorded) {
+  const json over = succeed("manip-fit", "demos.h5 -o over.json --channel M");
+  const json plain = succeed("manip-fit", "demos.h5 -o plain.json --channel M --plain-em");
+  EXPECT_GT(plain["models"][0]["iterations"].get<int>(), over["models"][0]["iterations"].get<int>());
+  EXPECT_EQ(formats::read_model(work("plain.json")).training["em"], "plain");
+  EXPECT_EQ(formats::read_model(work("over.json")).training["em"], "overrelaxed");
 }
 
 TEST_F(FitRegress, CholeskyBaselineIsMarkedAndRegressesToSpd) {

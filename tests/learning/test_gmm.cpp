@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -11,6 +13,7 @@
 #include "manip/learning/gaussian.hpp"
 #include "manip/learning/gmm.hpp"
 #include "manip/learning/gmr.hpp"
+#include "manip/learning/overrelaxation.hpp"
 #include "manip/spd/geometry.hpp"
 #include "random_spd.hpp"
 
@@ -134,8 +137,12 @@ TEST(FitGmm, LogLikelihoodNeverDecreases) {
   options.tolerance = 1e-12;
   for (int k : {2, 4, 6}) {
     options.components = k;
-    for (GmmInit init : {GmmInit::TimeBins, GmmInit::KMeansPlusPlus}) {
+    for (auto [init, overrelaxation] : {std::pair{GmmInit::TimeBins, true},
+                                        {GmmInit::TimeBins, false},
+                                        {GmmInit::KMeansPlusPlus, true},
+                                        {GmmInit::KMeansPlusPlus, false}}) {
       options.init = init;
+      options.overrelaxation = overrelaxation;
       for (const auto& [m, x] : {std::pair{&spd_m, &spd_points},
                                  {&demo_m, &demos},
                                  {&demo_m, &near_singular},
@@ -148,6 +155,58 @@ TEST(FitGmm, LogLikelihoodNeverDecreases) {
       }
     }
   }
+}
+
+// Overrelaxed EM (the default) against the paper's plain EM on the benchmark's kind of data (4 x 100
+// time-driven 2x2 ellipsoids, K = 5), where plain EM creeps along a plateau for 57 to 230 iterations.
+TEST(FitGmm, OverrelaxationTakesFewerIterationsToNoLowerLikelihood) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    std::mt19937 rng(seed);
+    const MatrixXd x = testing::ellipsoid_demos(4, 100, 2, rng);
+    GmmFitOptions options;
+    options.tolerance = 1e-6;
+    const GmmFitResult over = fit_gmm(m, x, options);
+    options.overrelaxation = false;
+    const GmmFitResult plain = fit_gmm(m, x, options);
+    ASSERT_TRUE(over.converged && plain.converged) << "seed " << seed;
+    EXPECT_LT(2 * over.iterations, plain.iterations) << "seed " << seed;
+    EXPECT_GE(over.log_likelihood.back(), plain.log_likelihood.back()) << "seed " << seed;
+  }
+}
+
+// overrelax(from, to, eta) follows the line of overrelaxation.hpp: geodesic means, Cholesky factors moving
+// linearly, log-priors moving linearly.
+TEST(Overrelax, WalksTheLineFromOneMixtureToTheOther) {
+  const Gmm from = known_mixture();
+  Gmm to = from;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01;
+  for (int k = 0; k < 3; ++k) {
+    const VectorXd u = 0.2 * VectorXd::NullaryExpr(4, [&] { return n01(rng); });
+    from.manifold.exp(from.means[k], u, to.means[k]);
+    to.covariances[k] = (0.5 + k) * from.covariances[k] + 1e-3 * MatrixXd::Identity(4, 4);
+  }
+  to.priors << 0.5, 0.3, 0.2;
+  const auto lower = [](const MatrixXd& c) { return MatrixXd(Eigen::LLT<MatrixXd>(c).matrixL()); };
+  for (double eta : {0.0, 1.0, 2.0, 5.0}) {
+    const Gmm out = overrelax(from, to, eta);
+    EXPECT_NO_THROW(validate(out)) << "eta " << eta;
+    const VectorXd priors = from.priors.array() * (to.priors.array() / from.priors.array()).pow(eta);
+    EXPECT_LT((out.priors - priors / priors.sum()).norm(), 1e-12) << "eta " << eta;
+    for (int k = 0; k < 3; ++k) {
+      VectorXd step(4), expected(4);
+      from.manifold.log(from.means[k], to.means[k], expected);
+      from.manifold.log(from.means[k], out.means[k], step);
+      EXPECT_LT((step - eta * expected).norm(), 1e-10) << "eta " << eta << ", component " << k;
+      const MatrixXd l =
+          lower(from.covariances[k]) + eta * (lower(to.covariances[k]) - lower(from.covariances[k]));
+      EXPECT_LT((out.covariances[k] - l * l.transpose()).norm(), 1e-12 * (1.0 + eta * eta))
+          << "eta " << eta << ", component " << k;
+    }
+  }
+  EXPECT_LT((overrelax(from, to, 1.0).covariances[2] - to.covariances[2]).norm(), 1e-12);
+  EXPECT_LT((overrelax(from, to, 0.0).means[1] - from.means[1]).norm(), 1e-12);
 }
 
 // EM stops at the first iteration whose LL change is within tolerance max(|LL|, N), also where the data's

@@ -1,5 +1,6 @@
 #include "manip/learning/gmm.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 
 #include "manip/error.hpp"
 #include "manip/learning/gaussian.hpp"
+#include "manip/learning/overrelaxation.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::learning {
@@ -104,6 +106,7 @@ class Em {
         covs_(k_, MatrixXd::Identity(d_, d_)),
         priors_(VectorXd::Constant(k_, 1.0 / k_)),
         tangents_(k_, MatrixXd(d_, n_)),
+        trial_tangents_(k_, MatrixXd(d_, n_)),
         loadings_(k_, 0.0),
         resp_(n_, k_),
         step_(d_),
@@ -209,6 +212,31 @@ class Em {
   }
 
   Gmm model() const { return Gmm{m_, priors_, means_, covs_}; }
+
+  // Replaces the parameters by `candidate` if its log-likelihood exceeds ll, which then becomes it, with
+  // the tangents and responsibilities at it; false, changing nothing, if it does not, if a covariance is
+  // below the regularization floor (keeps_regularization), or where a Log or a covariance's Cholesky factor
+  // fails in double precision.
+  bool adopt_if_better(Gmm& candidate, double& ll) {
+    for (int k = 0; k < k_; ++k)
+      if (!keeps_regularization(candidate.covariances[k])) return false;
+    for (int k = 0; k < k_; ++k)
+      if (!tangents_at(candidate.means[k], x_, trial_tangents_[k])) return false;
+    double trial = 0.0;
+    try {  // the floor's factor can exist where the covariance's own fails, at the edge of double precision
+      trial = mixture_log_likelihood(trial_tangents_, candidate.priors, candidate.covariances, &trial_resp_);
+    } catch (const ComputationError&) {
+      return false;
+    }
+    if (!(trial > ll)) return false;
+    ll = trial;
+    means_.swap(candidate.means);
+    covs_.swap(candidate.covariances);
+    priors_.swap(candidate.priors);
+    tangents_.swap(trial_tangents_);
+    resp_.swap(trial_resp_);
+    return true;
+  }
   /// The fraction by which component k's variances were raised to make its covariance positive definite
   /// in double precision (estimate_covariance); 0 if they were not.
   double loading(int k) const { return loadings_[k]; }
@@ -245,6 +273,20 @@ class Em {
   // that bound reached 9e15, and steps kept on the scatter's Q lowered LL by up to 112.
   static bool exceeds_scatter_accuracy(const TangentGaussian& g, const MatrixXd& cov) {
     return (cov.diagonal().array() / g.lower().diagonal().array().square()).maxCoeff() > kScatterCondition;
+  }
+
+  // True if cov - regularization I / 2 is positive definite. Every covariance of the M-step exceeds
+  // regularization I (scatter / N_k + regularization I); overrelaxing a shrinking covariance past that
+  // could collapse a component onto its data, which the regularization is there to prevent. Half of it is
+  // the floor kept: where the data spans fewer dimensions than the tangent space (3x3 demonstrations), the
+  // M-step's covariances have eigenvalues at the regularization, and every candidate would fail the full
+  // floor by rounding.
+  bool keeps_regularization(const MatrixXd& cov) {
+    floor_ = cov;
+    floor_.diagonal().array() -= 0.5 * opt_.regularization;
+    floor_factor_.compute(floor_);
+    return floor_factor_.info() == Eigen::Success &&
+           (floor_factor_.matrixLLT().diagonal().array() > 0.0).all();
   }
 
   // Q_k = sum_i w_i log N(u_i | 0, cov) point by point, as the E-step evaluates it.
@@ -370,9 +412,9 @@ class Em {
   std::vector<VectorXd> means_;
   std::vector<MatrixXd> covs_;
   VectorXd priors_;
-  std::vector<MatrixXd> tangents_;
-  std::vector<double> loadings_;  // loading() of each component
-  MatrixXd resp_;
+  std::vector<MatrixXd> tangents_, trial_tangents_;  // at the means, and at a candidate's (adopt_if_better)
+  std::vector<double> loadings_;                     // loading() of each component
+  MatrixXd resp_, trial_resp_;
   VectorXd step_, next_mean_;                       // a mean step and the candidate mean it gives
   MatrixXd candidate_;                              // the tangents at the candidate mean
   MatrixXd coordinates_, scatter_, candidate_cov_;  // tangents^T, their weighted scatter, its covariance
@@ -381,7 +423,11 @@ class Em {
   VectorXd variances_;                              // candidate_cov_'s diagonal before loading
   VectorXd densities_;                              // log densities of the points (pointwise_q)
   VectorXd weighted_;                               // one tangent coordinate times w
+  MatrixXd floor_;                                  // a covariance minus regularization I
+  Eigen::LLT<MatrixXd> floor_factor_;               // its Cholesky factor (keeps_regularization)
 };
+
+constexpr double kFirstOverrelaxation = 2.0, kMaxOverrelaxation = 1024.0;
 
 void check_options(const GmmFitOptions& o) {
   if (o.components < 1)
@@ -457,9 +503,17 @@ GmmFitResult fit_gmm(const ProductManifold& manifold, const MatrixXd& points, co
   std::vector<double> history{em.e_step()};
   int iterations = 0;
   bool converged = false;
+  double eta = kFirstOverrelaxation;  // see GmmFitOptions::overrelaxation
+  std::optional<Gmm> before;
   while (iterations < options.max_iterations) {
+    if (options.overrelaxation) before = em.model();
     em.m_step();
-    history.push_back(em.e_step());
+    double ll = em.e_step();
+    if (options.overrelaxation) {
+      Gmm trial = overrelax(*before, em.model(), eta);
+      eta = em.adopt_if_better(trial, ll) ? std::min(2.0 * eta, kMaxOverrelaxation) : kFirstOverrelaxation;
+    }
+    history.push_back(ll);
     ++iterations;
     const double prev = history[history.size() - 2], cur = history.back();
     if (std::abs(cur - prev) <=
