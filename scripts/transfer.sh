@@ -39,7 +39,7 @@ echo "== 3. reference profile by GMR (x_hat_t, M_hat_t with covariances)"
   -o "$out/reference.h5"
 
 echo "== 4. 5-DoF student tracks x_hat (main task) and M_hat (position nullspace, Eq:ManipTrackSecTask)"
-# K_x = 10/s keeps the tip on the path; K_M = 3/s (scalar), or 0.01 x the GMR precision (Eq:FullGainMat).
+# K_x = 10/s keeps the tip on the path; K_M = 10/s (scalar), or 0.01 x the GMR precision (Eq:FullGainMat).
 track=("$bin/manip-track" --robot "$student" --reference "$out/reference.h5" --q0 "$student_q0" --gain-x 10
   --quiet)
 "${track[@]}" --controller position -o "$out/student-position.h5"

@@ -258,13 +258,13 @@ TEST(FitGmm, FitsHighlyAnisotropicEllipsoidsAtAnyScale) {
   }
 }
 
-// Beyond condition 1e8 a whitened point can lose positive definiteness in double precision: the fit then
-// names the component and the cause (here Log at component 2's initial mean), not the SPD module's bare
-// message.
+// From condition about 1e12 a whitened point can lose positive definiteness in double precision (here at
+// 1e16, where eps times the condition reaches 1): the fit then names the component and the cause (Log at
+// an initial mean), not the SPD module's bare message.
 TEST(FitGmm, BeyondDoublePrecisionNamesTheComponent) {
   const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
   try {
-    const GmmFitResult fit = fit_gmm(m, stretched_demos(2, 1e12, 1.0));
+    const GmmFitResult fit = fit_gmm(m, stretched_demos(2, 1e16, 1.0));
     FAIL() << "expected ComputationError; LL " << fit.log_likelihood.back();
   } catch (const ComputationError& e) {
     EXPECT_NE(std::string(e.what()).find("fit_gmm: component "), std::string::npos) << e.what();

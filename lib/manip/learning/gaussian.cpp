@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "manip/error.hpp"
 
@@ -41,18 +42,54 @@ double TangentGaussian::log_density(VectorRef u, Eigen::Ref<Eigen::VectorXd> wor
   return log_normalizer_ - 0.5 * work.squaredNorm();
 }
 
+namespace {
+
+// Calls f(Size<D>{}) with D = d for the tangent sizes of the common models (time or a 2D position with
+// SPD(2), time with SPD(3): 3, 4, 7), and D = Eigen::Dynamic otherwise.
+template <int D>
+using Size = std::integral_constant<int, D>;
+template <class F>
+void with_tangent_size(Eigen::Index d, F&& f) {
+  switch (d) {
+    case 3:
+      return f(Size<3>{});
+    case 4:
+      return f(Size<4>{});
+    case 7:
+      return f(Size<7>{});
+    default:
+      return f(Size<Eigen::Dynamic>{});
+  }
+}
+
+}  // namespace
+
 // Forward substitution z = L^-1 u for all points at once: on the transposed tangents each step is one
-// operation on the contiguous column of a coordinate over all points (Eigen's triangular solve of a d x N
-// right-hand side spent most of its time packing and blocking for small d).
+// vectorised operation on a coordinate over all points. (Eigen's triangular solve of a d x N right-hand
+// side spent most of its time packing and blocking for small d; point by point, the substitution's chain
+// of dependent products made it twice as slow, though it took fewer instructions.)
 void TangentGaussian::log_densities(const Eigen::MatrixXd& u, Eigen::Ref<Eigen::VectorXd> out) const {
   Eigen::MatrixXd z(u.cols(), dim());
   out.setConstant(log_normalizer_);
   for (int j = 0; j < dim(); ++j) {
     z.col(j) = u.row(j).transpose();
     for (int k = 0; k < j; ++k) z.col(j) -= lower_(j, k) * z.col(k);
-    z.col(j) /= lower_(j, j);
+    z.col(j) *= 1.0 / lower_(j, j);
     out.array() -= 0.5 * z.col(j).array().square();
   }
+}
+
+// Point by point into a fixed-size accumulator for the common sizes.
+void weighted_scatter(const Eigen::MatrixXd& u, VectorRef w, Eigen::MatrixXd& out) {
+  with_tangent_size(u.rows(), [&]<int D>(Size<D>) {
+    Eigen::Matrix<double, D, D> s = Eigen::Matrix<double, D, D>::Zero(u.rows(), u.rows());
+    Eigen::Matrix<double, D, 1> v(u.rows());
+    for (Eigen::Index i = 0; i < u.cols(); ++i) {
+      v = u.col(i);
+      s.noalias() += (w(i) * v) * v.transpose();
+    }
+    out = s;
+  });
 }
 
 double TangentGaussian::expected_log_density(const Eigen::MatrixXd& scatter, double weight) const {

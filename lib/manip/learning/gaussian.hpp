@@ -34,6 +34,9 @@ class TangentGaussian {
   double log_normalizer_ = 0.0;  // -(n log(2 pi) + log det cov) / 2
 };
 
+/// out = sum_i w_i u_i u_i^T over the columns u_i of u (n x N), w of length N.
+void weighted_scatter(const Eigen::MatrixXd& u, VectorRef w, Eigen::MatrixXd& out);
+
 /// log(sum_i exp(v_i)), stable for large magnitudes; -infinity for an empty or all -infinity vector.
 double log_sum_exp(VectorRef v);
 

@@ -72,21 +72,24 @@ double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const Vecto
                               const std::vector<MatrixXd>& covariances, MatrixXd* resp) {
   const Eigen::Index n = tangents.front().cols();
   const int k_count = static_cast<int>(priors.size());
-  MatrixXd logp(k_count, n);
-  VectorXd density(n);
+  MatrixXd own;
+  MatrixXd& logp = resp ? *resp : own;  // N x K, column k: log pi_k N_k, then p(k | x_i)
+  logp.resize(n, k_count);
   for (int k = 0; k < k_count; ++k) {
     const TangentGaussian g(covariances[k], component_name(k));
-    g.log_densities(tangents[k], density);
-    logp.row(k) = density.transpose().array() +
-                  (priors(k) > 0.0 ? std::log(priors(k)) : -std::numeric_limits<double>::infinity());
+    g.log_densities(tangents[k], logp.col(k));
+    logp.col(k).array() += priors(k) > 0.0 ? std::log(priors(k)) : -std::numeric_limits<double>::infinity();
   }
-  const Eigen::ArrayXd top = logp.colwise().maxCoeff().transpose().array().unaryExpr(
-      [](double v) { return std::isfinite(v) ? v : 0.0; });
-  const Eigen::ArrayXXd e = (logp.array().rowwise() - top.transpose()).unaryExpr([](double v) {
-    return v < kExpFloor ? 0.0 : std::exp(v);
-  });
-  const Eigen::ArrayXd sum = e.colwise().sum().transpose();
-  if (resp) *resp = (e.rowwise() / sum.transpose()).transpose().matrix();
+  Eigen::ArrayXd top = logp.col(0).array();
+  for (int k = 1; k < k_count; ++k) top = top.max(logp.col(k).array());
+  top = top.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; });
+  Eigen::ArrayXd sum = Eigen::ArrayXd::Zero(n);
+  for (int k = 0; k < k_count; ++k) {
+    logp.col(k) =
+        (logp.col(k).array() - top).unaryExpr([](double v) { return v < kExpFloor ? 0.0 : std::exp(v); });
+    sum += logp.col(k).array();
+  }
+  if (resp) resp->array().colwise() *= sum.inverse();
   return (top + sum.log()).sum();
 }
 
@@ -185,7 +188,7 @@ class Em {
         keep_candidate_covariance(k);
         continue;
       }
-      weighted_scatter(tangents_[k], w);
+      weighted_scatter(tangents_[k], w, scatter_);
       const TangentGaussian kept(covs_[k], component_name(k));
       bool by_points = exceeds_scatter_accuracy(kept, covs_[k]);
       double best = by_points ? pointwise_q(kept, tangents_[k], w) : kept.expected_log_density(scatter_, nk);
@@ -205,7 +208,7 @@ class Em {
       covariance_raises_q(tangents_[k]);
       iterate_mean(means_[k], x_, w, nk, opt_.mean_max_iterations, tangents_[k],
                    [&](const MatrixXd& tangents) {
-                     weighted_scatter(tangents, w);
+                     weighted_scatter(tangents, w, scatter_);
                      return covariance_raises_q(tangents);
                    });
     }
@@ -295,17 +298,6 @@ class Em {
     return w.dot(densities_);
   }
 
-  // scatter_ = sum_i w_i u_i u_i^T over the columns u_i of tangents, entry by entry as dot products of
-  // the transposed tangents' contiguous columns (for d x N with small d, faster than a matrix product).
-  void weighted_scatter(const MatrixXd& tangents, const VectorXd& w) {
-    coordinates_ = tangents.transpose();
-    scatter_.resize(d_, d_);
-    for (int a = 0; a < d_; ++a) {
-      weighted_ = coordinates_.col(a).cwiseProduct(w);
-      for (int b = 0; b <= a; ++b) scatter_(a, b) = scatter_(b, a) = weighted_.dot(coordinates_.col(b));
-    }
-  }
-
   // candidate_cov_ = scatter_ / N_k + regularization I (Eq:SPD_GMM), regularization I alone for a
   // component without data, factorised into candidate_density_. In the Mandel coordinates at an
   // ill-conditioned mean, the covariance of ellipsoids turning about it has a correlation matrix of
@@ -361,7 +353,7 @@ class Em {
       assignment_mean(labels, k);
       initial_tangents(k, x_, tangents_[k]);
       const VectorXd w = one_hot(labels, k);
-      weighted_scatter(tangents_[k], w);
+      weighted_scatter(tangents_[k], w, scatter_);
       estimate_covariance(k, w.sum());
       keep_candidate_covariance(k);
       priors_(k) = w.sum() / n_;
@@ -369,7 +361,7 @@ class Em {
   }
 
   // Log_mean of the points into out; false where double precision cannot take it (a whitened point or the
-  // mean not positive definite after rounding: ellipsoids of condition beyond about 1e8).
+  // mean not positive definite after rounding: ellipsoids of condition from about 1e12 on).
   bool tangents_at(const VectorXd& mean, const MatrixXd& points, MatrixXd& out) const {
     try {
       compute_tangents(m_, mean, points, out);
@@ -384,7 +376,7 @@ class Em {
     if (tangents_at(means_[k], points, out)) return;
     throw ComputationError("fit_gmm: " + component_name(k) +
                            ": Log of the data at its initial mean fails in double precision (ellipsoids "
-                           "of condition number above about 1e8); use better conditioned ellipsoids");
+                           "of condition number from about 1e12 on); use better conditioned ellipsoids");
   }
 
   // mean <- Exp_mean(sum_i w_i Log_mean(x_i) / N_k), at most `steps` times, until the update is small or
@@ -415,16 +407,15 @@ class Em {
   std::vector<MatrixXd> tangents_, trial_tangents_;  // at the means, and at a candidate's (adopt_if_better)
   std::vector<double> loadings_;                     // loading() of each component
   MatrixXd resp_, trial_resp_;
-  VectorXd step_, next_mean_;                       // a mean step and the candidate mean it gives
-  MatrixXd candidate_;                              // the tangents at the candidate mean
-  MatrixXd coordinates_, scatter_, candidate_cov_;  // tangents^T, their weighted scatter, its covariance
-  TangentGaussian candidate_density_;               // N(0, candidate_cov_)
-  double candidate_loading_ = 0.0;                  // the loading of candidate_cov_
-  VectorXd variances_;                              // candidate_cov_'s diagonal before loading
-  VectorXd densities_;                              // log densities of the points (pointwise_q)
-  VectorXd weighted_;                               // one tangent coordinate times w
-  MatrixXd floor_;                                  // a covariance minus regularization I
-  Eigen::LLT<MatrixXd> floor_factor_;               // its Cholesky factor (keeps_regularization)
+  VectorXd step_, next_mean_;          // a mean step and the candidate mean it gives
+  MatrixXd candidate_;                 // the tangents at the candidate mean
+  MatrixXd scatter_, candidate_cov_;   // the tangents' weighted scatter, its covariance
+  TangentGaussian candidate_density_;  // N(0, candidate_cov_)
+  double candidate_loading_ = 0.0;     // the loading of candidate_cov_
+  VectorXd variances_;                 // candidate_cov_'s diagonal before loading
+  VectorXd densities_;                 // log densities of the points (pointwise_q)
+  MatrixXd floor_;                     // a covariance minus regularization I
+  Eigen::LLT<MatrixXd> floor_factor_;  // its Cholesky factor (keeps_regularization)
 };
 
 constexpr double kFirstOverrelaxation = 2.0, kMaxOverrelaxation = 1024.0;

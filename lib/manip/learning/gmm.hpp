@@ -84,7 +84,7 @@ struct GmmFitResult {
 /// Throws InvalidInput for bad options, a row count other than point_size, non-finite or non-SPD points, or
 /// fewer points than components; throws ComputationError naming the component if a covariance is singular
 /// (collapsed data with zero regularization) or if Log at an initial mean fails (ellipsoids of condition
-/// number beyond about 1e8).
+/// number from about 1e12 on).
 GmmFitResult fit_gmm(const spd::ProductManifold& manifold, const Eigen::MatrixXd& points,
                      const GmmFitOptions& options = {});
 

@@ -71,7 +71,9 @@ void log_mandel_block(const Square<N>& f, MatrixRef points, Eigen::Index first,
   detail::whiten_lanes<N, kBlock>(f, x, y);
   detail::jacobi<N, kBlock>(y, v, "spd::Chart::log_mandel: point");
   Lanes<kBlock> logs[N];
-  for (int i = 0; i < N; ++i) logs[i] = y[i][i].log();
+  // libm's log lane by lane: Eigen's vectorised log (a rational approximation with a division) took 9 %
+  // longer over the whole 2x2 fit, though fewer instructions.
+  for (int i = 0; i < N; ++i) logs[i] = y[i][i].unaryExpr([](double e) { return std::log(e); });
   detail::spectral<N, kBlock>(v, logs, x);
   detail::store_unwhitened<N, kBlock>(f, x, first, kBlock, out);
 }

@@ -6,6 +6,8 @@
 // V f(Lambda) V^T, and A G A^T written in Mandel coordinates (Eq:MandelVector).
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -92,9 +94,15 @@ void jacobi(LaneMatrix<N, W>& y, LaneMatrix<N, W>& v, const char* what) {
     if (N > 2 && converged()) break;
     for (int p = 0; p < N; ++p) {
       for (int q = p + 1; q < N; ++q) {
-        const L apq = y[p][q], theta = 0.5 * (y[q][q] - y[p][p]) / apq;
-        const L sign = (theta >= 0.0).select(L::Ones(), -L::Ones());
-        const L t = (apq == 0.0).select(L::Zero(), sign / (theta.abs() + (theta.square() + 1.0).sqrt()));
+        // t = tan of the rotation angle, |angle| <= pi/4: sgn(theta) / (|theta| + sqrt(theta^2 + 1)) for
+        // theta = d / (2 apq), d = y_qq - y_pp, written as 2 sgn(d) apq / (|d| + sqrt(d^2 + 4 apq^2)), which
+        // is 0 where apq is (the smallest normal double keeps d = apq = 0 from dividing 0 by 0). Without a
+        // division by apq it needs no select, which Eigen evaluates entry by entry.
+        const L apq = y[p][q], d = y[q][q] - y[p][p];
+        L twice_sign;
+        for (int l = 0; l < W; ++l) twice_sign(l) = std::copysign(2.0, d(l));
+        const L t = twice_sign * apq /
+                    (d.abs() + (d.square() + 4.0 * apq.square()).sqrt() + std::numeric_limits<double>::min());
         const L c = 1.0 / (t.square() + 1.0).sqrt(), s = t * c;
         y[p][p] -= t * apq;
         y[q][q] += t * apq;
