@@ -74,26 +74,23 @@ void whiten_lanes(const Square<N>& f, const LaneMatrix<N, W>& x, LaneMatrix<N, W
     for (int j = 0; j < i; ++j) y[i][j] = y[j][i] = 0.5 * (y[i][j] + y[j][i]);
 }
 
-/// Diagonalises y in place by cyclic Jacobi rotations accumulated in v, until every off-diagonal entry is
+/// Diagonalises y in place by cyclic Jacobi rotations accumulated in v, each off-diagonal entry until it is
 /// negligible relative to its diagonal pair (y_pq^2 <= 1e-31 |y_pp y_qq| in every lane: relative accuracy
-/// for the small eigenvalues of an ill-conditioned y) or for at most 10 sweeps (2x2: one rotation). Throws
+/// for the small eigenvalues of an ill-conditioned y), for at most 10 sweeps (2x2: one rotation). Throws
 /// InvalidInput naming `what` unless every eigenvalue y[i][i] is positive.
 template <int N, int W>
 void jacobi(LaneMatrix<N, W>& y, LaneMatrix<N, W>& v, const char* what) {
   using L = Lanes<W>;
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) v[i][j] = L::Constant(i == j ? 1.0 : 0.0);
-  const auto converged = [&] {
-    for (int p = 0; p < N; ++p)
-      for (int q = p + 1; q < N; ++q)
-        if (!(y[p][q].square() <= 1e-31 * (y[p][p] * y[q][q]).abs()).all()) return false;
-    return true;
-  };
+  // A pair already negligible in every lane is skipped; a sweep that skips every pair ends the iteration.
   // 2x2: the one rotation diagonalises exactly, so there is nothing to test.
   for (int sweep = 0; sweep < (N == 2 ? 1 : 10); ++sweep) {
-    if (N > 2 && converged()) break;
+    bool rotated = false;
     for (int p = 0; p < N; ++p) {
       for (int q = p + 1; q < N; ++q) {
+        if (N > 2 && (y[p][q].square() <= 1e-31 * (y[p][p] * y[q][q]).abs()).all()) continue;
+        rotated = true;
         // t = tan of the rotation angle, |angle| <= pi/4: sgn(theta) / (|theta| + sqrt(theta^2 + 1)) for
         // theta = d / (2 apq), d = y_qq - y_pp, written as 2 sgn(d) apq / (|d| + sqrt(d^2 + 4 apq^2)), which
         // is 0 where apq is (the smallest normal double keeps d = apq = 0 from dividing 0 by 0). Without a
@@ -120,6 +117,7 @@ void jacobi(LaneMatrix<N, W>& y, LaneMatrix<N, W>& v, const char* what) {
         }
       }
     }
+    if (!rotated) break;
   }
   for (int i = 0; i < N; ++i) {
     if (!(y[i][i] > 0.0).all()) throw InvalidInput(std::string(what) + ": not symmetric positive definite");
