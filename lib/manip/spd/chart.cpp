@@ -95,7 +95,7 @@ void log_and_transport_block(const Square<N>& f, MatrixRef points, MatrixRef tan
   detail::jacobi<N, W>(y, v, "spd::Chart::log_and_transport: point");
   Lanes<W> logs[N], inverse_roots[N];
   for (int i = 0; i < N; ++i) {
-    logs[i] = y[i][i].log();
+    logs[i] = y[i][i].unaryExpr([](double e) { return std::log(e); });  // libm's, as in log_mandel_block
     inverse_roots[i] = 1.0 / y[i][i].sqrt();
   }
   detail::spectral<N, W>(v, inverse_roots, root);  // Y^-1/2
