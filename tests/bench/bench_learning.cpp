@@ -22,8 +22,8 @@ using manip::spd::ProductManifold;
 //    mean_tolerance 1e-10 within at most 20 steps per M-step) with LL tolerance 1e-6;
 // 1: those of the authors' MATLAB example of this fit (ManipulabilityLearning.m, 4 x 100 points, K = 5):
 //    regularization 1e-4, 10 EM iterations of at most 10 mean steps each.
-// The em_iterations counter reports the EM iterations run. On the 2x2 data with regularization 1e-8, EM
-// creeps along a plateau for about 100 iterations (a Euclidean GMM on the same points needs about as many).
+// The em_iterations counter reports the EM iterations run. On the 2x2 data with regularization 1e-8, plain
+// EM creeps along a plateau for about 100 iterations; the default overrelaxed EM takes 28.
 void BM_FitTimeSpd(benchmark::State& state) {
   const int d = static_cast<int>(state.range(0));
   std::mt19937 rng(1);
