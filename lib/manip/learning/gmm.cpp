@@ -414,7 +414,7 @@ class Em {
   double candidate_loading_ = 0.0;     // the loading of candidate_cov_
   VectorXd variances_;                 // candidate_cov_'s diagonal before loading
   VectorXd densities_;                 // log densities of the points (pointwise_q)
-  MatrixXd floor_;                     // a covariance minus regularization I
+  MatrixXd floor_;                     // a covariance minus regularization I / 2
   Eigen::LLT<MatrixXd> floor_factor_;  // its Cholesky factor (keeps_regularization)
 };
 
@@ -501,8 +501,13 @@ GmmFitResult fit_gmm(const ProductManifold& manifold, const MatrixXd& points, co
     em.m_step();
     double ll = em.e_step();
     if (options.overrelaxation) {
-      Gmm trial = overrelax(*before, em.model(), eta);
-      eta = em.adopt_if_better(trial, ll) ? std::min(2.0 * eta, kMaxOverrelaxation) : kFirstOverrelaxation;
+      bool better = false;
+      try {
+        Gmm trial = overrelax(*before, em.model(), eta);
+        better = em.adopt_if_better(trial, ll);
+      } catch (const InvalidInput&) {  // Log between ill-conditioned means failing in double precision
+      }
+      eta = better ? std::min(2.0 * eta, kMaxOverrelaxation) : kFirstOverrelaxation;
     }
     history.push_back(ll);
     ++iterations;
