@@ -50,7 +50,7 @@ def transfer(out):
     setup = ("3-DoF planar teacher (links 5 m) follows four C-shaped paths (data/c-shape); manip-fit K = 5 "
              "(Euclidean GMM on (t, x), SPD GMM on (t, M)); manip-regress x_hat, M_hat with covariances; a "
              "5-DoF planar student (links 5 m) tracks x_hat (K_x = 10/s) with M_hat in the position nullspace "
-             "(Eq:ManipTrackSecTask), K_M = 3/s or 0.01 x the diagonal of the GMR precision "
+             "(Eq:ManipTrackSecTask), K_M = 10/s or 0.01 x the diagonal of the GMR precision "
              "(Eq:FullGainMat), and without the manipulability term (scripts/transfer.sh).")
     figures = sorted(os.path.join("figures", f) for f in os.listdir(os.path.join(out, "figures"))
                      if f.endswith(".png"))
