@@ -1,6 +1,7 @@
 #pragma once
 // The Gaussian of a mixture component in tangent coordinates (Eq:tensorPDFmanifold): the density of a
-// tangent vector u = Log_mean(x) under N(0, cov), evaluated through the Cholesky factor of cov.
+// tangent vector u = Log_mean(x) under N(0, cov), evaluated through the Cholesky factor of cov; and the
+// statistics of tangent vectors its estimation needs (weighted scatter, log-sum-exp).
 
 #include <Eigen/Core>
 #include <string>

@@ -66,8 +66,9 @@ void compute_tangents(const ProductManifold& m, const VectorXd& mean, const Matr
 constexpr double kExpFloor = -708.0;
 
 // Sum over points of log sum_k pi_k N(Log_{Xi_k}(x_i) | 0, S_k) (Eq:SPD_GMM); fills the responsibilities
-// p(k | x_i) of Eq:SPD_Estep into resp (N x K) when it is given. The log-sum-exp runs over all points in
-// whole-array expressions; a point of zero density under every component gives -infinity.
+// p(k | x_i) of Eq:SPD_Estep into resp (N x K) when it is given. The log-sum-exp runs component by
+// component on contiguous columns over all points; a point of zero density under every component gives
+// -infinity.
 double mixture_log_likelihood(const std::vector<MatrixXd>& tangents, const VectorXd& priors,
                               const std::vector<MatrixXd>& covariances, MatrixXd* resp) {
   const Eigen::Index n = tangents.front().cols();
