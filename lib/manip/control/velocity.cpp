@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "manip/control/manipulability_terms.hpp"
 #include "manip/error.hpp"
 #include "manip/spd/cholesky.hpp"
 #include "manip/spd/geometry.hpp"
@@ -16,10 +17,6 @@ namespace {
 
 void require_finite(const Eigen::Ref<const Eigen::VectorXd>& command) {
   if (!command.allFinite()) throw ComputationError("controller: the command is not finite");
-}
-
-double log_det(const Eigen::LLT<SymMatrix>& llt) {
-  return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
 }
 
 }  // namespace
@@ -44,10 +41,7 @@ ManipulabilityTracking::ManipulabilityTracking(const Dimensions& dims, TrackingS
       w_(Eigen::VectorXd::Zero(dims.joints)),
       ex_(Eigen::VectorXd::Zero(dims.task_rows)),
       tx_(Eigen::VectorXd::Zero(dims.task_rows)),
-      llt_(SymMatrix::Identity(dims.dim, dims.dim)),  // factorised: copies never read an unset info
-      l_(SymMatrix::Zero(dims.dim, dims.dim)),
-      dl_(l_),
-      x_(l_) {
+      terms_(dims.dim) {
   validate(settings_.damping);
   const TrackingSettings& s = settings_;
   if (s.priority == Priority::Secondary && dims.task_rows == 0)
@@ -62,23 +56,6 @@ ManipulabilityTracking::ManipulabilityTracking(const Dimensions& dims, TrackingS
   }
 }
 
-void ManipulabilityTracking::cholesky_jacobian_terms(const TrackingState& state, const Target& target) {
-  // dL_k = L Phi(L^-1 dM_k L^-T), Phi = lower triangle with halved diagonal (spd::cholesky_derivative),
-  // here on preallocated fixed-size buffers.
-  llt_.compute(state.M);
-  l_ = llt_.matrixL();
-  dl_ = spd::cholesky(target.M) - l_;
-  error_ = spd::cholesky_vec(dl_);
-  for (int k = 0; k < dims_.joints; ++k) {
-    x_ = mandel::mat(state.Jm.col(k));
-    whiten(llt_, x_);  // L^-1 dM L^-T
-    x_.triangularView<Eigen::StrictlyUpper>().setZero();
-    x_.diagonal() *= 0.5;
-    dl_.noalias() = l_ * x_;
-    jac_.col(k) = spd::cholesky_vec(dl_);
-  }
-}
-
 void ManipulabilityTracking::compute(const TrackingState& state, const Target& target,
                                      Eigen::Ref<Eigen::VectorXd> qdot) {
   require_command(qdot, dims_.joints);
@@ -90,25 +67,8 @@ void ManipulabilityTracking::compute(const TrackingState& state, const Target& t
   } else {
     require_valid(state, false);
     require_desired_ellipsoid(target, dims_.dim);
-  }
-  switch (settings_.formulation) {
-    case Formulation::Geometric:
-      break;
-    case Formulation::Euclidean: {
-      const SymMatrix diff = target.M - state.M;
-      error_ = mandel::vec(diff);
-      break;
-    }
-    case Formulation::Cholesky: {
-      const SymMatrix dl = spd::cholesky(target.M) - spd::cholesky(state.M);
-      const SymMatrix dl2 = dl * dl.transpose();
-      error_ = mandel::vec(dl2);
-      break;
-    }
-    case Formulation::CholeskyJacobian:
-      cholesky_jacobian_terms(state, target);
-      jac = &jac_;
-      break;
+    formulation_error(settings_.formulation, state.M, target.M, state.Jm, terms_, error_, jac_);
+    if (settings_.formulation == Formulation::CholeskyJacobian) jac = &jac_;
   }
   const Gain& gain = target.gain_M != nullptr ? *target.gain_M : settings_.gain_M;
   gain.apply(error_, scaled_);
@@ -152,11 +112,7 @@ GradientTracking::GradientTracking(const Dimensions& dims, GradientSettings sett
       grad_(Eigen::VectorXd::Zero(dims.joints)),
       ex_(Eigen::VectorXd::Zero(dims.task_rows)),
       tx_(Eigen::VectorXd::Zero(dims.task_rows)),
-      llt_m_(SymMatrix::Identity(dims.dim, dims.dim)),  // factorised: copies never read an unset info
-      llt_hat_(llt_m_),
-      llt_mid_(llt_m_),
-      inv_(SymMatrix::Zero(dims.dim, dims.dim)),
-      inv_mid_(inv_) {
+      terms_(dims.dim) {
   validate(settings_.damping);
   if (!std::isfinite(settings_.alpha) || !(settings_.alpha > 0.0))
     throw InvalidInput("gradient tracking: expected a finite alpha > 0");
@@ -168,57 +124,9 @@ void GradientTracking::compute(const TrackingState& state, const Target& target,
                                Eigen::Ref<Eigen::VectorXd> qdot) {
   require_valid(state, false);
   require_command(qdot, dims_.joints);
-  const int d = dims_.dim;
   double sign = 1.0;
-  MandelVector dobj;        // vec(dObjective/dM)
-  llt_m_.compute(state.M);  // SPD: require_valid
-  switch (settings_.objective) {
-    case Objective::SteinDivergence: {
-      // Eq:SteinDiv, S(M_hat, M) = log det((M_hat + M) / 2) - (log det M_hat + log det M) / 2, and its
-      // gradient in M, ((M + M_hat) / 2)^-1 / 2 - M^-1 / 2 (vec takes the symmetric part).
-      require_desired_ellipsoid(target, d);
-      llt_hat_.compute(target.M);
-      inv_mid_ = 0.5 * (state.M + target.M);
-      llt_mid_.compute(inv_mid_);
-      value_ = log_det(llt_mid_) - 0.5 * (log_det(llt_hat_) + log_det(llt_m_));
-      inv_.setIdentity();
-      llt_m_.solveInPlace(inv_);
-      inv_mid_.setIdentity();
-      llt_mid_.solveInPlace(inv_mid_);
-      inv_mid_ -= inv_;
-      dobj = mandel::vec(inv_mid_);
-      dobj *= 0.5;
-      sign = -1.0;
-      break;
-    }
-    case Objective::Volume:
-    case Objective::LogVolume: {
-      inv_.setIdentity();
-      llt_m_.solveInPlace(inv_);
-      const double logdet = log_det(llt_m_);
-      dobj = mandel::vec(inv_);
-      if (settings_.objective == Objective::Volume) {
-        value_ = std::exp(0.5 * logdet);
-        dobj *= 0.5 * value_;  // d sqrt(det M) = sqrt(det M) / 2 tr(M^-1 dM)
-      } else {
-        value_ = logdet;
-      }
-      break;
-    }
-    case Objective::CompatibilityIndex: {
-      if (target.direction.size() != d || !target.direction.allFinite() || !(target.direction.norm() > 0.0))
-        throw InvalidInput("target: expected a finite non-zero direction of size " + std::to_string(d));
-      using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSpdDim, 1>;
-      const Vec u = target.direction / target.direction.norm();
-      const Vec w = llt_m_.solve(u);  // M^-1 u
-      const double s = u.dot(w);
-      value_ = 1.0 / std::sqrt(s);
-      const SymMatrix ww = w * w.transpose();
-      dobj = mandel::vec(ww);
-      dobj *= 0.5 * std::pow(s, -1.5);  // dc = -s^-3/2 / 2 ds, ds = -tr(M^-1 u u^T M^-1 dM)
-      break;
-    }
-  }
+  MandelVector dobj;  // vec(dObjective/dM)
+  value_ = objective_derivative(settings_.objective, state.M, target.M, target.direction, terms_, dobj, sign);
   grad_.noalias() = state.Jm.transpose() * dobj;
   if (settings_.priority == Priority::Main) {
     qdot = (sign * settings_.alpha) * grad_;

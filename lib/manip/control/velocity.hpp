@@ -6,20 +6,12 @@
 #include <Eigen/Core>
 
 #include "manip/control/gain.hpp"
+#include "manip/control/manipulability_terms.hpp"
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/state.hpp"
 #include "manip/spd/types.hpp"
 
 namespace manip::control {
-
-/// Which error and Jacobian drive the manipulability term.
-enum class Formulation {
-  Geometric,        ///< e = vec(Log_M(M_hat)), J = Jm (Eq:ManipTrackFirstTask, Eq:ManipTrackSecTask)
-  Euclidean,        ///< e = vec(M_hat - M), J = Jm (Eq:EuclFormulation, Eq:EuclFormulationNullspace)
-  Cholesky,         ///< e = vec(dL dL^T), dL = L_hat - L, J = Jm (Eq:CholEuclFormulation, ...Nullspace)
-  CholeskyJacobian  ///< e = chol-vec(L_hat - L), J = Jchol, column k = chol-vec(dL/dq_k)
-                    ///< (Eq:CholJacobianEuclFormulation, ...Nullspace)
-};
 
 /// Main: manipulability is the only task. Secondary: it acts in the nullspace of the position task.
 enum class Priority { Main, Secondary };
@@ -73,27 +65,13 @@ class ManipulabilityTracking final : public Controller {
   const MandelVector& error() const { return error_; }  ///< e of the last compute
 
  private:
-  // e and the Jacobian of the Cholesky-Jacobian formulation (Eq:CholJacobianEuclFormulation).
-  void cholesky_jacobian_terms(const TrackingState& state, const Target& target);
-
   TrackingSettings settings_;
   Dimensions dims_;
   PseudoInverse pinv_m_, pinv_x_, pinv_jn_;
   Eigen::MatrixXd jac_, null_, jn_;  // Jchol; N and J N (NullspaceLaw::TaskPriority)
   MandelVector error_, scaled_, scratch_;
   Eigen::VectorXd v_, w_, ex_, tx_;
-  Eigen::LLT<SymMatrix> llt_;  // of M (Cholesky-Jacobian)
-  SymMatrix l_, dl_, x_;
-};
-
-/// Scalar objectives optimised by gradient steps (baselines of "Comparisons with manipulability-based
-/// optimization" and Eq:GradientFormulation).
-enum class Objective {
-  SteinDivergence,    ///< minimise g = S(M_hat, M) (Eq:SteinDiv); needs target.M
-  Volume,             ///< maximise w = sqrt(det M) (Yoshikawa's manipulability volume)
-  LogVolume,          ///< maximise log det M
-  CompatibilityIndex  ///< maximise c = (u^T M^-1 u)^(-1/2), the centre-to-surface distance of the
-                      ///< ellipsoid along u = target.direction (Chiu's compatibility index)
+  ManipulabilityTermsWorkspace terms_;
 };
 
 struct GradientSettings {
@@ -126,8 +104,7 @@ class GradientTracking final : public Controller {
   Dimensions dims_;
   PseudoInverse pinv_x_;
   Eigen::VectorXd grad_, ex_, tx_;
-  Eigen::LLT<SymMatrix> llt_m_, llt_hat_, llt_mid_;  // of M, M_hat and (M + M_hat) / 2
-  SymMatrix inv_, inv_mid_;
+  ManipulabilityTermsWorkspace terms_;
   double value_ = 0.0;
 };
 

@@ -1,0 +1,140 @@
+#include "manip/control/stack.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "manip/error.hpp"
+
+namespace manip::control {
+
+Stack::Stack(const Robot& robot, StackSettings settings)
+    : robot_(&robot), settings_(std::move(settings)), state_(robot) {
+  validate(settings_.damping);
+  validate(settings_.limits, robot.num_joints());
+  if (!std::isfinite(settings_.dt) || !(settings_.dt > 0.0))
+    throw InvalidInput("stack: expected a control period dt > 0 s");
+}
+
+void Stack::add(std::unique_ptr<Task> task, int priority, std::vector<int> joints) {
+  if (!task) throw InvalidInput("stack: no task");
+  if (task->joints() != robot_->num_joints())
+    throw InvalidInput("stack: task '" + task->name() + "' has " + std::to_string(task->joints()) +
+                       " joints, the robot " + std::to_string(robot_->num_joints()));
+  for (const Entry& e : tasks_)
+    if (e.task->name() == task->name()) throw InvalidInput("stack: two tasks named '" + task->name() + "'");
+  if (priority < 0) throw InvalidInput("stack: task '" + task->name() + "': priority must be >= 0");
+  std::vector<int> frozen;
+  if (!joints.empty()) {
+    std::vector<bool> moves(static_cast<std::size_t>(robot_->num_joints()), false);
+    for (const int j : joints) {
+      if (j < 0 || j >= robot_->num_joints())
+        throw InvalidInput("stack: task '" + task->name() + "': joint index " + std::to_string(j) +
+                           " out of range");
+      moves[static_cast<std::size_t>(j)] = true;
+    }
+    for (int j = 0; j < robot_->num_joints(); ++j)
+      if (!moves[static_cast<std::size_t>(j)]) frozen.push_back(j);
+  }
+  tasks_.push_back({std::move(task), priority, std::move(frozen)});
+  built_ = false;
+}
+
+void Stack::build_levels() {
+  if (tasks_.empty()) throw InvalidInput("stack: no tasks");
+  std::set<int> priorities;
+  for (const Entry& e : tasks_) priorities.insert(e.priority);
+  const int n = robot_->num_joints();
+  levels_.clear();
+  int rows_above = 0;
+  for (const int p : priorities) {
+    std::vector<int> members;
+    int rows = 0;
+    for (std::size_t i = 0; i < tasks_.size(); ++i) {
+      if (tasks_[i].priority != p) continue;
+      members.push_back(static_cast<int>(i));
+      rows += tasks_[i].task->rows();
+    }
+    // J_l N_{l-1} has rank at most n - (rows above) (structural zeros of the pseudo-inverse beyond it).
+    const int rank = std::clamp(n - rows_above, 0, std::min(rows, n));
+    levels_.push_back(Level{std::move(members), Eigen::MatrixXd::Zero(rows, n),
+                            Eigen::MatrixXd::Zero(rows, n), Eigen::VectorXd::Zero(rows),
+                            Eigen::VectorXd::Zero(rows), PseudoInverse(rows, n),
+                            PseudoInverse(rows, n, rank)});
+    rows_above += rows;
+  }
+  null_ = Eigen::MatrixXd::Identity(n, n);
+  update_ = Eigen::MatrixXd::Zero(n, n);
+  w_ = Eigen::VectorXd::Zero(n);
+  z_ = Eigen::VectorXd::Zero(n);
+  built_ = true;
+}
+
+void Stack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qdot_previous,
+                     const std::vector<TaskTarget>& targets) {
+  if (targets.size() != tasks_.size())
+    throw InvalidInput("stack: expected " + std::to_string(tasks_.size()) + " targets, got " +
+                       std::to_string(targets.size()));
+  state_.update(q, qdot_previous);
+  for (std::size_t i = 0; i < tasks_.size(); ++i) tasks_[i].task->compute(state_, targets[i]);
+}
+
+bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
+                  const Eigen::Ref<const Eigen::VectorXd>& qdot_previous,
+                  const std::vector<TaskTarget>& targets, Eigen::Ref<Eigen::VectorXd> qdot) {
+  if (!built_) build_levels();
+  if (qdot.size() != robot_->num_joints())
+    throw InvalidInput("stack: expected a command of size " + std::to_string(robot_->num_joints()));
+  evaluate(q, qdot_previous, targets);
+  const Damping& damping = settings_.damping;
+  const std::size_t last = levels_.size() - 1;
+  for (std::size_t l = 0; l < levels_.size(); ++l) {
+    Level& level = levels_[l];
+    Eigen::Index offset = 0;
+    for (const int i : level.tasks) {
+      const Entry& entry = tasks_[static_cast<std::size_t>(i)];
+      const Task& task = *entry.task;
+      level.jacobian.middleRows(offset, task.rows()) = task.jacobian();
+      for (const int j : entry.frozen) level.jacobian.col(j).segment(offset, task.rows()).setZero();
+      task.command(state_, targets[static_cast<std::size_t>(i)], level.command.segment(offset, task.rows()));
+      offset += task.rows();
+    }
+    if (l == 0) {
+      if (last == 0) {
+        level.pinv.solve(level.jacobian, damping, level.command, qdot);
+        break;
+      }
+      level.pinv.compute(level.jacobian, damping);
+      qdot.noalias() = level.pinv.matrix() * level.command;
+      null_.setIdentity();
+      null_.noalias() -= level.pinv.matrix() * level.jacobian;
+      continue;
+    }
+    level.jn.noalias() = level.jacobian * null_;
+    if (settings_.law == NullspaceLaw::Projected) {
+      level.pinv.solve(level.jacobian, damping, level.command, w_);
+      qdot.noalias() += null_ * w_;
+      if (l < last) level.pinv_jn.compute(level.jn, damping);
+    } else {
+      level.residual = level.command;
+      level.residual.noalias() -= level.jacobian * qdot;
+      level.pinv_jn.compute(level.jn, damping);
+      z_.noalias() = level.pinv_jn.matrix() * level.residual;
+      qdot.noalias() += null_ * z_;
+    }
+    if (l < last) {
+      update_.noalias() = level.pinv_jn.matrix() * level.jn;
+      null_ -= update_;
+    }
+  }
+  bool limited = false;
+  if (settings_.limits.lower.size() > 0 || settings_.limits.velocity.size() > 0)
+    limited = enforce_limits(settings_.limits, q, settings_.dt, qdot);
+  if (!qdot.allFinite()) throw ComputationError("stack: the joint velocity is not finite");
+  return limited;
+}
+
+}  // namespace manip::control

@@ -1,0 +1,48 @@
+#include "manip/control/task.hpp"
+
+#include <string>
+#include <utility>
+
+#include "manip/error.hpp"
+
+namespace manip::control {
+
+StackState::StackState(const Robot& r)
+    : robot(&r),
+      q(Eigen::VectorXd::Zero(r.num_joints())),
+      qdot_previous(Eigen::VectorXd::Zero(r.num_joints())),
+      data(r) {}
+
+void StackState::update(const Eigen::Ref<const Eigen::VectorXd>& q_now,
+                        const Eigen::Ref<const Eigen::VectorXd>& qdot_now) {
+  if (qdot_now.size() != q.size() || !qdot_now.allFinite())
+    throw InvalidInput("stack state: expected a finite previous joint velocity of size " +
+                       std::to_string(q.size()));
+  forward_kinematics(*robot, data, q_now);  // checks q's size and finiteness
+  q = q_now;
+  qdot_previous = qdot_now;
+}
+
+Task::Task(std::string name, int rows, int joints, int value_size, Gain gain)
+    : value_(Eigen::VectorXd::Zero(value_size)),
+      error_(Eigen::VectorXd::Zero(rows)),
+      jacobian_(Eigen::MatrixXd::Zero(rows, joints)),
+      name_(std::move(name)),
+      gain_(std::move(gain)) {
+  if (name_.empty()) throw InvalidInput("task: expected a name");
+  if (gain_.size() != 0 && gain_.size() != rows)
+    throw InvalidInput("task '" + name_ + "': a gain of size " + std::to_string(gain_.size()) + " for " +
+                       std::to_string(rows) + " rows");
+}
+
+void Task::command(const StackState& /*state*/, const TaskTarget& target,
+                   Eigen::Ref<Eigen::VectorXd> command) const {
+  (target.gain != nullptr ? *target.gain : gain_).apply(error_, command);
+  if (target.velocity.size() == 0) return;
+  if (target.velocity.size() != rows() || !target.velocity.allFinite())
+    throw InvalidInput("task '" + name_ + "': expected a finite target velocity of size " +
+                       std::to_string(rows()));
+  command += target.velocity;
+}
+
+}  // namespace manip::control
