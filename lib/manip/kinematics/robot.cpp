@@ -1,11 +1,15 @@
 #include "manip/kinematics/robot.hpp"
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "manip/error.hpp"
@@ -15,7 +19,7 @@ namespace {
 
 bool finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
 
-std::string quoted(std::string_view s) {
+std::string quote(std::string_view s) {
   std::string out(1, '\'');
   out.append(s);
   out.push_back('\'');
@@ -58,17 +62,17 @@ Robot::Robot(std::vector<Body> bodies, bool floating_base, std::string source) :
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     Body& b = bodies[i];
     const int index = static_cast<int>(i);
-    if (!names.insert(b.name).second) throw ModelError(source_ + ": duplicate link name " + quoted(b.name));
+    if (!names.insert(b.name).second) throw ModelError(source_ + ": duplicate link name " + quote(b.name));
     if (i == 0 && b.parent != -1) throw ModelError(source_ + ": the first link must be the root");
     if (i > 0 && (b.parent < 0 || b.parent >= index))
-      throw ModelError(source_ + ": link " + quoted(b.name) + " has no parent listed before it");
+      throw ModelError(source_ + ": link " + quote(b.name) + " has no parent listed before it");
     if (i == 0) b.type = JointType::Fixed;
     if (!finite(b.placement.matrix()) || !finite(b.axis) || !std::isfinite(b.inertia.mass) ||
         !finite(b.inertia.com) || !finite(b.inertia.inertia))
-      throw ModelError(source_ + ": link " + quoted(b.name) + " has a non-finite number");
+      throw ModelError(source_ + ": link " + quote(b.name) + " has a non-finite number");
     if (b.type != JointType::Fixed) {
       const double norm = b.axis.norm();
-      if (norm < 1e-12) throw ModelError(source_ + ": joint " + quoted(b.joint_name) + " has a zero axis");
+      if (norm < 1e-12) throw ModelError(source_ + ": joint " + quote(b.joint_name) + " has a zero axis");
       b.axis /= norm;
       b.joint = num_joints_++;
       joint_body_.push_back(index);
@@ -88,18 +92,18 @@ Robot::Robot(std::vector<Body> bodies, bool floating_base, std::string source) :
     if (!dynamics_problem_.empty()) continue;
     const Eigen::Matrix3d& inertia = b.inertia.inertia;
     if (b.inertia.mass < 0.0) {
-      dynamics_problem_ = "link " + quoted(b.name) + " has negative mass " + std::to_string(b.inertia.mass);
+      dynamics_problem_ = "link " + quote(b.name) + " has negative mass " + std::to_string(b.inertia.mass);
     } else if ((inertia - inertia.transpose()).norm() > 1e-12 * (1.0 + inertia.norm()) ||
                Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly)
                        .eigenvalues()
                        .minCoeff() < -1e-12 * (1.0 + inertia.norm())) {
-      dynamics_problem_ = "link " + quoted(b.name) + " has an inertia tensor that is not symmetric PSD";
+      dynamics_problem_ = "link " + quote(b.name) + " has an inertia tensor that is not symmetric PSD";
     }
   }
   for (std::size_t i = 0; i < bodies_.size() && dynamics_problem_.empty(); ++i) {
     const Body& b = bodies_[i];
     if (b.type != JointType::Fixed && !(subtree[i] > 0.0))
-      dynamics_problem_ = "joint " + quoted(b.joint_name) + " moves zero mass (link " + quoted(b.name) +
+      dynamics_problem_ = "joint " + quote(b.joint_name) + " moves zero mass (link " + quote(b.name) +
                           " and its children are massless)";
   }
 }
@@ -107,7 +111,7 @@ Robot::Robot(std::vector<Body> bodies, bool floating_base, std::string source) :
 int Robot::body_index(std::string_view link) const {
   for (std::size_t i = 0; i < bodies_.size(); ++i)
     if (bodies_[i].name == link) return static_cast<int>(i);
-  throw ModelError(source_ + ": unknown link " + quoted(link));
+  throw ModelError(source_ + ": unknown link " + quote(link));
 }
 
 bool Robot::supports(int ancestor, int body) const {
@@ -156,53 +160,148 @@ const char* urdf_type_name(int type) {
   }
 }
 
-void add_link(const urdf::Link& link, int parent, const std::string& source, std::vector<Body>& out) {
+/// Body of the URDF link `link` moved by `joint` (null for the root) from the parent body `parent`.
+Body to_body(const urdf::Link& link, const urdf::Joint* joint, int parent, const std::string& source) {
   Body b;
   b.name = link.name;
   b.parent = parent;
   b.inertia = to_inertia(link);
-  if (const auto& joint = link.parent_joint) {
-    b.joint_name = joint->name;
-    b.placement = to_isometry(joint->parent_to_joint_origin_transform);
-    b.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
-    switch (joint->type) {
-      case urdf::Joint::REVOLUTE:
-      case urdf::Joint::CONTINUOUS:
-        b.type = JointType::Revolute;
-        break;
-      case urdf::Joint::PRISMATIC:
-        b.type = JointType::Prismatic;
-        break;
-      case urdf::Joint::FIXED:
-        b.type = JointType::Fixed;
-        break;
-      default:
-        throw ModelError(source + ": joint " + quoted(joint->name) + " has unsupported type " +
-                         urdf_type_name(joint->type) +
-                         " (supported: revolute, continuous, prismatic, fixed)");
-    }
+  if (!joint) return b;
+  b.joint_name = joint->name;
+  b.placement = to_isometry(joint->parent_to_joint_origin_transform);
+  b.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
+  switch (joint->type) {
+    case urdf::Joint::REVOLUTE:
+    case urdf::Joint::CONTINUOUS:
+      b.type = JointType::Revolute;
+      break;
+    case urdf::Joint::PRISMATIC:
+      b.type = JointType::Prismatic;
+      break;
+    case urdf::Joint::FIXED:
+      b.type = JointType::Fixed;
+      break;
+    default:
+      throw ModelError(source + ": joint " + quote(joint->name) + " has unsupported type " +
+                       urdf_type_name(joint->type) + " (supported: revolute, continuous, prismatic, fixed)");
   }
-  const int index = static_cast<int>(out.size());
-  out.push_back(std::move(b));
-  for (const auto& child : link.child_links) add_link(*child, index, source, out);
+  return b;
 }
+
+/// The bodies of a parsed URDF in the documented order (robot.hpp): depth first from the root, siblings
+/// by joint name. Built from the joint list with an explicit stack, so that neither a cycle nor a deep
+/// tree can exhaust the call stack; a link with two parent joints or a link the root does not reach (a
+/// cycle of joints) is a ModelError naming the link.
+std::vector<Body> urdf_bodies(const urdf::ModelInterface& model, const std::string& source) {
+  // urdfdom's joints_ is a std::map: iterating it visits the joints by name.
+  std::unordered_map<std::string, const urdf::Joint*> parent_joint;
+  std::unordered_map<std::string, std::vector<const urdf::Joint*>> child_joints;
+  for (const auto& [name, joint] : model.joints_) {
+    const auto [it, inserted] = parent_joint.emplace(joint->child_link_name, joint.get());
+    if (!inserted)
+      throw ModelError(source + ": link " + quote(joint->child_link_name) + " has two parent joints " +
+                       quote(it->second->name) + " and " + quote(name) + " (a URDF must be a tree)");
+    child_joints[joint->parent_link_name].push_back(joint.get());
+  }
+  std::vector<Body> out;
+  std::vector<std::pair<const urdf::Joint*, int>> stack;  // (joint to a child link, its parent body)
+  const auto push_children = [&](const std::string& link, int body) {
+    const auto it = child_joints.find(link);
+    if (it == child_joints.end()) return;
+    for (auto j = it->second.rbegin(); j != it->second.rend(); ++j) stack.emplace_back(*j, body);
+  };
+  const urdf::Link& root = *model.getRoot();
+  out.push_back(to_body(root, nullptr, -1, source));
+  push_children(root.name, 0);
+  while (!stack.empty()) {
+    const auto [joint, parent] = stack.back();
+    stack.pop_back();
+    const urdf::LinkConstSharedPtr link = model.getLink(joint->child_link_name);
+    if (!link)
+      throw ModelError(source + ": joint " + quote(joint->name) + " names an unknown child link " +
+                       quote(joint->child_link_name));
+    const int index = static_cast<int>(out.size());
+    out.push_back(to_body(*link, joint, parent, source));
+    push_children(link->name, index);
+  }
+  if (out.size() != model.links_.size()) {
+    std::unordered_set<std::string> reached;
+    for (const Body& b : out) reached.insert(b.name);
+    for (const auto& entry : model.links_)
+      if (!reached.count(entry.first))
+        throw ModelError(source + ": link " + quote(entry.first) + " is not connected to the root link " +
+                         quote(root.name) + " (a cycle of joints)");
+  }
+  return out;
+}
+
+/// Routes urdfdom's console_bridge messages into a string while parsing (nothing reaches stderr) and
+/// keeps the first error, which names the cause; console_bridge's handler is global, hence the lock.
+class UrdfLogCapture : public console_bridge::OutputHandler {
+ public:
+  UrdfLogCapture() : lock_(mutex()) {
+    previous_level_ = console_bridge::getLogLevel();
+    console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+    console_bridge::useOutputHandler(this);
+  }
+  ~UrdfLogCapture() override {
+    console_bridge::restorePreviousOutputHandler();
+    console_bridge::setLogLevel(previous_level_);
+  }
+  UrdfLogCapture(const UrdfLogCapture&) = delete;
+  UrdfLogCapture& operator=(const UrdfLogCapture&) = delete;
+
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error_.empty()) first_error_ = text;
+  }
+  const std::string& first_error() const { return first_error_; }
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  console_bridge::LogLevel previous_level_;
+  std::string first_error_;
+};
+
+/// Clears the links' child lists, which hold shared pointers: a cyclic URDF would otherwise leak, and a
+/// deep one would be destroyed by a recursion as deep as the tree.
+struct UrdfTreeReleaser {
+  const urdf::ModelInterfaceSharedPtr& model;
+  ~UrdfTreeReleaser() {
+    if (model)
+      for (auto& entry : model->links_) entry.second->child_links.clear();
+  }
+};
 
 }  // namespace
 
 Robot Robot::from_urdf_file(const std::string& path, bool floating_base) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ModelError(path + ": is a directory, not a URDF file");
   std::ifstream in(path);
   if (!in) throw ModelError(path + ": cannot open URDF file");
   std::ostringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw ModelError(path + ": cannot read URDF file");
   return from_urdf_string(text.str(), floating_base, path);
 }
 
 Robot Robot::from_urdf_string(const std::string& xml, bool floating_base, const std::string& source) {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model || !model->getRoot()) throw ModelError(source + ": URDF parse error (not a valid URDF robot)");
-  std::vector<Body> bodies;
-  add_link(*model->getRoot(), -1, source, bodies);
-  return Robot(std::move(bodies), floating_base, source);
+  urdf::ModelInterfaceSharedPtr model;
+  std::string error;
+  {
+    const UrdfLogCapture capture;
+    model = urdf::parseURDF(xml);
+    error = capture.first_error();
+  }
+  const UrdfTreeReleaser release{model};
+  if (!model || !model->getRoot())
+    throw ModelError(source + ": URDF parse error" +
+                     (error.empty() ? " (not a valid URDF robot)" : ": " + error));
+  return Robot(urdf_bodies(*model, source), floating_base, source);
 }
 
 // ------------------------------------------------------------------------------------------- planar
@@ -248,7 +347,7 @@ double parse_number(std::string_view text, std::string_view field) {
   double value = 0.0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (ec != std::errc() || end != text.data() + text.size() || text.empty())
-    throw ModelError("planar description: field " + quoted(field) + " has a bad number " + quoted(text));
+    throw ModelError("planar description: field " + quote(field) + " has a bad number " + quote(text));
   return value;
 }
 
@@ -277,7 +376,7 @@ Robot parse_planar_chain(std::string_view description) {
     if (item.empty()) continue;
     const std::size_t eq = item.find('=');
     if (eq == std::string_view::npos)
-      throw ModelError("planar description: expected key=value, got " + quoted(item));
+      throw ModelError("planar description: expected key=value, got " + quote(item));
     const std::string_view key = item.substr(0, eq), value = item.substr(eq + 1);
     if (key == "n") {
       count = parse_number(value, key);
@@ -293,7 +392,7 @@ Robot parse_planar_chain(std::string_view description) {
     } else if (key == "masses") {
       masses = parse_list(value, key);
     } else {
-      throw ModelError("planar description: unknown field " + quoted(key) +
+      throw ModelError("planar description: unknown field " + quote(key) +
                        " (expected n, length, mass, lengths, masses)");
     }
   }

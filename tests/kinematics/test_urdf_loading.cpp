@@ -1,0 +1,99 @@
+// Loading URDF models: trees that are not trees (cycles, links with two parents), very deep chains,
+// urdfdom's own diagnostics (one ModelError line, nothing on stderr), paths that are not files.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "kinematics_test_models.hpp"
+#include "manip/error.hpp"
+
+namespace manip {
+namespace {
+
+std::string model_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  return "<no ModelError>";
+}
+
+std::string link(const std::string& name) { return "<link name=\"" + name + "\"/>"; }
+
+std::string joint(const std::string& name, const std::string& parent, const std::string& child,
+                  const std::string& type = "fixed", const std::string& extra = "") {
+  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent +
+         "\"/><child link=\"" + child + "\"/>" + extra + "</joint>";
+}
+
+std::string robot(const std::string& body) {
+  return "<?xml version=\"1.0\"?><robot name=\"r\">" + body + "</robot>";
+}
+
+TEST(UrdfLoading, LinkWithTwoParentJointsIsAModelErrorNamingIt) {
+  // The cycle of issue 18: a -> b -> c -> b. urdfdom accepts it (a is the only link without a parent).
+  const std::string xml = robot(link("a") + link("b") + link("c") + joint("j1", "a", "b") +
+                                joint("j2", "b", "c") + joint("j3", "c", "b"));
+  const std::string msg = model_error([&] { Robot::from_urdf_string(xml, false, "cycle.urdf"); });
+  EXPECT_NE(msg.find("cycle.urdf: link 'b' has two parent joints 'j1' and 'j3'"), std::string::npos) << msg;
+}
+
+TEST(UrdfLoading, DiamondIsAModelErrorNamingTheSharedLink) {
+  const std::string xml = robot(link("a") + link("b") + link("c") + link("d") + joint("ab", "a", "b") +
+                                joint("ac", "a", "c") + joint("bd", "b", "d") + joint("cd", "c", "d"));
+  const std::string msg = model_error([&] { Robot::from_urdf_string(xml, false, "diamond.urdf"); });
+  EXPECT_NE(msg.find("link 'd' has two parent joints 'bd' and 'cd'"), std::string::npos) << msg;
+}
+
+TEST(UrdfLoading, CycleDetachedFromTheRootIsAModelErrorNamingALink) {
+  const std::string xml =
+      robot(link("a") + link("b") + link("c") + joint("j1", "b", "c") + joint("j2", "c", "b"));
+  const std::string msg = model_error([&] { Robot::from_urdf_string(xml, false, "loop.urdf"); });
+  EXPECT_NE(msg.find("loop.urdf: link 'b' is not connected to the root link 'a'"), std::string::npos) << msg;
+}
+
+TEST(UrdfLoading, ChainOfAHundredThousandLinksLoads) {
+  constexpr int kLinks = 100000;
+  std::string body = link("l0");
+  for (int i = 1; i <= kLinks; ++i) {
+    const std::string name = test::numbered("l", i);
+    body += link(name);
+    body += joint(test::numbered("j", i), test::numbered("l", i - 1), name, "continuous",
+                  "<origin xyz=\"0.01 0 0\"/><axis xyz=\"0 0 1\"/>");
+  }
+  const Robot deep = Robot::from_urdf_string(robot(body), false, "deep.urdf");
+  ASSERT_EQ(deep.num_bodies(), kLinks + 1);
+  EXPECT_EQ(deep.num_joints(), kLinks);
+  const int tip = deep.body_index(test::numbered("l", kLinks));
+  EXPECT_EQ(tip, kLinks);
+  EXPECT_TRUE(deep.supports(0, tip));
+}
+
+TEST(UrdfLoading, UrdfdomErrorsAreOneModelErrorLineAndNothingOnStderr) {
+  const std::string xml = robot(link("a") + link("b") + joint("j", "a", "b", "revolute"));
+  testing::internal::CaptureStderr();
+  const std::string msg = model_error([&] { Robot::from_urdf_string(xml, false, "nolimit.urdf"); });
+  const std::string printed = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(printed, "");
+  EXPECT_EQ(msg,
+            "nolimit.urdf: URDF parse error: Joint [j] is of type REVOLUTE but it does not specify limits");
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+}
+
+TEST(UrdfLoading, ValidModelPrintsNothing) {
+  testing::internal::CaptureStderr();
+  const Robot r = Robot::from_urdf_string(robot(link("a") + link("b") + joint("j", "a", "b")));
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(r.num_bodies(), 2);
+}
+
+TEST(UrdfLoading, DirectoryIsReportedAsADirectory) {
+  const std::string dir = std::string(MANIP_SOURCE_DIR) + "/data/robots";
+  const std::string msg = model_error([&] { Robot::from_urdf_file(dir); });
+  EXPECT_EQ(msg, dir + ": is a directory, not a URDF file");
+}
+
+}  // namespace
+}  // namespace manip
