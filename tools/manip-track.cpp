@@ -5,9 +5,32 @@
 
 #include <string>
 
+#include "common/stack_run.hpp"
 #include "common/tool.hpp"
 #include "common/track_config.hpp"
 #include "manip/error.hpp"
+#include "manip/formats/task_file.hpp"
+
+namespace {
+
+// manip-track --task FILE: the scenario of a task file (formats/README.md, "Task file").
+void track_task_file(const std::string& path, const std::string& output, int threads,
+                     manip::tool::ToolContext& ctx) {
+  ctx.add_input(path);
+  const manip::formats::TaskFile task = manip::formats::read_task_file(path);
+  for (const auto& input : task.inputs) ctx.add_input(input.string());
+  if (output.empty()) throw manip::InvalidInput("-o,--output is required");
+  auto out = ctx.output(output, manip::tool::OutputKind::Binary);
+  const auto results = manip::tool::simulate_cases(task.scenario, threads, ctx);
+  manip::formats::write_trajectory(
+      out.file(), manip::tool::stack_trajectory(task.scenario, results, task.robot_name, ctx.command_line()));
+  out.commit();
+  nlohmann::json runs = nlohmann::json::array();
+  for (const auto& r : results) runs.push_back(manip::tool::stack_summary(task.scenario, r));
+  ctx.summary() = {{"tool", ctx.name()}, {"output", output}, {"runs", runs}};
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -17,13 +40,29 @@ int main(int argc, char** argv) {
       "'command' attribute is the fully resolved command line reproducing it. A path alone makes the "
       "robot a teacher: the output is a demonstration file for manip-fit."};
   manip::tool::TrackOptions options;
-  std::string output;
+  std::string output, task_file;
+  app.add_option(
+         "--task", task_file,
+         "Task file (JSON, formats/README.md \"Task file\"): robots with base poses, a stack of tasks with "
+         "priorities, gains and references, q0, limits, simulation; replaces every option below but "
+         "--threads")
+      ->type_name("FILE");
   manip::tool::add_track_options(app, options);
   app.add_option("-o,--output", output,
                  "Trajectory file to write (HDF5); must not be one of the inputs. Required")
       ->type_name("FILE");
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
+    if (!task_file.empty()) {
+      for (const CLI::Option* option : app.get_options())
+        if (option->count() > 0 && !option->check_name("--task") && !option->check_name("--output") &&
+            !option->check_name("--threads") && !option->check_name("--quiet") &&
+            !option->check_name("--summary"))
+          throw manip::InvalidInput("--task: the task file describes the whole scenario; " +
+                                    option->get_name() + " cannot be combined with it");
+      track_task_file(task_file, output, options.threads, ctx);
+      return;
+    }
     if (!options.config.empty()) {
       ctx.add_input(options.config);
       manip::tool::apply_config(app, options.config);

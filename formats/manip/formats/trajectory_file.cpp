@@ -18,7 +18,7 @@ using h5::Handle;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Problem = std::optional<std::string>;
 
-const std::set<std::string> kChannels = {"t", "q", "x", "M", "x_cov", "M_cov", "diagnostics"};
+const std::set<std::string> kChannels = {"t", "q", "x", "M", "x_cov", "M_cov", "diagnostics", "tasks"};
 
 std::string run_name(std::size_t i) {
   char buffer[32];
@@ -135,6 +135,18 @@ Problem run_problem(const std::string& path, const Run& run, const Metadata& fil
       if (!std::isfinite(values(i))) return at(where, i) + ": expected a finite number";
     }
   }
+  for (const auto& [name, task] : run.tasks) {
+    const std::string where = path + "/tasks/" + name;
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..")
+      return where + ": expected a task name without '/'";
+    if (auto p = matrix_rows_problem(where + "/value", task.value, n)) return p;
+    if (task.M) {
+      const Eigen::Index dim = task.M->empty() ? 0 : task.M->front().rows();
+      auto spd = [](const SymMatrix& m) { return spd::is_spd(m); };
+      if (auto p = matrices_problem(where + "/M", *task.M, n, dim, spd, "not symmetric positive definite"))
+        return p;
+    }
+  }
   return std::nullopt;
 }
 
@@ -203,6 +215,17 @@ void write_run(hid_t runs, std::size_t index, const Run& run, const std::string&
   if (run.M) write_matrices(g, "M", *run.M, file, path);
   if (run.x_cov) write_matrices(g, "x_cov", *run.x_cov, file, path);
   if (run.M_cov) write_matrices(g, "M_cov", *run.M_cov, file, path);
+  if (!run.tasks.empty()) {
+    Handle tasks(H5Gcreate2(g, "tasks", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    check(tasks.valid(), file, path + "/tasks");
+    for (const auto& [name, task] : run.tasks) {
+      const std::string where = path + "/tasks/" + name;
+      Handle group_t(H5Gcreate2(tasks.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      check(group_t.valid(), file, where);
+      write_table(group_t.get(), "value", task.value, file, where);
+      if (task.M) write_matrices(group_t.get(), "M", *task.M, file, where);
+    }
+  }
   if (run.diagnostics.empty()) return;
   Handle diagnostics(H5Gcreate2(g, "diagnostics", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
   check(diagnostics.valid(), file, path + "/diagnostics");
@@ -327,6 +350,22 @@ class Reader {
         const h5::Array d = array(diagnostics.get(), name, where_d, 1, "N");
         run.diagnostics[name] =
             Eigen::Map<const Eigen::VectorXd>(d.values.data(), static_cast<Eigen::Index>(d.values.size()));
+      }
+    }
+    if (has("tasks")) {
+      const Handle tasks = open_group(group, "tasks", path + "/tasks");
+      for (const auto& name : members(tasks.get(), path + "/tasks")) {
+        const std::string where_t = path + "/tasks/" + name;
+        const Handle task_group = open_group(tasks.get(), name.c_str(), where_t);
+        TaskChannels task;
+        for (const auto& member : members(task_group.get(), where_t))
+          if (member != "value" && member != "M")
+            fail(where_t + "/" + member, "unknown task channel (value, M)");
+        task.value = table(task_group.get(), "value", where_t + "/value");
+        const auto channels = members(task_group.get(), where_t);
+        if (std::find(channels.begin(), channels.end(), "M") != channels.end())
+          task.M = matrices<SymMatrix>(task_group.get(), "M", where_t + "/M", kMaxSpdDim);
+        run.tasks[name] = std::move(task);
       }
     }
     return run;

@@ -32,6 +32,15 @@ struct Metadata {
   bool operator==(const Metadata&) const = default;
 };
 
+/// The named channels of one task of a stack (manip-track --task): its value over time (N x m: positions,
+/// a quaternion w, x, y, z, vec(M) in Mandel coordinates, q_S) and, for a manipulability task, its
+/// ellipsoids. The task's error over time is the diagnostic "error.<name>".
+struct TaskChannels {
+  Eigen::MatrixXd value;                    ///< N x m
+  std::optional<std::vector<SymMatrix>> M;  ///< N matrices D x D, SPD
+  bool operator==(const TaskChannels&) const = default;
+};
+
 /// One time series. Every channel present has N = t.size() entries along its first axis.
 struct Run {
   Metadata meta;
@@ -42,6 +51,7 @@ struct Run {
   std::optional<std::vector<Eigen::MatrixXd>> x_cov;   ///< N covariances d x d of x (needs x)
   std::optional<std::vector<MandelMatrix>> M_cov;      ///< N covariances D~ x D~ of M, Mandel (needs M)
   std::map<std::string, Eigen::VectorXd> diagnostics;  ///< named per-step values, each of length N
+  std::map<std::string, TaskChannels> tasks;           ///< per task of a stack, by task name
 };
 
 struct Trajectory {

@@ -59,7 +59,7 @@ void Stack::build_levels() {
     }
     // J_l N_{l-1} has rank at most n - (rows above) (structural zeros of the pseudo-inverse beyond it).
     const int rank = std::clamp(n - rows_above, 0, std::min(rows, n));
-    levels_.push_back(Level{std::move(members), Eigen::MatrixXd::Zero(rows, n),
+    levels_.push_back(Level{std::move(members), Eigen::MatrixXd::Zero(rows, n), Eigen::MatrixXd::Zero(rows, n),
                             Eigen::MatrixXd::Zero(rows, n), Eigen::VectorXd::Zero(rows),
                             Eigen::VectorXd::Zero(rows), PseudoInverse(rows, n),
                             PseudoInverse(rows, n, rank)});
@@ -97,6 +97,7 @@ bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
     for (const int i : level.tasks) {
       const Entry& entry = tasks_[static_cast<std::size_t>(i)];
       const Task& task = *entry.task;
+      level.full.middleRows(offset, task.rows()) = task.jacobian();
       level.jacobian.middleRows(offset, task.rows()) = task.jacobian();
       for (const int j : entry.frozen) level.jacobian.col(j).segment(offset, task.rows()).setZero();
       task.command(state_, targets[static_cast<std::size_t>(i)], level.command.segment(offset, task.rows()));
@@ -120,7 +121,7 @@ bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
       if (l < last) level.pinv_jn.compute(level.jn, damping);
     } else {
       level.residual = level.command;
-      level.residual.noalias() -= level.jacobian * qdot;
+      level.residual.noalias() -= level.full * qdot;
       level.pinv_jn.compute(level.jn, damping);
       z_.noalias() = level.pinv_jn.matrix() * level.residual;
       qdot.noalias() += null_ * z_;

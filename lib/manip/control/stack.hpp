@@ -8,6 +8,10 @@
 //   TaskPriority  qdot_l = qdot_{l-1} + N_{l-1} (J_l N_{l-1})^+ (v_l - J_l qdot_{l-1}), the least squares of
 //                 J_l qdot = v_l among the velocities that leave the levels above unchanged (Siciliano and
 //                 Slotine 1991).
+// A task may be restricted to some joints (Stack::add): it moves only those (the columns of the others are
+// zero in J_l, J_l N_{l-1} and the projectors), but the residual v_l - J_l qdot_{l-1} takes its full
+// Jacobian, so that a follower compensates what the levels above do (leader-follower: one arm tracks an
+// ellipsoid, the other keeps its position relative to the first and sees it move).
 // N_1 = I - J_1^+ J_1 and N_l = N_{l-1} - (J_l N_{l-1})^+ J_l N_{l-1}. A floating base (Robot with
 // virtual joints, Eq:JacobianBalancing, Eq:CoMtracking) needs nothing else: the stack solves for all q,
 // virtual joints included, and the actuated command is qdot without the six virtual entries.
@@ -74,7 +78,7 @@ class Stack {
   };
   struct Level {
     std::vector<int> tasks;  // indices into tasks_
-    Eigen::MatrixXd jacobian, jn;
+    Eigen::MatrixXd full, jacobian, jn;  // J_l, J_l with the frozen joints' columns zero, J_l N_{l-1}
     Eigen::VectorXd command, residual;
     PseudoInverse pinv, pinv_jn;
   };

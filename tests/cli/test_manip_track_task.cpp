@@ -1,0 +1,119 @@
+// manip-track --task: the example task files of data/examples run through the CLI -- a dual-arm stack (two
+// Pandas side by side: the left arm tracks the system's force ellipsoid through the grasp matrix, the right
+// keeps the relative position and tracks it in the nullspace) and a floating-base biped (feet and CoM held,
+// the CoM ellipsoid tracked in their nullspace) -- converge with their primary tasks held; bad task files
+// are refused with one line naming the file and field, exit 2 and no output.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "cli_runner.hpp"
+#include "manip/formats/trajectory_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using manip::formats::read_trajectory;
+
+const std::string kExamples = std::string(MANIP_SOURCE_DIR) + "/data/examples/";
+
+class ManipTrackTask : public manip::testing::CliTest {
+ protected:
+  manip::testing::ToolResult track(const std::string& args) const { return run("manip-track", args); }
+  double final(const manip::formats::Run& run, const std::string& task) const {
+    const Eigen::VectorXd& e = run.diagnostics.at("error." + task);
+    return e(e.size() - 1);
+  }
+  double max(const manip::formats::Run& run, const std::string& task) const {
+    return run.diagnostics.at("error." + task).maxCoeff();
+  }
+};
+
+TEST_F(ManipTrackTask, DualArmTracksTheSystemForceEllipsoidWhileKeepingTheRelativePosition) {
+  const auto r = track("--task " + kExamples + "dual_panda.task.json -o dual.h5 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto out = read_trajectory(work("dual.h5"));
+  ASSERT_EQ(out.runs.size(), 1u);
+  const auto& run = out.runs.front();
+  const Eigen::VectorXd& d = run.diagnostics.at("error.system");
+  EXPECT_LT(final(run, "system"), 0.2 * d(0)) << "the system ellipsoid did not converge";
+  EXPECT_LT(max(run, "dx"), 1e-3) << "the relative position was not kept (m)";
+  EXPECT_LT(run.diagnostics.at("joint_speed").maxCoeff(), 10.0);
+  // The standard channels: the first manipulability task's ellipsoids, the joints of both arms.
+  ASSERT_TRUE(run.M && run.q);
+  EXPECT_EQ(run.q->cols(), 14);
+  EXPECT_EQ(run.M->size(), static_cast<std::size_t>(run.t.size()));
+  EXPECT_EQ(out.meta.joint_names.front(), "left/panda_joint1");
+  EXPECT_TRUE(run.tasks.at("system").M.has_value());
+  EXPECT_EQ(run.tasks.at("dx").value.cols(), 3);
+}
+
+TEST_F(ManipTrackTask, FloatingBaseHoldsFeetAndCentreOfMassWhileItsEllipsoidApproachesTheTarget) {
+  const auto r = track("--task " + kExamples + "biped_com.task.json -o biped.h5 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto run = read_trajectory(work("biped.h5")).runs.front();
+  const Eigen::VectorXd& d = run.diagnostics.at("error.com_M");
+  EXPECT_LT(d(d.size() - 1), 0.5 * d(0));
+  for (Eigen::Index t = 1; t < d.size(); ++t) ASSERT_LE(d(t), d(t - 1) + 1e-9) << "sample " << t;
+  for (const std::string task : {"left_foot", "left_foot_R", "right_foot", "right_foot_R", "com_xy"})
+    EXPECT_LT(max(run, task), 1e-5) << task;
+  EXPECT_EQ(run.q->cols(), 22) << "6 virtual joints and 16 of the biped";
+  // The floating base moves: the feet are held by the legs and the base.
+  EXPECT_GT((run.q->row(run.q->rows() - 1).head(6) - run.q->row(0).head(6)).norm(), 1e-4);
+}
+
+TEST_F(ManipTrackTask, BadTaskFilesAreRefusedNamingTheField) {
+  const std::string model = std::string(MANIP_SOURCE_DIR) + "/data/robots/panda.urdf";
+  const auto with = [&](const std::string& tasks, const std::string& extra = "",
+                        const std::string& q0 = "[0, 0, 0, -1.5, 0, 1.5, 0]") {
+    return R"({"format": "manip-task", "version": 1, "robot": ")" + model + R"(", "q0": )" + q0 + "," +
+           extra + R"( "tasks": [)" + tasks + "]}";
+  };
+  const std::string hold = R"({"name": "tip", "type": "position", "link": "panda_hand_tcp", "hold": true})";
+  write("version.json", R"({"format": "manip-task", "version": 2})");
+  write("key.json", with(hold, R"( "colour": 1,)"));
+  write("link.json", with(R"({"name": "tip", "type": "position", "link": "hand", "hold": true})"));
+  write(
+      "rows.json",
+      with(R"({"name": "tip", "type": "position", "link": "panda_hand_tcp", "rows": [0, 4], "hold": true})"));
+  write("target.json",
+        with(R"({"name": "tip", "type": "position", "link": "panda_hand_tcp", "target": [1, 2]})"));
+  write("none.json", with(R"({"name": "tip", "type": "position", "link": "panda_hand_tcp"})"));
+  write("twice.json", with(hold + "," + hold));
+  write("q0.json", with(hold, "", "[0, 0]"));
+  const std::pair<const char*, const char*> cases[] = {
+      {"version.json", "version.json: /version: expected 1"},
+      {"key.json", "key.json: /colour: unknown key"},
+      {"link.json", "tasks[0] 'tip': links: no link 'hand'"},
+      {"rows.json", "tasks[0] 'tip': task 'tip': position rows are 0, 1, 2"},
+      {"target.json",
+       "tasks[0] 'tip': reference sample 0: task 'tip': expected a finite target value of size 3"},
+      {"none.json", "none.json: /tasks/0: expected one of 'target', 'reference' and \"hold\": true"},
+      {"twice.json", "tasks[1] 'tip': name: given twice"},
+      {"q0.json", "q0[0]: expected 7 finite joint positions"}};
+  for (const auto& [file, message] : cases) {
+    const auto r = refused("manip-track", std::string("--task ") + file + " -o out.h5");
+    EXPECT_NE(r.err.find(message), std::string::npos) << file << ": " << r.err;
+  }
+  const auto combined = refused("manip-track", "--task key.json --robot planar:n=2 -o out.h5");
+  EXPECT_NE(combined.err.find("--robot cannot be combined"), std::string::npos) << combined.err;
+}
+
+TEST_F(ManipTrackTask, AReferenceWithUnevenTimeStepsIsRefused) {
+  manip::formats::Trajectory ref;
+  manip::formats::Run run;
+  run.t = Eigen::Vector3d(0.0, 0.2, 0.3);
+  run.x = Eigen::MatrixXd::Zero(3, 2);
+  ref.runs.push_back(run);
+  manip::formats::write_trajectory(work("uneven.h5"), ref);
+  write("task.json",
+        R"({"format": "manip-task", "version": 1, "robot": "planar:n=3;length=1", "q0": [0.1, 0.2, 0.3],
+    "tasks": [{"name": "tip", "type": "position", "link": "ee", "rows": [0, 1],
+               "reference": {"file": "uneven.h5", "channel": "x"}}]})");
+  const auto r = refused("manip-track", "--task task.json -o out.h5");
+  EXPECT_NE(r.err.find("uneven.h5: /runs/0000/t: uneven time steps"), std::string::npos) << r.err;
+}
+
+}  // namespace

@@ -1,0 +1,31 @@
+#pragma once
+// manip-track --task: the cases of a scenario (lib/manip/control/scenario.hpp) simulated on all cores, and
+// their trajectory file (formats/README.md, "Runs of a task stack").
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/tool.hpp"
+#include "manip/control/scenario.hpp"
+#include "manip/formats/trajectory_file.hpp"
+
+namespace manip::tool {
+
+/// Simulates every case of the scenario on `threads` threads (0: all cores); results in case order,
+/// independent of the thread count. The first failing case is rethrown, prefixed "run <i>: ".
+std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& scenario, int threads,
+                                                     const ToolContext& ctx);
+
+/// One run per case: t, q, every task's value (and ellipsoids) under /tasks/<name>, the diagnostics
+/// error.<name> per task, joint_speed, step_change, limited; the standard channels x and M hold the first
+/// position task's value and the first manipulability task's ellipsoids, so that manip-compare and
+/// manip-fit read the file as any other.
+formats::Trajectory stack_trajectory(const control::Scenario& scenario,
+                                     const std::vector<control::StackTrajectory>& results,
+                                     const std::string& robot_name, const std::string& command);
+
+/// Per run: initial and final error of every task, maximal joint speed and step change.
+nlohmann::json stack_summary(const control::Scenario& scenario, const control::StackTrajectory& result);
+
+}  // namespace manip::tool
