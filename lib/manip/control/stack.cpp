@@ -59,9 +59,9 @@ void Stack::build_levels() {
     }
     // J_l N_{l-1} has rank at most n - (rows above) (structural zeros of the pseudo-inverse beyond it).
     const int rank = std::clamp(n - rows_above, 0, std::min(rows, n));
-    levels_.push_back(Level{std::move(members), Eigen::MatrixXd::Zero(rows, n), Eigen::MatrixXd::Zero(rows, n),
-                            Eigen::MatrixXd::Zero(rows, n), Eigen::VectorXd::Zero(rows),
-                            Eigen::VectorXd::Zero(rows), PseudoInverse(rows, n),
+    levels_.push_back(Level{std::move(members), Eigen::MatrixXd::Zero(rows, n),
+                            Eigen::MatrixXd::Zero(rows, n), Eigen::MatrixXd::Zero(rows, n),
+                            Eigen::VectorXd::Zero(rows), Eigen::VectorXd::Zero(rows), PseudoInverse(rows, n),
                             PseudoInverse(rows, n, rank)});
     rows_above += rows;
   }

@@ -77,7 +77,7 @@ class Stack {
     std::vector<int> frozen;  // columns zeroed in the solve (the joints the task may not move)
   };
   struct Level {
-    std::vector<int> tasks;  // indices into tasks_
+    std::vector<int> tasks;              // indices into tasks_
     Eigen::MatrixXd full, jacobian, jn;  // J_l, J_l with the frozen joints' columns zero, J_l N_{l-1}
     Eigen::VectorXd command, residual;
     PseudoInverse pinv, pinv_jn;
