@@ -40,10 +40,29 @@ MatrixXd jacobian_at(const Robot& robot, int body, const VectorXd& q) {
 }
 
 MatrixXd jacobian_derivative_at(const Robot& robot, int body, const VectorXd& q) {
-  const Jacobian jac = jacobian_at(robot, body, q);
+  Data data(robot);
+  forward_kinematics(robot, data, q);
+  Jacobian jac;
   MatrixXd djac;
-  jacobian_joint_derivative(jac, djac);
+  frame_jacobian_derivative(robot, data, body, data.pose[static_cast<std::size_t>(body)].translation(), jac,
+                            djac);
   return djac;
+}
+
+/// d2J/dq2 (6 x n^3) through motion coordinates: jacobian_joint_second_derivative on the motion Jacobian,
+/// contracted to q (the identity contraction for a robot without mimic joints).
+MatrixXd jacobian_second_derivative_at(const Robot& robot, int body, const VectorXd& q) {
+  Data data(robot);
+  forward_kinematics(robot, data, q);
+  Jacobian jac;
+  MatrixXd djac, d2jac;
+  motion_jacobian(robot, data, body, data.pose[static_cast<std::size_t>(body)].translation(), jac);
+  jacobian_joint_derivative(jac, djac);
+  jacobian_joint_second_derivative(jac, djac, d2jac);
+  const Eigen::Index n = robot.num_joints();
+  MatrixXd out(6, n * n * n);
+  contract_to_joints(robot, d2jac, 3, false, out);
+  return out;
 }
 
 struct Dynamics {
@@ -162,13 +181,15 @@ TEST(FiniteDifferences, JacobianJointDerivatives) {
       for (const std::string& tip : model.tips) {
         SCOPED_TRACE(model.name + " tip " + tip);
         const int body = model.robot.body_index(tip);
-        const Jacobian jac = jacobian_at(model.robot, body, q);
-        MatrixXd djac, d2jac, djac_dot;
-        Jacobian jac_dot;
-        jacobian_joint_derivative(jac, djac);
-        jacobian_joint_second_derivative(jac, djac, d2jac);
-        jacobian_time_derivative(djac, qdot, jac_dot);
-        jacobian_joint_derivative_time_derivative(jac, jac_dot, djac_dot);
+        Data data(model.robot);
+        forward_kinematics(model.robot, data, q);
+        MatrixXd djac, djac_dot;
+        Jacobian jac, jac_dot;
+        frame_jacobian_time_derivatives(model.robot, data, body,
+                                        data.pose[static_cast<std::size_t>(body)].translation(), qdot, jac,
+                                        djac, jac_dot, djac_dot);
+        EXPECT_LT((jac - jacobian_at(model.robot, body, q)).cwiseAbs().maxCoeff(), 1e-15);
+        const MatrixXd d2jac = jacobian_second_derivative_at(model.robot, body, q);
         const auto j_of = [&](const VectorXd& x) { return jacobian_at(model.robot, body, x); };
         const auto dj_of = [&](const VectorXd& x) { return jacobian_derivative_at(model.robot, body, x); };
         EXPECT_LT(relative_error(djac, finite_difference(j_of, q)), kFdTol);

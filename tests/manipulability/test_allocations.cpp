@@ -30,10 +30,10 @@ TEST(Allocations, CounterSeesHeapAllocations) {
             1);
 }
 
-TEST(Allocations, PandaComputeAllocatesNothingAfterConstruction) {
-  if (!manip::testing::kCountsAllocations)
-    GTEST_SKIP() << "sanitizer build: malloc is intercepted by the sanitizer";
-  const Robot robot = Robot::from_urdf_file(test::robot_path("panda.urdf"));
+/// Every manipulability type, rows, weights, the CoM and two tips on a Panda model, then the kinematics
+/// layer alone: after construction, nothing allocates.
+void expect_no_allocations(const Robot& robot) {
+  const Eigen::Index n = robot.num_joints();
   std::mt19937 rng(31);
   const Eigen::VectorXd q1 = test::random_configuration(robot, rng),
                         q2 = test::random_configuration(robot, rng);
@@ -49,7 +49,7 @@ TEST(Allocations, PandaComputeAllocatesNothingAfterConstruction) {
       s.type = t;
       s.rows = rows;
       specs.push_back(s);
-      s.weights = Eigen::VectorXd::LinSpaced(7, 1.0, 3.0);
+      s.weights = Eigen::VectorXd::LinSpaced(n, 1.0, 3.0);
       specs.push_back(s);
     }
   }
@@ -80,17 +80,33 @@ TEST(Allocations, PandaComputeAllocatesNothingAfterConstruction) {
     EXPECT_TRUE(std::isfinite(sink));
   }
 
-  // The kinematics layer alone: FK, Jacobian and dJ/dq into preallocated outputs.
+  // The kinematics layer alone: FK, Jacobian and its derivatives into preallocated outputs.
   Data data(robot);
-  Jacobian jac(6, 7);
-  Eigen::MatrixXd djac(6, 49);
+  Jacobian jac(6, n), jac_dot(6, n);
+  Eigen::MatrixXd djac(6, n * n), djac_dot(6, n * n);
   const int tip = robot.body_index("panda_hand_tcp");
   EXPECT_EQ(count_allocations([&] {
               forward_kinematics(robot, data, q1);
               tip_jacobian(robot, data, tip, jac);
-              jacobian_joint_derivative(jac, djac);
+              if (!robot.has_mimic()) jacobian_joint_derivative(jac, djac);
+              const Eigen::Vector3d point = data.pose[static_cast<std::size_t>(tip)].translation();
+              frame_jacobian_time_derivatives(robot, data, tip, point, qdot, jac, djac, jac_dot, djac_dot);
+              center_of_mass_time_derivatives(robot, data, qdot);
+              inertia_matrix_time_derivatives(robot, data, qdot);
             }),
             0);
+}
+
+TEST(Allocations, PandaComputeAllocatesNothingAfterConstruction) {
+  if (!manip::testing::kCountsAllocations)
+    GTEST_SKIP() << "sanitizer build: malloc is intercepted by the sanitizer";
+  expect_no_allocations(Robot::from_urdf_file(test::robot_path("panda.urdf")));
+}
+
+TEST(Allocations, PandaWithMimicFingersComputeAllocatesNothing) {
+  if (!manip::testing::kCountsAllocations)
+    GTEST_SKIP() << "sanitizer build: malloc is intercepted by the sanitizer";
+  expect_no_allocations(Robot::from_urdf_file(test::robot_path("panda_gripper.urdf")));
 }
 
 }  // namespace

@@ -65,6 +65,41 @@ inline Robot random_tree(unsigned seed, int count = 12) {
   return Robot(std::move(bodies), false, "random_tree");
 }
 
+/// random_tree(seed) with mimic couplings of every kind: a joint mimicking a descendant, one mimicking an
+/// ancestor, a mimic of a mimic (resolved to the root leader), multipliers other than 1 and offsets.
+inline Robot mimic_tree(unsigned seed, int count = 12) {
+  std::vector<Body> bodies = random_tree(seed, count).bodies();
+  std::vector<int> moving;
+  for (int b = 1; b < count; ++b)
+    if (bodies[static_cast<std::size_t>(b)].type != JointType::Fixed) moving.push_back(b);
+  const auto mimic = [&](int follower, int leader, double multiplier, double offset) {
+    bodies[static_cast<std::size_t>(follower)].mimic = {bodies[static_cast<std::size_t>(leader)].joint_name,
+                                                        multiplier, offset};
+  };
+  const std::size_t last = moving.size() - 1;
+  mimic(moving[1], moving[3], -0.7, 0.3);        // an ancestor mimics a descendant of the chain
+  mimic(moving[last], moving[1], 1.3, -0.1);     // a mimic of a mimic
+  mimic(moving[last - 1], moving[0], 0.5, 0.2);  // a leaf mimics the first joint
+  return Robot(std::move(bodies), false, "mimic_tree");
+}
+
+/// The same bodies without their mimic couplings: every joint independent, q = the motion coordinates.
+inline Robot expanded(const Robot& robot) {
+  std::vector<Body> bodies = robot.bodies();
+  for (Body& b : bodies) b.mimic = {};
+  return Robot(std::move(bodies), false, robot.source() + " expanded");
+}
+
+/// The motion coordinates of q: multiplier * q(joint) + offset per moving joint (robot.hpp).
+inline Eigen::VectorXd motion_coordinates(const Robot& robot, const Eigen::VectorXd& q) {
+  Eigen::VectorXd out(robot.num_motions());
+  for (int m = 0; m < robot.num_motions(); ++m) {
+    const Body& b = robot.body(robot.motion_body(m));
+    out(m) = b.multiplier * q(b.joint) + b.offset;
+  }
+  return out;
+}
+
 /// Number of moving joints between the root and body b.
 inline int support_depth(const Robot& robot, int b) {
   int depth = 0;
@@ -87,7 +122,8 @@ inline std::vector<std::string> leaves(const Robot& robot) {
   return out;
 }
 
-/// The planar arms (URDF), the Panda, the Panda on a floating base and a random branched tree.
+/// The planar arms (URDF), the Panda, the Panda on a floating base, a random branched tree, and two
+/// models with mimic joints: the Panda with its fingers and the random tree with couplings.
 inline std::vector<TestModel> test_models() {
   std::vector<TestModel> out;
   for (int n : {3, 4, 5, 6, 8})
@@ -101,6 +137,12 @@ inline std::vector<TestModel> test_models() {
   Robot tree = random_tree(7);
   std::vector<std::string> tips = leaves(tree);
   out.push_back({"random_tree", std::move(tree), std::move(tips)});
+  out.push_back({"panda_gripper",
+                 Robot::from_urdf_file(robot_path("panda_gripper.urdf")),
+                 {"panda_hand_tcp", "panda_rightfinger"}});
+  Robot coupled = mimic_tree(7);
+  std::vector<std::string> coupled_tips = leaves(coupled);
+  out.push_back({"mimic_tree", std::move(coupled), std::move(coupled_tips)});
   return out;
 }
 

@@ -15,7 +15,7 @@ void update_body_jacobians(const Robot& robot, Data& data) {
   for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
     const int b = data.mass_bodies[m];
     const Vector3d com = data.pose[static_cast<std::size_t>(b)] * robot.body(b).inertia.com;
-    frame_jacobian(robot, data, b, com, data.body_jacobian[m]);
+    motion_jacobian(robot, data, b, com, data.body_jacobian[m]);
   }
 }
 
@@ -41,8 +41,8 @@ void momentum_map(double mass, const Eigen::Matrix3d& inertia_w, const Jacobian&
 Data::Data(const Robot& robot) {
   const int n = robot.num_joints();
   pose.assign(static_cast<std::size_t>(robot.num_bodies()), Eigen::Isometry3d::Identity());
-  axis.setZero(3, n);
-  origin.setZero(3, n);
+  axis.setZero(3, robot.num_motions());
+  origin.setZero(3, robot.num_motions());
   com_jacobian.setZero(3, n);
   com_jacobian_derivative.setZero(3, n * n);
   com_jacobian_dot.setZero(3, n);
@@ -53,15 +53,30 @@ Data::Data(const Robot& robot) {
   inertia_derivative_dot.setZero(n, n * n);
   for (int b = 0; b < robot.num_bodies(); ++b)
     if (robot.body(b).inertia.mass != 0.0) mass_bodies.push_back(b);
+  if (robot.has_mimic()) {
+    const int m = robot.num_motions();
+    motion.qdot.setZero(m);
+    for (Eigen::MatrixXd* x : {&motion.com_jacobian, &motion.com_jacobian_dot}) x->setZero(3, m);
+    for (Eigen::MatrixXd* x : {&motion.com_jacobian_derivative, &motion.com_jacobian_derivative_dot})
+      x->setZero(3, m * m);
+    motion.inertia.setZero(m, m);
+    for (Eigen::MatrixXd* x : {&motion.inertia_derivative, &motion.inertia_derivative_dot})
+      x->setZero(m, m * m);
+    motion.jac.setZero(6, m);
+    motion.jac_dot.setZero(6, m);
+    motion.djac.setZero(6, m * m);
+    motion.djac_dot.setZero(6, m * m);
+  }
+  const int m = robot.num_motions();
   const std::size_t count = mass_bodies.size();
-  body_jacobian.assign(count, Jacobian::Zero(6, n));
-  body_jacobian_derivative.assign(count, Eigen::MatrixXd::Zero(6, n * n));
-  body_jacobian_dot.assign(count, Jacobian::Zero(6, n));
-  body_jacobian_derivative_dot.assign(count, Eigen::MatrixXd::Zero(6, n * n));
-  scratch_y.setZero(6, n);
-  scratch_ydot.setZero(6, n);
-  scratch_cross.setZero(6, n);
-  scratch_nn.setZero(n, n);
+  body_jacobian.assign(count, Jacobian::Zero(6, m));
+  body_jacobian_derivative.assign(count, Eigen::MatrixXd::Zero(6, m * m));
+  body_jacobian_dot.assign(count, Jacobian::Zero(6, m));
+  body_jacobian_derivative_dot.assign(count, Eigen::MatrixXd::Zero(6, m * m));
+  scratch_y.setZero(6, m);
+  scratch_ydot.setZero(6, m);
+  scratch_cross.setZero(6, m);
+  scratch_nn.setZero(m, m);
 }
 
 void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
@@ -73,10 +88,11 @@ void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const E
     const Body& body = robot.body(b);
     Eigen::Isometry3d frame =
         body.parent < 0 ? body.placement : data.pose[static_cast<std::size_t>(body.parent)] * body.placement;
-    if (body.joint >= 0) {
-      data.axis.col(body.joint) = frame.linear() * body.axis;
-      data.origin.col(body.joint) = frame.translation();
-      const double qj = q(body.joint);
+    if (body.motion >= 0) {
+      data.axis.col(body.motion) = frame.linear() * body.axis;
+      data.origin.col(body.motion) = frame.translation();
+      const double qj =
+          body.mimic.joint.empty() ? q(body.joint) : body.multiplier * q(body.joint) + body.offset;
       if (body.type == JointType::Revolute && body.axis == Vector3d::UnitZ()) {
         // The common URDF/DH case: R Rot_z(q) only mixes R's first two columns.
         const double c = std::cos(qj), s = std::sin(qj);
@@ -86,24 +102,80 @@ void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const E
       } else if (body.type == JointType::Revolute) {
         frame.linear() = frame.linear() * Eigen::AngleAxisd(qj, body.axis).toRotationMatrix();
       } else
-        frame.translation() += data.axis.col(body.joint) * qj;
+        frame.translation() += data.axis.col(body.motion) * qj;
     }
     data.pose[static_cast<std::size_t>(b)] = frame;
   }
 }
 
+namespace {
+
+/// The motion Jacobian column of the moving joint of body `link` at `point`: (w x (p - o); w) for a
+/// revolute joint, (w; 0) for a prismatic one.
+Eigen::Matrix<double, 6, 1> motion_column(const Body& link, const Data& data, const Vector3d& point) {
+  Eigen::Matrix<double, 6, 1> col;
+  const auto w = data.axis.col(link.motion);
+  if (link.type == JointType::Revolute) {
+    col.head<3>() = w.cross(point - data.origin.col(link.motion));
+    col.tail<3>() = w;
+  } else {
+    col.head<3>() = w;
+    col.tail<3>().setZero();
+  }
+  return col;
+}
+
+}  // namespace
+
 void frame_jacobian(const Robot& robot, const Data& data, int body, const Vector3d& point, Jacobian& jac) {
   jac.setZero(6, robot.num_joints());
+  const bool coupled = robot.has_mimic();  // then several joints on the path may share a column
   for (int b = body; b >= 0; b = robot.body(b).parent) {
     const Body& link = robot.body(b);
-    if (link.joint < 0) continue;
-    const auto w = data.axis.col(link.joint);
-    if (link.type == JointType::Revolute) {
-      jac.col(link.joint).head<3>() = w.cross(point - data.origin.col(link.joint));
-      jac.col(link.joint).tail<3>() = w;
-    } else {
-      jac.col(link.joint).head<3>() = w;
+    if (link.motion < 0) continue;
+    if (!coupled)
+      jac.col(link.joint) = motion_column(link, data, point);
+    else
+      jac.col(link.joint) += link.multiplier * motion_column(link, data, point);
+  }
+}
+
+void motion_jacobian(const Robot& robot, const Data& data, int body, const Vector3d& point, Jacobian& jac) {
+  jac.setZero(6, robot.num_motions());
+  for (int b = body; b >= 0; b = robot.body(b).parent) {
+    const Body& link = robot.body(b);
+    if (link.motion >= 0) jac.col(link.motion) = motion_column(link, data, point);
+  }
+}
+
+void contract_to_joints(const Robot& robot, const Eigen::Ref<const Eigen::MatrixXd>& x_motion,
+                        int column_order, bool rows, Eigen::Ref<Eigen::MatrixXd> x) {
+  const Eigen::Index m = robot.num_motions(), n = robot.num_joints();
+  x.setZero();
+  for (Eigen::Index c = 0; c < x_motion.cols(); ++c) {
+    Eigen::Index target = 0, stride = 1, rest = c;
+    double factor = 1.0;
+    for (int p = 0; p < column_order; ++p, stride *= n, rest /= m) {
+      const Body& b = robot.body(robot.motion_body(static_cast<int>(rest % m)));
+      target += b.joint * stride;
+      factor *= b.multiplier;
     }
+    if (!rows) {
+      x.col(target) += factor * x_motion.col(c);
+      continue;
+    }
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const Body& b = robot.body(robot.motion_body(static_cast<int>(r)));
+      x(b.joint, target) += factor * b.multiplier * x_motion(r, c);
+    }
+  }
+}
+
+void motion_velocity(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                     Eigen::Ref<Eigen::VectorXd> motion_qdot) {
+  for (int k = 0; k < robot.num_motions(); ++k) {
+    const Body& b = robot.body(robot.motion_body(k));
+    motion_qdot(k) = b.multiplier * qdot(b.joint);
   }
 }
 
@@ -180,31 +252,6 @@ void jacobian_joint_derivative_time_derivative(const Eigen::Ref<const Jacobian>&
     for (Eigen::Index i = 0; i < n; ++i) differentiate_column(jac, jac_dot, k, i, djac_dot.col(k * n + i));
 }
 
-void center_of_mass(const Robot& robot, Data& data) {
-  if (!(robot.total_mass() > 0.0))
-    throw ModelError(robot.source() + ": cannot compute the centre of mass: the total mass is not positive");
-  update_body_jacobians(robot, data);
-  data.com.setZero();
-  data.com_jacobian.setZero();
-  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
-    const int b = data.mass_bodies[m];
-    const double mass = robot.body(b).inertia.mass;
-    data.com += mass * (data.pose[static_cast<std::size_t>(b)] * robot.body(b).inertia.com);
-    data.com_jacobian += mass * data.body_jacobian[m].topRows<3>();
-  }
-  data.com /= robot.total_mass();
-  data.com_jacobian /= robot.total_mass();
-}
-
-void center_of_mass_derivative(const Robot& robot, Data& data) {
-  center_of_mass(robot, data);
-  update_body_jacobian_derivatives(data);
-  data.com_jacobian_derivative.setZero();
-  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m)
-    data.com_jacobian_derivative += (robot.body(data.mass_bodies[m]).inertia.mass / robot.total_mass()) *
-                                    data.body_jacobian_derivative[m].topRows<3>();
-}
-
 namespace {
 
 void check_velocity(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& qdot, const char* where) {
@@ -212,6 +259,27 @@ void check_velocity(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>&
     throw InvalidInput(std::string(where) + ": qdot has " + std::to_string(qdot.size()) +
                        " entries, the robot has " + std::to_string(robot.num_joints()) + " joints");
   if (!qdot.allFinite()) throw InvalidInput(std::string(where) + ": qdot is not finite");
+}
+
+/// The joint velocity in motion coordinates: qdot itself without mimic joints, else data.motion.qdot.
+Eigen::Ref<const Eigen::VectorXd> motion_qdot(const Robot& robot, Data& data,
+                                              const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  if (!robot.has_mimic()) return qdot;
+  motion_velocity(robot, qdot, data.motion.qdot);
+  return data.motion.qdot;
+}
+
+/// Where a function writes an output computed in motion coordinates: the output itself without mimic
+/// joints, else its motion-space buffer (then contracted into the output by `finish`).
+template <class Output>
+Eigen::Ref<Eigen::MatrixXd> motion_target(const Robot& robot, Output& output, Eigen::MatrixXd& buffer) {
+  if (robot.has_mimic()) return buffer;
+  return output;
+}
+
+template <class Output>
+void finish(const Robot& robot, const Eigen::MatrixXd& buffer, int column_order, bool rows, Output& output) {
+  if (robot.has_mimic()) contract_to_joints(robot, buffer, column_order, rows, output);
 }
 
 /// Per massive body: dJ_b/dt and d/dt(dJ_b/dq), after the body Jacobians and their joint derivatives.
@@ -225,30 +293,101 @@ void update_body_time_derivatives(Data& data, const Eigen::Ref<const Eigen::Vect
 
 }  // namespace
 
+void frame_jacobian_derivative(const Robot& robot, Data& data, int body, const Vector3d& point, Jacobian& jac,
+                               Eigen::MatrixXd& djac) {
+  if (!robot.has_mimic()) {
+    frame_jacobian(robot, data, body, point, jac);
+    jacobian_joint_derivative(jac, djac);
+    return;
+  }
+  const Eigen::Index n = robot.num_joints();
+  motion_jacobian(robot, data, body, point, data.motion.jac);
+  jacobian_joint_derivative(data.motion.jac, data.motion.djac);
+  jac.resize(6, n);
+  djac.resize(6, n * n);
+  contract_to_joints(robot, data.motion.jac, 1, false, jac);
+  contract_to_joints(robot, data.motion.djac, 2, false, djac);
+}
+
+void frame_jacobian_time_derivatives(const Robot& robot, Data& data, int body, const Vector3d& point,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qdot, Jacobian& jac,
+                                     Eigen::MatrixXd& djac, Jacobian& jac_dot, Eigen::MatrixXd& djac_dot) {
+  check_velocity(robot, qdot, "frame_jacobian_time_derivatives");
+  frame_jacobian_derivative(robot, data, body, point, jac, djac);
+  if (!robot.has_mimic()) {
+    jacobian_time_derivative(djac, qdot, jac_dot);
+    jacobian_joint_derivative_time_derivative(jac, jac_dot, djac_dot);
+    return;
+  }
+  const Eigen::Index n = robot.num_joints();
+  jacobian_time_derivative(data.motion.djac, motion_qdot(robot, data, qdot), data.motion.jac_dot);
+  jacobian_joint_derivative_time_derivative(data.motion.jac, data.motion.jac_dot, data.motion.djac_dot);
+  jac_dot.resize(6, n);
+  djac_dot.resize(6, n * n);
+  contract_to_joints(robot, data.motion.jac_dot, 1, false, jac_dot);
+  contract_to_joints(robot, data.motion.djac_dot, 2, false, djac_dot);
+}
+
+void center_of_mass(const Robot& robot, Data& data) {
+  if (!(robot.total_mass() > 0.0))
+    throw ModelError(robot.source() + ": cannot compute the centre of mass: the total mass is not positive");
+  update_body_jacobians(robot, data);
+  auto jac = motion_target(robot, data.com_jacobian, data.motion.com_jacobian);
+  data.com.setZero();
+  jac.setZero();
+  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
+    const int b = data.mass_bodies[m];
+    const double mass = robot.body(b).inertia.mass;
+    data.com += mass * (data.pose[static_cast<std::size_t>(b)] * robot.body(b).inertia.com);
+    jac += mass * data.body_jacobian[m].topRows<3>();
+  }
+  data.com /= robot.total_mass();
+  jac /= robot.total_mass();
+  finish(robot, data.motion.com_jacobian, 1, false, data.com_jacobian);
+}
+
+void center_of_mass_derivative(const Robot& robot, Data& data) {
+  center_of_mass(robot, data);
+  update_body_jacobian_derivatives(data);
+  auto djac = motion_target(robot, data.com_jacobian_derivative, data.motion.com_jacobian_derivative);
+  djac.setZero();
+  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m)
+    djac += (robot.body(data.mass_bodies[m]).inertia.mass / robot.total_mass()) *
+            data.body_jacobian_derivative[m].topRows<3>();
+  finish(robot, data.motion.com_jacobian_derivative, 2, false, data.com_jacobian_derivative);
+}
+
 void center_of_mass_time_derivatives(const Robot& robot, Data& data,
                                      const Eigen::Ref<const Eigen::VectorXd>& qdot) {
   check_velocity(robot, qdot, "center_of_mass_time_derivatives");
   center_of_mass_derivative(robot, data);
-  update_body_time_derivatives(data, qdot);
-  data.com_jacobian_dot.setZero();
-  data.com_jacobian_derivative_dot.setZero();
+  update_body_time_derivatives(data, motion_qdot(robot, data, qdot));
+  auto jac_dot = motion_target(robot, data.com_jacobian_dot, data.motion.com_jacobian_dot);
+  auto djac_dot =
+      motion_target(robot, data.com_jacobian_derivative_dot, data.motion.com_jacobian_derivative_dot);
+  jac_dot.setZero();
+  djac_dot.setZero();
   for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
     const double share = robot.body(data.mass_bodies[m]).inertia.mass / robot.total_mass();
-    data.com_jacobian_dot += share * data.body_jacobian_dot[m].topRows<3>();
-    data.com_jacobian_derivative_dot += share * data.body_jacobian_derivative_dot[m].topRows<3>();
+    jac_dot += share * data.body_jacobian_dot[m].topRows<3>();
+    djac_dot += share * data.body_jacobian_derivative_dot[m].topRows<3>();
   }
+  finish(robot, data.motion.com_jacobian_dot, 1, false, data.com_jacobian_dot);
+  finish(robot, data.motion.com_jacobian_derivative_dot, 2, false, data.com_jacobian_derivative_dot);
 }
 
 void inertia_matrix(const Robot& robot, Data& data) {
   robot.require_dynamics();
   update_body_jacobians(robot, data);
-  data.inertia.setZero();
+  auto inertia = motion_target(robot, data.inertia, data.motion.inertia);
+  inertia.setZero();
   for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
     const int b = data.mass_bodies[m];
     const Jacobian& jac = data.body_jacobian[m];
     momentum_map(robot.body(b).inertia.mass, world_inertia(robot, data, b), jac, data.scratch_y);
-    data.inertia.noalias() += jac.transpose() * data.scratch_y;
+    inertia.noalias() += jac.transpose() * data.scratch_y;
   }
+  finish(robot, data.motion.inertia, 1, true, data.inertia);
 }
 
 namespace {
@@ -269,28 +408,32 @@ void inertia_derivative_half(const Jacobian& jac, const Jacobian& y, const Eigen
 void inertia_matrix_derivative(const Robot& robot, Data& data) {
   inertia_matrix(robot, data);
   update_body_jacobian_derivatives(data);
-  const Eigen::Index n = robot.num_joints();
-  data.inertia_derivative.setZero();
+  const Eigen::Index n = robot.num_motions();
+  auto derivative = motion_target(robot, data.inertia_derivative, data.motion.inertia_derivative);
+  derivative.setZero();
   for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
     const int b = data.mass_bodies[m];
     const Jacobian& jac = data.body_jacobian[m];
     momentum_map(robot.body(b).inertia.mass, world_inertia(robot, data, b), jac, data.scratch_y);
     for (Eigen::Index k = 0; k < n; ++k) {
-      auto block = data.inertia_derivative.middleCols(k * n, n);
+      auto block = derivative.middleCols(k * n, n);
       inertia_derivative_half(jac, data.scratch_y, data.body_jacobian_derivative[m], k, data.scratch_cross,
                               data.scratch_nn);
       block += data.scratch_nn + data.scratch_nn.transpose();
     }
   }
+  finish(robot, data.motion.inertia_derivative, 2, true, data.inertia_derivative);
 }
 
 void inertia_matrix_time_derivatives(const Robot& robot, Data& data,
-                                     const Eigen::Ref<const Eigen::VectorXd>& qdot) {
-  const Eigen::Index n = robot.num_joints();
-  check_velocity(robot, qdot, "inertia_matrix_time_derivatives");
+                                     const Eigen::Ref<const Eigen::VectorXd>& qdot_joints) {
+  check_velocity(robot, qdot_joints, "inertia_matrix_time_derivatives");
   inertia_matrix_derivative(robot, data);
+  const Eigen::Ref<const Eigen::VectorXd> qdot = motion_qdot(robot, data, qdot_joints);
   update_body_time_derivatives(data, qdot);
-  data.inertia_derivative_dot.setZero();
+  const Eigen::Index n = robot.num_motions();
+  auto derivative_dot = motion_target(robot, data.inertia_derivative_dot, data.motion.inertia_derivative_dot);
+  derivative_dot.setZero();
   for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
     const int b = data.mass_bodies[m];
     const double mass = robot.body(b).inertia.mass;
@@ -322,12 +465,14 @@ void inertia_matrix_time_derivatives(const Robot& robot, Data& data,
         cross.col(i).head<3>() =
             wk_dot.cross(Vector3d(y.col(i).tail<3>())) + wk.cross(Vector3d(ydot.col(i).tail<3>()));
       z.noalias() += jac.bottomRows<3>().transpose() * cross.topRows<3>();
-      data.inertia_derivative_dot.middleCols(k * n, n) += z + z.transpose();
+      derivative_dot.middleCols(k * n, n) += z + z.transpose();
     }
   }
+  finish(robot, data.motion.inertia_derivative_dot, 2, true, data.inertia_derivative_dot);
+  const Eigen::Index joints = robot.num_joints();
   data.inertia_dot.setZero();
-  for (Eigen::Index k = 0; k < n; ++k)
-    data.inertia_dot += qdot(k) * data.inertia_derivative.middleCols(k * n, n);
+  for (Eigen::Index k = 0; k < joints; ++k)
+    data.inertia_dot += qdot_joints(k) * data.inertia_derivative.middleCols(k * joints, joints);
 }
 
 }  // namespace manip

@@ -14,7 +14,12 @@
 //   jacobian_joint_derivative_time_derivative, center_of_mass*, inertia_matrix* allocate nothing when the
 //   outputs passed in already have the right size (GUIDE section 7).
 // - The derivative formulas depend only on J and on joint indices increasing along root-to-leaf paths,
-//   which Robot guarantees; they hold for any point fixed to a body, at any body of the tree.
+//   which Robot guarantees for motion coordinates; they hold for any point fixed to a body, at any body
+//   of the tree. With mimic joints (robot.hpp) they are applied to the motion Jacobian J_m (6 x
+//   num_motions) and contracted to q: J = J_m C with C = d(motion)/dq (num_motions x n, one entry, the
+//   multiplier, per row), so dJ/dq_k = sum_f C_fk dJ_m/dm_f C, Lambda = C^T Lambda_m C, and so on
+//   (contract_to_joints). Everything below that takes the Robot does this; the free functions taking
+//   only J are for a robot without mimic joints, or for motion Jacobians.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -32,8 +37,8 @@ struct Data {
   explicit Data(const Robot& robot);
 
   std::vector<Eigen::Isometry3d> pose;  ///< world pose of every body (forward_kinematics)
-  Eigen::Matrix3Xd axis;                ///< world unit axis of every moving joint, 3 x n
-  Eigen::Matrix3Xd origin;              ///< world origin of every moving joint's frame, 3 x n
+  Eigen::Matrix3Xd axis;                ///< world unit axis of every moving joint, 3 x num_motions
+  Eigen::Matrix3Xd origin;              ///< world origin of every moving joint's frame, 3 x num_motions
 
   Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< centre of mass, world (center_of_mass)
   Eigen::Matrix3Xd com_jacobian;                  ///< d com / dq, 3 x n (center_of_mass)
@@ -46,7 +51,18 @@ struct Data {
   Eigen::MatrixXd inertia_dot;             ///< dLambda/dt, n x n (inertia_matrix_time_derivatives)
   Eigen::MatrixXd inertia_derivative_dot;  ///< d/dt (dLambda/dq), n x n*n
 
-  // Per massive body (index into robot bodies, CoM Jacobian and its derivatives): internal buffers.
+  /// Motion-coordinate counterparts of the outputs above for a robot with mimic joints, contracted to q
+  /// at the end of each function; empty for a robot without mimic joints. Internal buffers.
+  struct MotionSpace {
+    Eigen::VectorXd qdot;
+    Eigen::MatrixXd com_jacobian, com_jacobian_derivative, com_jacobian_dot, com_jacobian_derivative_dot;
+    Eigen::MatrixXd inertia, inertia_derivative, inertia_derivative_dot;
+    Jacobian jac, jac_dot;
+    Eigen::MatrixXd djac, djac_dot;
+  } motion;
+
+  // Per massive body (index into robot bodies, CoM Jacobian and its derivatives, in motion coordinates):
+  // internal buffers.
   std::vector<int> mass_bodies;
   std::vector<Jacobian> body_jacobian;
   std::vector<Eigen::MatrixXd> body_jacobian_derivative;
@@ -67,6 +83,34 @@ void frame_jacobian(const Robot& robot, const Data& data, int body, const Eigen:
 
 /// Geometric Jacobian at the origin of body `body` (the tip frame), after forward_kinematics.
 void tip_jacobian(const Robot& robot, const Data& data, int body, Jacobian& jac);
+
+/// Motion Jacobian (6 x num_motions): frame_jacobian with a column per moving joint, mimic joints
+/// included (J_m in the convention above; equal to frame_jacobian for a robot without mimic joints).
+void motion_jacobian(const Robot& robot, const Data& data, int body, const Eigen::Vector3d& point,
+                     Jacobian& jac);
+
+/// Contracts a quantity written in motion coordinates to q (the convention above): each of the
+/// `column_order` motion indices of a column (first index fastest, as the derivative blocks are laid
+/// out) and, if `rows`, the row index. x_motion has num_motions^column_order columns; x must already be
+/// sized (n or the rows of x_motion) x n^column_order. Allocates nothing.
+void contract_to_joints(const Robot& robot, const Eigen::Ref<const Eigen::MatrixXd>& x_motion,
+                        int column_order, bool rows, Eigen::Ref<Eigen::MatrixXd> x);
+
+/// Motion velocities (num_motions) of a joint velocity qdot (n): C qdot.
+void motion_velocity(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                     Eigen::Ref<Eigen::VectorXd> motion_qdot);
+
+/// J (6 x n) and dJ/dq (6 x n*n) of the point `point` (world) fixed to body `body`, after
+/// forward_kinematics, mimic couplings applied: frame_jacobian and jacobian_joint_derivative for a robot
+/// without mimic joints, their contraction from motion coordinates otherwise.
+void frame_jacobian_derivative(const Robot& robot, Data& data, int body, const Eigen::Vector3d& point,
+                               Jacobian& jac, Eigen::MatrixXd& djac);
+
+/// frame_jacobian_derivative plus dJ/dt (6 x n, Eq:JacobianTimeDer) and d/dt(dJ/dq) (6 x n*n,
+/// Eq:JacobianTimeJointDer) for joint velocity qdot (n), mimic couplings applied.
+void frame_jacobian_time_derivatives(const Robot& robot, Data& data, int body, const Eigen::Vector3d& point,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qdot, Jacobian& jac,
+                                     Eigen::MatrixXd& djac, Jacobian& jac_dot, Eigen::MatrixXd& djac_dot);
 
 /// dJ/dq (6 x n*n, block k = dJ/dq_k) of a geometric Jacobian J of a point on a body:
 /// Eq:JacobianJointDerCol translated to linear-first columns J^i = (v^i; w^i):

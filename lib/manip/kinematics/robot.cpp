@@ -3,10 +3,12 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <unordered_map>
@@ -24,6 +26,62 @@ std::string quote(std::string_view s) {
   out.append(s);
   out.push_back('\'');
   return out;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Validates the limits of a moving joint and maps the URDF's "0 = not specified" velocity and effort to
+/// infinity (robot.hpp, JointLimits).
+void check_limits(Body& b, const std::string& source) {
+  JointLimits& l = b.limits;
+  const std::string what = source + ": joint " + quote(b.joint_name) + ": ";
+  if (std::isnan(l.lower) || std::isnan(l.upper) || std::isnan(l.velocity) || std::isnan(l.effort))
+    throw ModelError(what + "a limit is NaN");
+  if (l.lower > l.upper)
+    throw ModelError(what + "lower limit " + std::to_string(l.lower) + " above upper limit " +
+                     std::to_string(l.upper));
+  if (l.velocity < 0.0) throw ModelError(what + "negative velocity limit " + std::to_string(l.velocity));
+  if (l.effort < 0.0) throw ModelError(what + "negative effort limit " + std::to_string(l.effort));
+  if (l.velocity == 0.0) l.velocity = kInf;
+  if (l.effort == 0.0) l.effort = kInf;
+}
+
+/// Resolves every mimic joint to the root of its chain of leaders: joint, multiplier and offset such that
+/// its motion is multiplier * q(joint) + offset.
+void resolve_mimics(std::vector<Body>& bodies, const std::unordered_map<std::string, int>& joints,
+                    const std::string& source) {
+  for (Body& b : bodies) {
+    if (b.type == JointType::Fixed || b.mimic.joint.empty()) continue;
+    const std::string what = source + ": mimic joint " + quote(b.joint_name) + ": ";
+    double a = 1.0, o = 0.0;
+    std::string chain = quote(b.joint_name);
+    std::vector<const Body*> seen{&b};
+    for (const Body* follower = &b;;) {
+      const Mimic& m = follower->mimic;
+      if (!std::isfinite(m.multiplier) || !std::isfinite(m.offset))
+        throw ModelError(source + ": mimic joint " + quote(follower->joint_name) +
+                         ": multiplier and offset must be finite");
+      const auto it = joints.find(m.joint);
+      if (it == joints.end()) throw ModelError(what + "unknown leader joint " + quote(m.joint));
+      const Body& leader = bodies[static_cast<std::size_t>(it->second)];
+      if (leader.type == JointType::Fixed)
+        throw ModelError(what + "leader joint " + quote(m.joint) + " is fixed");
+      // motion = a * (m.multiplier * leader + m.offset) + o
+      o += a * m.offset;
+      a *= m.multiplier;
+      chain += " -> " + quote(leader.joint_name);
+      if (std::find(seen.begin(), seen.end(), &leader) != seen.end())
+        throw ModelError(what + "the mimic couplings form a cycle (" + chain + ")");
+      seen.push_back(&leader);
+      if (leader.mimic.joint.empty()) {
+        b.joint = leader.joint;
+        break;
+      }
+      follower = &leader;
+    }
+    b.multiplier = a;
+    b.offset = o;
+  }
 }
 
 /// Six virtual bodies (and a virtual root) carrying the floating-base joints.
@@ -59,6 +117,7 @@ Robot::Robot(std::vector<Body> bodies, bool floating_base, std::string source) :
     bodies = std::move(all);
   }
   std::unordered_set<std::string> names;
+  std::unordered_map<std::string, int> joints;  // joint name -> body
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     Body& b = bodies[i];
     const int index = static_cast<int>(i);
@@ -67,20 +126,69 @@ Robot::Robot(std::vector<Body> bodies, bool floating_base, std::string source) :
     if (i > 0 && (b.parent < 0 || b.parent >= index))
       throw ModelError(source_ + ": link " + quote(b.name) + " has no parent listed before it");
     if (i == 0) b.type = JointType::Fixed;
+    if (i > 0 && !b.joint_name.empty() && !joints.emplace(b.joint_name, index).second)
+      throw ModelError(source_ + ": duplicate joint name " + quote(b.joint_name));
     if (!finite(b.placement.matrix()) || !finite(b.axis) || !std::isfinite(b.inertia.mass) ||
         !finite(b.inertia.com) || !finite(b.inertia.inertia))
       throw ModelError(source_ + ": link " + quote(b.name) + " has a non-finite number");
-    if (b.type != JointType::Fixed) {
-      const double norm = b.axis.norm();
-      if (norm < 1e-12) throw ModelError(source_ + ": joint " + quote(b.joint_name) + " has a zero axis");
-      b.axis /= norm;
+    b.motion = b.joint = -1;
+    b.multiplier = 1.0;
+    b.offset = 0.0;
+    if (b.type == JointType::Fixed) {
+      if (!b.mimic.joint.empty())
+        throw ModelError(source_ + ": fixed joint " + quote(b.joint_name) + " cannot mimic " +
+                         quote(b.mimic.joint));
+      continue;
+    }
+    const double norm = b.axis.norm();
+    if (norm < 1e-12) throw ModelError(source_ + ": joint " + quote(b.joint_name) + " has a zero axis");
+    b.axis /= norm;
+    check_limits(b, source_);
+    b.motion = static_cast<int>(motion_body_.size());
+    motion_body_.push_back(index);
+    if (b.mimic.joint.empty()) {
       b.joint = num_joints_++;
       joint_body_.push_back(index);
-    } else {
-      b.joint = -1;
     }
   }
+  resolve_mimics(bodies, joints, source_);
+  q_min_.setConstant(num_joints_, -kInf);
+  q_max_.setConstant(num_joints_, kInf);
+  qdot_max_.setConstant(num_joints_, kInf);
+  effort_max_.setConstant(num_joints_, kInf);
+  for (int m : motion_body_) {
+    const Body& b = bodies[static_cast<std::size_t>(m)];
+    const auto j = static_cast<Eigen::Index>(b.joint);
+    if (b.mimic.joint.empty()) {
+      q_min_(j) = std::max(q_min_(j), b.limits.lower);
+      q_max_(j) = std::min(q_max_(j), b.limits.upper);
+      qdot_max_(j) = std::min(qdot_max_(j), b.limits.velocity);
+      effort_max_(j) = b.limits.effort;
+      continue;
+    }
+    // lower <= a q + o <= upper and |a qdot| <= velocity, for the mimic's own limits.
+    const double a = b.multiplier, o = b.offset;
+    const std::string& leader = bodies[static_cast<std::size_t>(joint_body_[j])].joint_name;
+    if (a == 0.0) {
+      if (o < b.limits.lower || o > b.limits.upper)
+        throw ModelError(source_ + ": mimic joint " + quote(b.joint_name) + " is held at " +
+                         std::to_string(o) + ", outside its limits");
+      continue;
+    }
+    const double lo = (b.limits.lower - o) / a, hi = (b.limits.upper - o) / a;
+    q_min_(j) = std::max(q_min_(j), std::min(lo, hi));
+    q_max_(j) = std::min(q_max_(j), std::max(lo, hi));
+    qdot_max_(j) = std::min(qdot_max_(j), b.limits.velocity / std::abs(a));
+    if (q_min_(j) > q_max_(j))
+      throw ModelError(source_ + ": the limits of mimic joint " + quote(b.joint_name) + " leave joint " +
+                       quote(leader) + " no position");
+  }
   bodies_ = std::move(bodies);
+  std::vector<bool> has_child(bodies_.size(), false);
+  for (const Body& b : bodies_)
+    if (b.parent >= 0) has_child[static_cast<std::size_t>(b.parent)] = true;
+  for (std::size_t i = 0; i < bodies_.size(); ++i)
+    if (!has_child[i]) leaves_.push_back(static_cast<int>(i));
 
   // Dynamics usability, reported by require_dynamics() only when dynamics are asked for.
   std::vector<double> subtree(bodies_.size(), 0.0);
@@ -170,6 +278,15 @@ Body to_body(const urdf::Link& link, const urdf::Joint* joint, int parent, const
   b.joint_name = joint->name;
   b.placement = to_isometry(joint->parent_to_joint_origin_transform);
   b.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
+  if (const auto& l = joint->limits) {
+    if (joint->type != urdf::Joint::CONTINUOUS) {
+      b.limits.lower = l->lower;
+      b.limits.upper = l->upper;
+    }
+    b.limits.velocity = l->velocity;
+    b.limits.effort = l->effort;
+  }
+  if (const auto& m = joint->mimic) b.mimic = {m->joint_name, m->multiplier, m->offset};
   switch (joint->type) {
     case urdf::Joint::REVOLUTE:
     case urdf::Joint::CONTINUOUS:

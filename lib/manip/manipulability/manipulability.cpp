@@ -115,12 +115,12 @@ void ManipulabilityWorkspace::task_terms(const Eigen::Ref<const Eigen::VectorXd>
     }
   } else {
     for (std::size_t c = 0; c < tip_bodies_.size(); ++c) {
-      tip_jacobian(robot, data_, tip_bodies_[c], jac_);
-      jacobian_joint_derivative(jac_, djac_);
-      if (qdot) {
-        jacobian_time_derivative(djac_, *qdot, jac_dot_);
-        jacobian_joint_derivative_time_derivative(jac_, jac_dot_, djac_dot_);
-      }
+      const int tip = tip_bodies_[c];
+      const Eigen::Vector3d point = data_.pose[static_cast<std::size_t>(tip)].translation();
+      if (qdot)
+        frame_jacobian_time_derivatives(robot, data_, tip, point, *qdot, jac_, djac_, jac_dot_, djac_dot_);
+      else
+        frame_jacobian_derivative(robot, data_, tip, point, jac_, djac_);
       for (int r = 0; r < rows_; ++r) {
         const int row = spec_.rows[static_cast<std::size_t>(r)];
         const Eigen::Index out = static_cast<Eigen::Index>(c) * rows_ + r;

@@ -1,0 +1,186 @@
+<?xml version="1.0"?>
+<!-- Franka Emika Panda arm (7 revolute joints) with the Franka Hand's two fingers: panda.urdf plus
+     panda_leftfinger and panda_rightfinger (8 degrees of freedom: panda_finger_joint2 mimics
+     panda_finger_joint1, so the fingers move together).
+
+     Finger joints: Franka's franka_description hand model (prismatic, origin 0.0584 m along the hand z
+     axis, axes +y and -y, 0 to 0.04 m, 100 N, 0.2 m/s). Finger inertials: APPROXIMATE (0.015 kg each,
+     a CoM and inertia of that order); the hand inertial is panda.urdf's.
+     Everything else is panda.urdf, whose notes follow.
+
+     Kinematics (exact): Franka's published modified (Craig) Denavit-Hartenberg parameters
+     (Franka Control Interface documentation, "Robot and interface specifications"):
+       joint  a_{i-1}   d_i     alpha_{i-1}
+         1    0         0.333   0
+         2    0         0      -pi/2
+         3    0         0.316   pi/2
+         4    0.0825    0       pi/2
+         5   -0.0825    0.384  -pi/2
+         6    0         0       pi/2
+         7    0.088     0       pi/2
+       flange 0         0.107   0
+     written as URDF origins T = Rot_x(alpha) Trans_x(a) Trans_z(d) = Trans(xyz) Rot(rpy).
+     Joint position, velocity and torque limits: the same Franka datasheet (approximate to the digits shown).
+
+     Link inertials (links 1-7): Gaz, Cognetti, Oliva, Robuffo Giordano, De Luca, "Dynamic Identification of
+     the Franka Emika Panda Robot With Retrieval of Feasible Parameters Using Penalty-Based Optimization",
+     IEEE RA-L 4(4), 2019 (identified mass, CoM in the link frame, inertia about the CoM). The numbers were
+     written from that publication's table from memory and are APPROXIMATE in their last digits; they are
+     physically feasible (positive mass, positive definite inertia).
+     Hand inertial: APPROXIMATE (0.73 kg, the Franka Hand's nominal mass; a CoM and inertia of that order).
+     panda_link0 has no inertial: it is fixed to the world and does not enter the dynamics. -->
+<robot name="panda_gripper">
+  <link name="panda_link0"/>
+  <link name="panda_link1">
+    <inertial>
+      <origin xyz="0.003875 0.002081 -0.04762" rpy="0 0 0"/>
+      <mass value="4.970684"/>
+      <inertia ixx="0.70337" ixy="-0.000139" ixz="0.006772" iyy="0.70661" iyz="0.019169" izz="0.009117"/>
+    </inertial>
+  </link>
+  <link name="panda_link2">
+    <inertial>
+      <origin xyz="-0.003141 -0.02872 0.003495" rpy="0 0 0"/>
+      <mass value="0.646926"/>
+      <inertia ixx="0.0079620" ixy="-0.003925" ixz="0.010254" iyy="0.02811" iyz="0.000704" izz="0.025995"/>
+    </inertial>
+  </link>
+  <link name="panda_link3">
+    <inertial>
+      <origin xyz="0.027518 0.039252 -0.066502" rpy="0 0 0"/>
+      <mass value="3.228604"/>
+      <inertia ixx="0.037242" ixy="-0.004761" ixz="-0.011396" iyy="0.036155" iyz="-0.012805" izz="0.01083"/>
+    </inertial>
+  </link>
+  <link name="panda_link4">
+    <inertial>
+      <origin xyz="-0.05317 0.104419 0.027454" rpy="0 0 0"/>
+      <mass value="3.587895"/>
+      <inertia ixx="0.025853" ixy="0.007796" ixz="-0.001332" iyy="0.019552" iyz="0.008641" izz="0.028323"/>
+    </inertial>
+  </link>
+  <link name="panda_link5">
+    <inertial>
+      <origin xyz="-0.011953 0.041065 -0.038437" rpy="0 0 0"/>
+      <mass value="1.225946"/>
+      <inertia ixx="0.035549" ixy="-0.002117" ixz="-0.004037" iyy="0.029474" iyz="0.000229" izz="0.008627"/>
+    </inertial>
+  </link>
+  <link name="panda_link6">
+    <inertial>
+      <origin xyz="0.060149 -0.014117 -0.010517" rpy="0 0 0"/>
+      <mass value="1.666555"/>
+      <inertia ixx="0.001964" ixy="0.000109" ixz="-0.001158" iyy="0.004354" iyz="0.000341" izz="0.005433"/>
+    </inertial>
+  </link>
+  <link name="panda_link7">
+    <inertial>
+      <origin xyz="0.010517 -0.004252 0.061597" rpy="0 0 0"/>
+      <mass value="0.735522"/>
+      <inertia ixx="0.012516" ixy="-0.000428" ixz="-0.001196" iyy="0.010027" iyz="-0.000741" izz="0.004815"/>
+    </inertial>
+  </link>
+  <link name="panda_link8"/>
+  <link name="panda_hand">
+    <inertial>
+      <origin xyz="-0.01 0 0.03" rpy="0 0 0"/>
+      <mass value="0.73"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.0025" iyz="0" izz="0.0017"/>
+    </inertial>
+  </link>
+  <link name="panda_hand_tcp"/>
+  <link name="panda_leftfinger">
+    <inertial>
+      <origin xyz="0 0.01 0.02" rpy="0 0 0"/>
+      <mass value="0.015"/>
+      <inertia ixx="2.4e-06" ixy="0" ixz="0" iyy="2.4e-06" iyz="0" izz="1.0e-06"/>
+    </inertial>
+  </link>
+  <link name="panda_rightfinger">
+    <inertial>
+      <origin xyz="0 -0.01 0.02" rpy="0 0 0"/>
+      <mass value="0.015"/>
+      <inertia ixx="2.4e-06" ixy="0" ixz="0" iyy="2.4e-06" iyz="0" izz="1.0e-06"/>
+    </inertial>
+  </link>
+
+  <joint name="panda_joint1" type="revolute">
+    <parent link="panda_link0"/>
+    <child link="panda_link1"/>
+    <origin xyz="0 0 0.333" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.175"/>
+  </joint>
+  <joint name="panda_joint2" type="revolute">
+    <parent link="panda_link1"/>
+    <child link="panda_link2"/>
+    <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1.7628" upper="1.7628" effort="87" velocity="2.175"/>
+  </joint>
+  <joint name="panda_joint3" type="revolute">
+    <parent link="panda_link2"/>
+    <child link="panda_link3"/>
+    <origin xyz="0 -0.316 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.175"/>
+  </joint>
+  <joint name="panda_joint4" type="revolute">
+    <parent link="panda_link3"/>
+    <child link="panda_link4"/>
+    <origin xyz="0.0825 0 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-3.0718" upper="-0.0698" effort="87" velocity="2.175"/>
+  </joint>
+  <joint name="panda_joint5" type="revolute">
+    <parent link="panda_link4"/>
+    <child link="panda_link5"/>
+    <origin xyz="-0.0825 0.384 0" rpy="-1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.61"/>
+  </joint>
+  <joint name="panda_joint6" type="revolute">
+    <parent link="panda_link5"/>
+    <child link="panda_link6"/>
+    <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-0.0175" upper="3.7525" effort="12" velocity="2.61"/>
+  </joint>
+  <joint name="panda_joint7" type="revolute">
+    <parent link="panda_link6"/>
+    <child link="panda_link7"/>
+    <origin xyz="0.088 0 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.61"/>
+  </joint>
+  <joint name="panda_joint8" type="fixed">
+    <parent link="panda_link7"/>
+    <child link="panda_link8"/>
+    <origin xyz="0 0 0.107" rpy="0 0 0"/>
+  </joint>
+  <joint name="panda_hand_joint" type="fixed">
+    <parent link="panda_link8"/>
+    <child link="panda_hand"/>
+    <origin xyz="0 0 0" rpy="0 0 -0.7853981633974483"/>
+  </joint>
+  <joint name="panda_hand_tcp_joint" type="fixed">
+    <parent link="panda_hand"/>
+    <child link="panda_hand_tcp"/>
+    <origin xyz="0 0 0.1034" rpy="0 0 0"/>
+  </joint>
+  <joint name="panda_finger_joint1" type="prismatic">
+    <parent link="panda_hand"/>
+    <child link="panda_leftfinger"/>
+    <origin xyz="0 0 0.0584" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="0.0" upper="0.04" effort="100" velocity="0.2"/>
+  </joint>
+  <joint name="panda_finger_joint2" type="prismatic">
+    <parent link="panda_hand"/>
+    <child link="panda_rightfinger"/>
+    <origin xyz="0 0 0.0584" rpy="0 0 0"/>
+    <axis xyz="0 -1 0"/>
+    <limit lower="0.0" upper="0.04" effort="100" velocity="0.2"/>
+    <mimic joint="panda_finger_joint1" multiplier="1" offset="0"/>
+  </joint>
+</robot>
