@@ -95,5 +95,23 @@ TEST(UrdfLoading, DirectoryIsReportedAsADirectory) {
   EXPECT_EQ(msg, dir + ": is a directory, not a URDF file");
 }
 
+TEST(UrdfLoading, QIsDepthFirstWithSiblingsByJointName) {
+  // File order and link names disagree with the joint names on purpose.
+  const std::string revolute =
+      "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>";
+  const std::string xml =
+      robot(link("root") + link("z") + link("y") + link("x") + link("w") +
+            joint("b_joint", "root", "z", "revolute", revolute) +
+            joint("a_joint", "root", "y", "revolute", revolute) +
+            joint("c_joint", "y", "x", "revolute", revolute) + joint("d_joint", "root", "w", "fixed"));
+  const Robot r = Robot::from_urdf_string(xml);
+  std::vector<std::string> order;
+  for (int j = 0; j < r.num_joints(); ++j) order.push_back(r.body(r.joint_body(j)).joint_name);
+  EXPECT_EQ(order, (std::vector<std::string>{"a_joint", "c_joint", "b_joint"}));
+  std::vector<std::string> leaves;
+  for (int b : r.leaves()) leaves.push_back(r.body(b).name);
+  EXPECT_EQ(leaves, (std::vector<std::string>{"x", "z", "w"}));
+}
+
 }  // namespace
 }  // namespace manip
