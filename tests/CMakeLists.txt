@@ -17,6 +17,15 @@ manip_warnings(manip_test_models)
 target_link_libraries(manip_test_models PUBLIC manip_kinematics manip_test_support)
 set(suites_using_test_models kinematics manipulability)
 
+# orocos-kdl, the independent peer of the kinematics module (tests/kdl, tests/bench/bench_kdl.cpp): it exports
+# old-style variables only, wrapped here once with the KDL chain of a Robot (support/kdl_chain.hpp).
+find_package(orocos_kdl REQUIRED)
+add_library(manip_kdl_chain STATIC support/kdl_chain.cpp)
+manip_warnings(manip_kdl_chain)
+target_include_directories(manip_kdl_chain SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS})
+target_include_directories(manip_kdl_chain PUBLIC support)
+target_link_libraries(manip_kdl_chain PUBLIC manip_kinematics ${orocos_kdl_LIBRARIES})
+
 # All unit-test executables, so the sanitizer build can build just them.
 add_custom_target(unit_tests)
 

@@ -1,5 +1,6 @@
-# Google Benchmark programs: one per bench_*.cpp. Built with the tests, run by hand or by
-# scripts/bench.sh; never part of ctest (speed is measured here, not in timed tests).
+# Google Benchmark programs: one per bench_*.cpp. Built with the tests, run by hand; never part of ctest (speed
+# is measured here, not in timed tests). A program with its own main() (the peers' ratios, peer_ratio.hpp)
+# links benchmark::benchmark, the others benchmark::benchmark_main.
 if(NOT MANIP_BUILD_BENCHMARKS)
   return()
 endif()
@@ -9,14 +10,22 @@ foreach(src IN LISTS benches)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   manip_warnings(${name})
-  target_link_libraries(${name} PRIVATE manip benchmark::benchmark_main)
+  file(STRINGS ${src} own_main REGEX "^int main\\(")
+  if(own_main)
+    target_link_libraries(${name} PRIVATE manip benchmark::benchmark)
+  else()
+    target_link_libraries(${name} PRIVATE manip benchmark::benchmark_main)
+  endif()
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE MANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(TARGET manip_formats)
     target_link_libraries(${name} PRIVATE manip_formats)
   endif()
 endforeach()
-# The batch benchmark runs manip-track's own batch code.
+# The batch benchmark runs manip-track's own batch code; the KDL benchmark times orocos-kdl beside us.
 if(TARGET bench_track_batch AND TARGET manip_tool_common)
   target_link_libraries(bench_track_batch PRIVATE manip_tool_common)
+endif()
+if(TARGET bench_kdl)
+  target_link_libraries(bench_kdl PRIVATE manip_kdl_chain)
 endif()

@@ -1,7 +1,9 @@
 // One control step of the geometric nullspace controller (Eq:ManipTrackSecTask): the 4-DoF planar arm
 // with a 2x2 ellipsoid and the Panda with a 6x6 ellipsoid, both holding the tip position. "Controller"
 // times ManipulabilityTracking::compute on a given state; "Step" adds the state update (kinematics and
-// manipulability Jacobian from the test provider).
+// manipulability Jacobian from the test provider). Each *_Plain is the same step written plainly from the
+// equations with dynamic Eigen types (plain_redundancy_step.hpp), its peer in the same run; the program
+// prints the ratios (peer_ratio.hpp). Issue 20's goal: planar step >= 4x faster than its plain peer.
 
 #include <benchmark/benchmark.h>
 
@@ -12,6 +14,8 @@
 
 #include "../control/kinematic_provider.hpp"
 #include "manip/control/velocity.hpp"
+#include "peer_ratio.hpp"
+#include "plain_redundancy_step.hpp"
 
 namespace {
 
@@ -23,16 +27,21 @@ using manip::control::TrackingState;
 
 struct Setup {
   manip::Robot robot;
+  std::string tip;
+  std::vector<int> erows, trows;
   manip::test::VelocityEllipsoidProvider provider;
   TrackingState state;
   Target target;
   ManipulabilityTracking controller;
   Eigen::VectorXd q, qdot;
 
-  Setup(manip::Robot r, const char* tip, std::vector<int> erows, std::vector<int> trows, Eigen::VectorXd q0,
-        const Eigen::VectorXd& qd)
+  Setup(manip::Robot r, const char* tip_name, std::vector<int> ellipsoid_rows, std::vector<int> task_rows,
+        Eigen::VectorXd q0, const Eigen::VectorXd& qd)
       : robot(std::move(r)),
-        provider(robot, tip, std::move(erows), std::move(trows)),
+        tip(tip_name),
+        erows(std::move(ellipsoid_rows)),
+        trows(std::move(task_rows)),
+        provider(robot, tip, erows, trows),
         state(provider.dimensions()),
         controller(provider.dimensions(), secondary()),
         q(std::move(q0)),
@@ -49,11 +58,7 @@ struct Setup {
   }
 };
 
-// data/robots/<file>, relative to this source file (tests/bench/).
-std::string robot_path(const std::string& file) {
-  const std::string here = __FILE__;
-  return here.substr(0, here.rfind('/')) + "/../../data/robots/" + file;
-}
+std::string robot_path(const std::string& file) { return MANIP_SOURCE_DIR "/data/robots/" + file; }
 
 Setup planar() {
   return Setup(manip::parse_planar_chain("n=4;length=4"), "ee", {0, 1}, {0, 1},
@@ -83,14 +88,34 @@ void run_step(benchmark::State& bench, Setup s) {
   }
 }
 
+// The plain peer of run_step; skips with an error unless both compute the same command.
+void run_plain_step(benchmark::State& bench, Setup s) {
+  manip::bench::PlainRedundancyStep plain(s.robot, s.robot.body_index(s.tip), s.erows, s.trows, s.target.M,
+                                          s.target.x);
+  s.provider.update(s.q, s.qdot, false, s.state);
+  s.controller.compute(s.state, s.target, s.qdot);
+  const Eigen::VectorXd qdot = plain.step(s.q);
+  if (!((qdot - s.qdot).norm() <= 1e-9 * s.qdot.norm())) {
+    bench.SkipWithError("the plain step and the controller disagree");
+    return;
+  }
+  for (auto _ : bench) benchmark::DoNotOptimize(plain.step(s.q).data());
+}
+
 void BM_GeometricNullspaceController_Planar4_2x2(benchmark::State& b) { run_controller(b, planar()); }
 void BM_GeometricNullspaceController_Panda_6x6(benchmark::State& b) { run_controller(b, panda()); }
 void BM_GeometricNullspaceStep_Planar4_2x2(benchmark::State& b) { run_step(b, planar()); }
 void BM_GeometricNullspaceStep_Panda_6x6(benchmark::State& b) { run_step(b, panda()); }
+void BM_GeometricNullspaceStep_Planar4_2x2_Plain(benchmark::State& b) { run_plain_step(b, planar()); }
+void BM_GeometricNullspaceStep_Panda_6x6_Plain(benchmark::State& b) { run_plain_step(b, panda()); }
 
 BENCHMARK(BM_GeometricNullspaceController_Planar4_2x2);
 BENCHMARK(BM_GeometricNullspaceController_Panda_6x6);
 BENCHMARK(BM_GeometricNullspaceStep_Planar4_2x2);
 BENCHMARK(BM_GeometricNullspaceStep_Panda_6x6);
+BENCHMARK(BM_GeometricNullspaceStep_Planar4_2x2_Plain);
+BENCHMARK(BM_GeometricNullspaceStep_Panda_6x6_Plain);
 
 }  // namespace
+
+int main(int argc, char** argv) { return manip::bench::run_with_peer_ratios(argc, argv, {"_Plain"}); }

@@ -4,12 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacdotsolver.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
+#include "kdl_chain.hpp"
 #include "kinematics_test_models.hpp"
 
 namespace manip {
@@ -20,46 +20,12 @@ using Eigen::VectorXd;
 
 constexpr double kTol = 1e-10;
 
-KDL::Vector to_kdl(const Eigen::Vector3d& v) { return KDL::Vector(v.x(), v.y(), v.z()); }
-
-KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
-  const Eigen::Matrix3d& r = t.linear();
-  return KDL::Frame(
-      KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
-      to_kdl(t.translation()));
-}
-
-/// The KDL chain from the root to `tip`, segment by segment as kdl_parser builds it from a URDF: a
-/// segment per link, its joint at the joint origin in the parent frame, its tip the child link frame, its
-/// inertia about the CoM in that frame.
-KDL::Chain kdl_chain(const Robot& robot, int tip) {
-  std::vector<int> path;
-  for (int b = tip; b > 0; b = robot.body(b).parent) path.insert(path.begin(), b);
-  KDL::Chain chain;
-  for (int b : path) {
-    const Body& body = robot.body(b);
-    const KDL::Frame placement = to_kdl(body.placement);
-    const KDL::Vector axis = placement.M * to_kdl(body.axis);
-    KDL::Joint joint(body.joint_name, KDL::Joint::Fixed);
-    if (body.type == JointType::Revolute)
-      joint = KDL::Joint(body.joint_name, placement.p, axis, KDL::Joint::RotAxis);
-    if (body.type == JointType::Prismatic)
-      joint = KDL::Joint(body.joint_name, placement.p, axis, KDL::Joint::TransAxis);
-    const Eigen::Matrix3d& i = body.inertia.inertia;
-    const KDL::RigidBodyInertia inertia(
-        body.inertia.mass, to_kdl(body.inertia.com),
-        KDL::RotationalInertia(i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2)));
-    chain.addSegment(KDL::Segment(body.name, joint, placement, inertia));
-  }
-  return chain;
-}
-
 MatrixXd to_eigen(const KDL::Jacobian& j) { return j.data; }
 
 void check_against_kdl(const std::string& file, const std::string& tip_name) {
   const Robot robot = Robot::from_urdf_file(test::robot_path(file));
   const int tip = robot.body_index(tip_name);
-  const KDL::Chain chain = kdl_chain(robot, tip);
+  const KDL::Chain chain = test::kdl_chain(robot, tip);
   const int n = robot.num_joints();
   ASSERT_EQ(static_cast<int>(chain.getNrOfJoints()), n);
   KDL::ChainFkSolverPos_recursive fk(chain);
