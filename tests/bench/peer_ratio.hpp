@@ -5,6 +5,7 @@
 // The console output gets the lines; --benchmark_out files are written as usual, without them.
 
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <map>
@@ -16,7 +17,9 @@ namespace manip::bench {
 
 class PeerRatioReporter final : public benchmark::ConsoleReporter {
  public:
-  explicit PeerRatioReporter(std::vector<std::string> suffixes) : suffixes_(std::move(suffixes)) {}
+  /// Colours only on a terminal (the library's --benchmark_color does not reach a reporter of our own).
+  explicit PeerRatioReporter(std::vector<std::string> suffixes)
+      : ConsoleReporter(isatty(fileno(stdout)) ? OO_Defaults : OO_Tabular), suffixes_(std::move(suffixes)) {}
 
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
