@@ -22,6 +22,7 @@ endif()
 
 include(GNUInstallDirs)
 include(cmake/manip_warnings.cmake)
+include(cmake/manip_unity.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)

@@ -5,6 +5,7 @@ if(sources)
   set_target_properties(manip_formats PROPERTIES EXPORT_NAME formats)
   add_library(manip::formats ALIAS manip_formats)
   manip_warnings(manip_formats)
+  manip_unity(manip_formats)
   target_include_directories(manip_formats PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_include_directories(manip_formats SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  cmake g++ make pkg-config clang-format clang libclang-rt-14-dev
+  cmake g++ make ninja-build pkg-config clang-format clang libclang-rt-14-dev
   libeigen3-dev libcli11-dev nlohmann-json3-dev libhdf5-dev liburdfdom-dev liborocos-kdl-dev
   librapidcheck-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-matplotlib python3-numpy

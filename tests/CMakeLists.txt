@@ -4,6 +4,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The tests' own code (set-up, comparisons, finite differences) is compiled at -O1 in the optimised builds;
+# the code under test (lib/, formats/, tools/) keeps the build type's flags, and so do the benchmarks
+# (tests/bench). test_kinematics.cpp: 21 CPU s at -O1, 29 at -O2, 30 at -O3 (g++ 12).
+add_compile_options($<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>)
+
 add_library(manip_test_support INTERFACE)
 target_compile_definitions(manip_test_support INTERFACE
   MANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MANIP_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -48,6 +53,7 @@ foreach(suite IN LISTS suites)
   endif()
   add_executable(test_${suite} ${sources})
   manip_warnings(test_${suite})
+  manip_unity(test_${suite})
   if(TARGET manip_${suite})
     target_link_libraries(test_${suite} PRIVATE manip_${suite})
   else()

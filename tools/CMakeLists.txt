@@ -3,6 +3,7 @@ file(GLOB common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.
 if(common_sources)
   add_library(manip_tool_common STATIC ${common_sources})
   manip_warnings(manip_tool_common)
+  manip_unity(manip_tool_common)
   target_include_directories(manip_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(manip_tool_common PUBLIC manip manip_formats CLI11::CLI11 PRIVATE TBB::tbb)
   target_compile_definitions(manip_tool_common PUBLIC MANIP_VERSION="${PROJECT_VERSION}")

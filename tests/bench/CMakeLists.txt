@@ -10,6 +10,8 @@ foreach(src IN LISTS benches)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   manip_warnings(${name})
+  # The build type's optimisation again, after tests/CMakeLists.txt's -O1: benchmarks time optimised code.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O3> $<$<CONFIG:RelWithDebInfo>:-O2>)
   file(STRINGS ${src} own_main REGEX "^int main\\(")
   if(own_main)
     target_link_libraries(${name} PRIVATE manip benchmark::benchmark)

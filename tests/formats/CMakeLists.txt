@@ -3,6 +3,7 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(test_formats ${sources})
 manip_warnings(test_formats)
+manip_unity(test_formats)
 target_include_directories(test_formats SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(test_formats PRIVATE manip_formats manip_test_support ${HDF5_LIBRARIES})
 target_compile_definitions(test_formats PRIVATE ${HDF5_DEFINITIONS} MANIP_PYTHON="/usr/bin/python3")
