@@ -4,6 +4,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The tests' own code (set-up, comparisons, finite differences) is compiled at -O1 in the optimised builds;
+# the code under test (lib/, formats/, tools/) keeps the build type's flags, and so do the benchmarks
+# (tests/bench). test_kinematics.cpp: 21 CPU s at -O1, 29 at -O2, 30 at -O3 (g++ 12).
+add_compile_options($<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>)
+
 add_library(manip_test_support INTERFACE)
 target_compile_definitions(manip_test_support INTERFACE
   MANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MANIP_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -16,6 +21,15 @@ add_library(manip_test_models STATIC support/kinematics_test_models.cpp)
 manip_warnings(manip_test_models)
 target_link_libraries(manip_test_models PUBLIC manip_kinematics manip_test_support)
 set(suites_using_test_models kinematics manipulability)
+
+# orocos-kdl, the independent peer of the kinematics module (tests/kdl, tests/bench/bench_kdl.cpp): it exports
+# old-style variables only, wrapped here once with the KDL chain of a Robot (support/kdl_chain.hpp).
+find_package(orocos_kdl REQUIRED)
+add_library(manip_kdl_chain STATIC support/kdl_chain.cpp)
+manip_warnings(manip_kdl_chain)
+target_include_directories(manip_kdl_chain SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS})
+target_include_directories(manip_kdl_chain PUBLIC support)
+target_link_libraries(manip_kdl_chain PUBLIC manip_kinematics ${orocos_kdl_LIBRARIES})
 
 # All unit-test executables, so the sanitizer build can build just them.
 add_custom_target(unit_tests)
@@ -39,6 +53,7 @@ foreach(suite IN LISTS suites)
   endif()
   add_executable(test_${suite} ${sources})
   manip_warnings(test_${suite})
+  manip_unity(test_${suite})
   if(TARGET manip_${suite})
     target_link_libraries(test_${suite} PRIVATE manip_${suite})
   else()
