@@ -31,6 +31,7 @@ Robot assemble(const std::vector<Placement>& placements) {
         b.parent += offset;
         b.joint_name = p.name + "/" + b.joint_name;
       }
+      if (!b.mimic.joint.empty()) b.mimic.joint = p.name + "/" + b.mimic.joint;
       bodies.push_back(std::move(b));
     }
     source += (source.empty() ? "" : " + ") + p.name + ": " + p.robot->source();
