@@ -11,6 +11,9 @@
 #include <kdl/chainjnttojacdotsolver.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
+#include <fstream>
+#include <sstream>
+
 #include "kdl_chain.hpp"
 #include "kinematics_test_models.hpp"
 
