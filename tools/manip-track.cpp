@@ -3,6 +3,7 @@
 //   manip-track --robot "planar:n=5;length=5" --reference ref.h5 --priority nullspace --q0 ... -o out.h5
 //   manip-track --robot "planar:n=3;length=5" --path path-1.csv --q0 0.35,1,0.9 -o demo-1.h5   (teacher)
 
+#include <iostream>
 #include <string>
 
 #include "common/stack_run.hpp"
@@ -14,20 +15,34 @@
 namespace {
 
 // manip-track --task FILE: the scenario of a task file (formats/README.md, "Task file").
-void track_task_file(const std::string& path, const std::string& output, int threads,
-                     manip::tool::ToolContext& ctx) {
+// Reports the runs that passed the divergence bounds (stderr and the summary's "warnings").
+void warn(const std::vector<std::string>& lines, manip::tool::ToolContext& ctx) {
+  for (const auto& line : lines) std::cerr << ctx.name() << ": warning: " << line << "\n";
+  ctx.summary()["warnings"] = lines;
+}
+
+void track_task_file(const std::string& path, const std::string& output,
+                     const manip::tool::TrackOptions& options, manip::tool::ToolContext& ctx) {
   ctx.add_input(path);
   const manip::formats::TaskFile task = manip::formats::read_task_file(path);
   for (const auto& input : task.inputs) ctx.add_input(input.string());
   if (output.empty()) throw manip::InvalidInput("-o,--output is required");
   auto out = ctx.output(output, manip::tool::OutputKind::Binary);
-  const auto results = manip::tool::simulate_cases(task.scenario, threads, ctx);
+  const auto results = manip::tool::simulate_cases(task.scenario, options.threads, ctx);
+  std::vector<const Eigen::VectorXd*> speed, step, time;
+  for (const auto& r : results) {
+    speed.push_back(&r.joint_speed);
+    step.push_back(&r.step_change);
+    time.push_back(&r.t);
+  }
+  const auto warnings = manip::tool::divergence_warnings(options, speed, step, time);
   manip::formats::write_trajectory(
       out.file(), manip::tool::stack_trajectory(task.scenario, results, task.robot_name, ctx.command_line()));
   out.commit();
   nlohmann::json runs = nlohmann::json::array();
   for (const auto& r : results) runs.push_back(manip::tool::stack_summary(task.scenario, r));
   ctx.summary() = {{"tool", ctx.name()}, {"output", output}, {"runs", runs}};
+  warn(warnings, ctx);
 }
 
 }  // namespace
@@ -48,6 +63,7 @@ int main(int argc, char** argv) {
          "--threads")
       ->type_name("FILE");
   manip::tool::add_track_options(app, options);
+  manip::tool::add_divergence_options(app, options);
   app.add_option("-o,--output", output,
                  "Trajectory file to write (HDF5); must not be one of the inputs. Required")
       ->type_name("FILE");
@@ -60,7 +76,7 @@ int main(int argc, char** argv) {
             !option->check_name("--summary"))
           throw manip::InvalidInput("--task: the task file describes the whole scenario; " +
                                     option->get_name() + " cannot be combined with it");
-      track_task_file(task_file, output, options.threads, ctx);
+      track_task_file(task_file, output, options, ctx);
       return;
     }
     if (!options.config.empty()) {
@@ -71,12 +87,20 @@ int main(int argc, char** argv) {
     if (output.empty())
       throw manip::InvalidInput("-o,--output is required (or the task file's key 'output')");
     auto out = ctx.output(output, manip::tool::OutputKind::Binary);
-    const auto results = manip::tool::simulate_all(problem, options.threads);
+    const auto results = manip::tool::simulate_all(problem, options.threads, &ctx);
+    std::vector<const Eigen::VectorXd*> speed, step, time;
+    for (const auto& r : results) {
+      speed.push_back(&r.trajectory.joint_speed);
+      step.push_back(&r.trajectory.step_change);
+      time.push_back(&r.trajectory.t);
+    }
+    const auto warnings = manip::tool::divergence_warnings(options, speed, step, time);
     manip::formats::write_trajectory(
         out.file(), manip::tool::to_trajectory(problem, results, ctx.command_line(), output));
     out.commit();
     nlohmann::json runs = nlohmann::json::array();
     for (const auto& r : results) runs.push_back(manip::tool::run_summary(r.trajectory));
     ctx.summary() = {{"tool", ctx.name()}, {"output", output}, {"runs", runs}};
+    warn(warnings, ctx);
   });
 }

@@ -11,6 +11,8 @@
 
 #include "cli_runner.hpp"
 #include "manip/formats/trajectory_file.hpp"
+#include "manip/kinematics/kinematics.hpp"
+#include "manip/kinematics/robot.hpp"
 
 namespace {
 
@@ -117,3 +119,97 @@ TEST_F(ManipTrackTask, AReferenceWithUnevenTimeStepsIsRefused) {
 }
 
 }  // namespace
+
+// Issue 18's manip-track items: each refused or reported as it should be (each failed before its fix).
+class ManipTrackChecks : public manip::testing::CliTest {};
+
+TEST_F(ManipTrackChecks, InvalidValuesAreRefusedNotReplacedByDefaults) {
+  const std::string task = "--robot 'planar:n=3;length=1' --target-M '2,0;0,1' --q0 0.3,0.5,0.4 -o out.h5";
+  EXPECT_NE(refused("manip-track", task + " --steps -1").err.find("--steps: expected N >= 0, got -1"),
+            std::string::npos);
+  EXPECT_NE(refused("manip-track", task + " --dt 0").err.find("--dt: expected a period > 0 s, got 0"),
+            std::string::npos);
+  EXPECT_NE(refused("manip-track", task + " --gain-M 2 --gain-M-diag 1,1,1").err.find("give one of them"),
+            std::string::npos);
+  EXPECT_NE(refused("manip-track", task + " --steps 2000000000").err.find("GB"), std::string::npos);
+}
+
+TEST_F(ManipTrackChecks, AReferenceOnAnUnevenGridIsRefused) {
+  write("path.csv", "t,x,y\n0,1,1\n0.2,1.1,1\n0.3,1.2,1\n");
+  const auto r =
+      refused("manip-track", "--robot 'planar:n=3;length=1' --path path.csv --q0 0.3,0.5,0.4 -o out.h5");
+  EXPECT_NE(r.err.find("path.csv: column 't': uneven time steps"), std::string::npos) << r.err;
+}
+
+TEST_F(ManipTrackChecks, AFailedComputationNamesTheStepNotTheOutputFile) {
+  const auto overflow =
+      run("manip-track",
+          "--robot 'planar:n=3;length=1' --target-M '2,0;0,1' --q0 0.3,0.5,0.4 --gain-M 1e300 -o z.h5");
+  EXPECT_EQ(overflow.code, 1) << overflow.err;
+  EXPECT_EQ(overflow.err.find("z.h5"), std::string::npos) << overflow.err;
+  EXPECT_NE(overflow.err.find("step"), std::string::npos) << overflow.err;
+  write("path.csv", "t,x,y\n0,2,0\n0.1,2.1,0\n0.2,2.2,0\n");
+  const auto singular =
+      run("manip-track", "--robot 'planar:n=3;length=1' --path path.csv --q0 0,0,0 -o z.h5");
+  EXPECT_EQ(singular.code, 1) << singular.err;
+  EXPECT_NE(singular.err.find("simulation step 0: the ellipsoid M is not positive definite at q = (0, 0, 0)"),
+            std::string::npos)
+      << singular.err;
+  EXPECT_FALSE(std::filesystem::exists(work("z.h5")));
+}
+
+TEST_F(ManipTrackChecks, DivergenceIsReportedAndStrictFails) {
+  // Near-singular start with a strong gain and no damping: fast joints.
+  const std::string task =
+      "--robot 'planar:n=3;length=1' --target-M '2.5,0;0,0.05' --q0 0.01,0.01,0.01 --gain-M 50 --damping "
+      "none "
+      "--steps 20";
+  const auto r = run("manip-track", task + " -o fast.h5 --summary json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("manip-track: warning: run 0: joint speed"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("\"warnings\":[\"run 0: joint speed"), std::string::npos) << r.out;
+  const auto strict = run("manip-track", task + " --strict -o strict.h5");
+  EXPECT_EQ(strict.code, 1) << strict.err;
+  EXPECT_FALSE(std::filesystem::exists(work("strict.h5")));
+}
+
+TEST_F(ManipTrackChecks, ATreeNeedsItsTipAndTheModelsLimitsHold) {
+  const std::string gripper = std::string(MANIP_SOURCE_DIR) + "/data/robots/panda_gripper.urdf";
+  const auto r =
+      refused("manip-track", "--robot " + gripper + " --hold-position --q0 0,0,0,-1.5,0,1.5,0,0.01 -o o.h5");
+  EXPECT_NE(r.err.find("--tip is required"), std::string::npos) << r.err;
+  const std::string panda = std::string(MANIP_SOURCE_DIR) + "/data/robots/panda.urdf";
+  const auto outside = refused(
+      "manip-track", "--robot " + panda + " --hold-position --q0 0,0,0,0,0,1.5,0 --task-rows 0,1,2 -o o.h5");
+  EXPECT_NE(outside.err.find("joint 'panda_joint4' at 0 is outside its limits"), std::string::npos)
+      << outside.err;
+  const auto off = run("manip-track", "--robot " + panda +
+                                          " --hold-position --q0 0,0,0,0,0,1.5,0 --task-rows 0,1,2 --steps 2 "
+                                          "--no-model-limits -o o.h5");
+  EXPECT_EQ(off.code, 0) << off.err;
+}
+
+TEST_F(ManipTrackTask, ThePandasFingersMoveTogether) {
+  const std::string gripper = std::string(MANIP_SOURCE_DIR) + "/data/robots/panda_gripper.urdf";
+  write("grip.json", R"({"format": "manip-task", "version": 1, "robot": ")" + gripper + R"(",
+    "q0": [0.1, -0.4, 0.2, -2.0, 0.1, 1.8, 0.5, 0.005], "simulation": {"dt": 0.01, "steps": 200},
+    "tasks": [{"name": "tip", "type": "position", "link": "panda_hand_tcp", "hold": true},
+              {"name": "open", "type": "posture", "joints": ["panda_finger_joint1"], "priority": 1, "gain": 5,
+               "target": [0.03]}]})");
+  const auto r = track("--task grip.json -o grip.h5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto run = read_trajectory(work("grip.h5")).runs.front();
+  ASSERT_EQ(run.q->cols(), 8) << "the mimic finger is not a coordinate";
+  const manip::Robot robot = manip::Robot::from_urdf_file(gripper);
+  manip::Data data(robot);
+  const int left = robot.body_index("panda_leftfinger"), right = robot.body_index("panda_rightfinger");
+  for (const Eigen::Index k : {Eigen::Index{0}, run.q->rows() - 1}) {
+    manip::forward_kinematics(robot, data, run.q->row(k).transpose());
+    const double gap = (data.pose[static_cast<std::size_t>(left)].translation() -
+                        data.pose[static_cast<std::size_t>(right)].translation())
+                           .norm();
+    EXPECT_NEAR(gap, 2.0 * (*run.q)(k, 7), 1e-12) << "both fingers move by the coordinate, sample " << k;
+  }
+  EXPECT_NEAR((*run.q)(run.q->rows() - 1, 7), 0.03, 1e-4);
+  EXPECT_LT(run.diagnostics.at("error.tip").maxCoeff(), 1e-6);
+}

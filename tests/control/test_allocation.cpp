@@ -3,11 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <vector>
 
 #include "counting_allocator.hpp"
 #include "manip/control/acceleration.hpp"
 #include "manip/control/position.hpp"
+#include "manip/control/stack.hpp"
+#include "manip/control/tasks.hpp"
 #include "manip/control/velocity.hpp"
 #include "test_support.hpp"
 
@@ -97,6 +100,46 @@ TEST(Allocation, PandaControlStepAllocatesNothing) {
   q << 0.1, -0.4, 0.2, -2.0, 0.1, 1.8, 0.5;
   qd << -0.2, 0.3, -0.1, -1.6, 0.3, 1.4, 0.2;
   EXPECT_EQ(count_step_allocations(robot, "panda_hand_tcp", {0, 1, 2, 3, 4, 5}, {0, 1, 2}, q, qd), 0);
+}
+
+// The two-task Panda stack of the benchmark (tip position, then the full 6x6 ellipsoid in its nullspace), and
+// a three-level one with an orientation and a posture, under both laws.
+TEST(Allocation, StackStepAllocatesNothing) {
+  if (!manip::testing::kCountsAllocations) GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's";
+  const Robot robot = Robot::from_urdf_file(test::control_robot_path("panda.urdf"));
+  const int tip = robot.body_index("panda_hand_tcp");
+  Eigen::VectorXd q(7);
+  q << 0.1, -0.4, 0.2, -2.0, 0.1, 1.8, 0.5;
+  for (const auto law : {NullspaceLaw::Projected, NullspaceLaw::TaskPriority}) {
+    StackSettings settings;
+    settings.law = law;
+    settings.limits.velocity = Eigen::VectorXd::Constant(7, 2.0);
+    Stack stack(robot, settings);
+    stack.add(std::make_unique<PositionTask>("x", robot, tip, std::vector<int>{0, 1, 2}, Gain::scalar(1.0)),
+              0);
+    stack.add(std::make_unique<OrientationTask>("R", robot, tip, Gain::scalar(1.0)), 1,
+              std::vector<int>{0, 1, 2, 3, 4});
+    ManipulabilitySpec spec;
+    spec.tips = {"panda_hand_tcp"};
+    stack.add(
+        std::make_unique<ManipulabilityTask>("M", robot, spec, Formulation::Geometric, Gain::scalar(1.0)), 2);
+    stack.add(std::make_unique<PostureTask>("q", 7, std::vector<int>{0, 3}, Gain::scalar(1.0), 0.1), 3);
+    std::vector<TaskTarget> targets(4);
+    targets[0].value = Eigen::Vector3d(0.4, 0.1, 0.5);
+    targets[1].value = Eigen::Vector4d(0.0, 1.0, 0.0, 0.0);
+    targets[2].M = SymMatrix::Identity(6, 6);
+    targets[3].value = Eigen::Vector2d(0.0, -1.5);
+    Eigen::VectorXd qdot = Eigen::VectorXd::Zero(7);
+    stack.solve(q, qdot, targets, qdot);  // warm-up: the levels are built on the first solve
+    const long count = manip::testing::count_allocations([&] {
+      for (int step = 0; step < 3; ++step) {
+        stack.solve(q, qdot, targets, qdot);
+        q += 0.01 * qdot;
+      }
+    });
+    EXPECT_EQ(count, 0);
+    EXPECT_TRUE(qdot.allFinite());
+  }
 }
 
 TEST(Allocation, CounterSeesAllocations) {

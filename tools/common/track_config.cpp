@@ -5,12 +5,14 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -27,6 +29,7 @@ namespace manip::tool {
 namespace {
 
 constexpr const char* kPlanarPrefix = "planar:";
+constexpr double kMaxResultBytes = 4e9;
 
 const std::pair<const char*, ControllerKind> kControllers[] = {
     {"geometric", ControllerKind::Geometric},  {"euclidean", ControllerKind::Euclidean},
@@ -371,6 +374,10 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
       ->type_name("LIST");
   app.add_option("--posture-gain", o.posture_gain, "Posture gains, 1/s: one value or n (default: 1)")
       ->type_name("LIST");
+  app.add_flag(
+      "--no-model-limits", o.no_model_limits,
+      "Ignore the model's URDF joint limits (position, velocity), honoured by default where --q-min/--q-max "
+      "or --qdot-max are not given");
   app.add_option("--threads", o.threads, "Threads for a batch; 0: all cores (default: 0)")
       ->check(CLI::NonNegativeNumber);
 }
@@ -409,6 +416,9 @@ void apply_config(CLI::App& app, const std::string& path, const std::set<std::st
 
 TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   TrackProblem p;
+  const double gain_M = o.gain_M.value_or(1.0);
+  if (o.gain_M && !o.gain_M_diag.empty())
+    throw InvalidInput("--gain-M and --gain-M-diag: give one of them (--gain-M-diag is the whole K_M)");
   if (o.robot.empty()) throw InvalidInput("--robot is required (or the task file's key 'robot')");
   const bool planar = o.robot.rfind(kPlanarPrefix, 0) == 0;
   if (planar) {
@@ -422,7 +432,12 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   const int n = robot.num_joints();
   for (int j = 0; j < n; ++j) p.joint_names.push_back(robot.body(robot.joint_body(j)).joint_name);
 
-  const std::string tip = o.tip.empty() ? robot.body(robot.num_bodies() - 1).name : o.tip;
+  if (o.tip.empty() && robot.leaves().size() > 1) {
+    std::string leaves;
+    for (const int b : robot.leaves()) leaves += (leaves.empty() ? "" : ", ") + robot.body(b).name;
+    throw InvalidInput("--tip is required: " + o.robot + " has several leaves (" + leaves + ")");
+  }
+  const std::string tip = o.tip.empty() ? robot.body(robot.leaves().front()).name : o.tip;
   robot.body_index(tip);
   p.spec.type = pick<ManipulabilityType>(o.manipulability, "--manipulability",
                                          {{"velocity", ManipulabilityType::Velocity},
@@ -474,10 +489,10 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     nlohmann::ordered_json settings = nlohmann::ordered_json::object();
   };
   std::vector<Source> sources;
-  const auto take_times = [](Source& s, const Eigen::VectorXd& t) {
+  const auto take_times = [](Source& s, const Eigen::VectorXd& t, const std::string& where) {
     s.t0 = t(0);
     s.steps = static_cast<int>(t.size()) - 1;
-    if (t.size() >= 2) s.dt = t(1) - t(0);
+    if (t.size() >= 2) s.dt = formats::uniform_time_step(t, where);
   };
   if (!o.path.empty() && !o.reference.empty()) throw InvalidInput("--path and --reference: give one of them");
   for (const auto& file : o.path) {
@@ -498,7 +513,7 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
       s.reference.x.push_back(table.rows[k].tail(columns));
     }
     s.reference.x_dot = finite_differences(s.reference.x, t);
-    take_times(s, t);
+    take_times(s, t, file + ": column 't'");
     s.settings["path"] = file;
     sources.push_back(std::move(s));
   }
@@ -536,13 +551,13 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
         for (std::size_t k = 0; k < run.M_cov->size(); ++k) {
           try {
             s.reference.gain_M.push_back(
-                control::Gain::precision((*run.M_cov)[k], o.gain_M, o.gain_M_precision == "diagonal"));
+                control::Gain::precision((*run.M_cov)[k], gain_M, o.gain_M_precision == "diagonal"));
           } catch (const InvalidInput& e) {
             throw InvalidInput(where + "/M_cov[" + std::to_string(k) + "]: " + e.what());
           }
         }
       }
-      take_times(s, run.t);
+      take_times(s, run.t, where + "/t");
       s.settings["reference"] = o.reference;
       s.settings["reference-run"] = index;
       sources.push_back(std::move(s));
@@ -604,9 +619,9 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
                        ": a gradient baseline takes a scalar --gain-M (alpha)");
   p.gain_M =
       o.gain_M_diag.empty()
-          ? control::Gain::scalar(o.gain_M)
+          ? control::Gain::scalar(gain_M)
           : control::Gain::diagonal(parse_sized(o.gain_M_diag, "--gain-M-diag", dims.mandel(), "entries"));
-  p.alpha = o.gain_M;
+  p.alpha = gain_M;
   p.gain_x = control::Gain::scalar(o.gain_x);
   p.gain_Md = control::Gain::scalar(o.gain_Md);
   p.gain_xd = control::Gain::scalar(o.gain_xd);
@@ -645,9 +660,31 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   if (!o.q_min.empty()) limits.lower = parse_sized(o.q_min, "--q-min", n, "entries");
   if (!o.q_max.empty()) limits.upper = parse_sized(o.q_max, "--q-max", n, "entries");
   if (!o.qdot_max.empty()) limits.velocity = parse_sized(o.qdot_max, "--qdot-max", n, "entries");
+  if (!o.no_model_limits) {  // the model's limits for the kinds not given
+    const auto bounded = [](const Eigen::VectorXd& v) {
+      return (v.array().abs() < std::numeric_limits<double>::infinity()).any();
+    };
+    if (limits.lower.size() == 0 && limits.upper.size() == 0 &&
+        (bounded(robot.q_min()) || bounded(robot.q_max()))) {
+      limits.lower = robot.q_min();
+      limits.upper = robot.q_max();
+    }
+    if (limits.velocity.size() == 0 && bounded(robot.qdot_max())) limits.velocity = robot.qdot_max();
+  }
   control::validate(limits, n);
-  if (!(o.dt >= 0.0) || !std::isfinite(o.dt)) throw InvalidInput("--dt: expected a period > 0 s");
-  if (o.steps < -1) throw InvalidInput("--steps: expected N >= 0");
+  if (limits.lower.size() > 0)
+    for (std::size_t k = 0; k < q0s.size(); ++k)
+      for (int j = 0; j < n; ++j)
+        if (q0s[k](j) < limits.lower(j) || q0s[k](j) > limits.upper(j))
+          throw InvalidInput("initial configuration #" + std::to_string(k + 1) + ": joint '" +
+                             p.joint_names[static_cast<std::size_t>(j)] + "' at " + number_text(q0s[k](j)) +
+                             " is outside its limits [" + number_text(limits.lower(j)) + ", " +
+                             number_text(limits.upper(j)) + "]" +
+                             (o.no_model_limits ? "" : " (--no-model-limits ignores the model's)"));
+  if (o.dt && (!(*o.dt > 0.0) || !std::isfinite(*o.dt)))
+    throw InvalidInput("--dt: expected a period > 0 s, got " + number_text(*o.dt));
+  if (o.steps && *o.steps < 0)
+    throw InvalidInput("--steps: expected N >= 0, got " + std::to_string(*o.steps));
 
   // Resolved settings shared by every case (a valid task file once q0 and the target are added).
   nlohmann::ordered_json base = {{"robot", o.robot},
@@ -657,7 +694,7 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
                                  {"controller", controller},
                                  {"priority", o.priority},
                                  {"order", o.order},
-                                 {"gain-M", o.gain_M},
+                                 {"gain-M", gain_M},
                                  {"gain-x", o.gain_x}};
   if (p.acceleration) {
     base["gain-Md"] = o.gain_Md;
@@ -683,6 +720,7 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   base["damping-lambda"] = o.damping_lambda;
   base["damping-threshold"] = o.damping_threshold;
   if (o.hold_position) base["hold-position"] = true;
+  if (o.no_model_limits) base["no-model-limits"] = true;
 
   // Cases: every q0 with every source (q0 outer), or pairwise.
   if (o.pair && q0s.size() != sources.size())
@@ -693,8 +731,8 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     c.q0 = q0;
     c.reference = s.reference;
     c.t0 = s.t0;
-    c.simulation.dt = o.dt > 0.0 ? o.dt : s.dt;
-    c.simulation.steps = o.steps >= 0 ? o.steps : s.steps;
+    c.simulation.dt = o.dt.value_or(s.dt);
+    c.simulation.steps = o.steps.value_or(s.steps);
     c.simulation.limits = limits;
     c.simulation.hold_initial_position = o.hold_position;
     c.settings = base;
@@ -710,6 +748,15 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     for (const auto& q0 : q0s)
       for (const auto& s : sources) add_case(q0, s);
   }
+  // The results are held in memory until written: refuse a batch that cannot fit (issue 18.8).
+  double bytes = 0.0;
+  for (const TrackCase& c : p.cases)
+    bytes += 8.0 * (c.simulation.steps + 1.0) * (2.0 * n + dims.task_rows + dims.dim * dims.dim + 6.0);
+  if (bytes > kMaxResultBytes)
+    throw InvalidInput("the batch's results would take " + number_text(std::round(bytes / 1e8) / 10.0) +
+                       " GB (" + std::to_string(p.cases.size()) + " runs of up to " +
+                       std::to_string(p.cases.front().simulation.steps + 1) +
+                       " samples), more than 4 GB: lower --steps or split the batch");
   return p;
 }
 
@@ -780,8 +827,9 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
   throw InvalidInput("unknown controller");
 }
 
-std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads) {
+std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const ToolContext* ctx) {
   const std::size_t count = p.cases.size();
+  std::atomic<std::size_t> done{0};
   std::vector<TrackResult> results(count);
   std::vector<std::exception_ptr> errors(count);
   const int parallelism = threads > 0 ? threads : tbb::info::default_concurrency();
@@ -803,6 +851,7 @@ std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads) {
           } catch (...) {
             errors[i] = std::current_exception();
           }
+          if (ctx != nullptr) ctx->progress("runs", ++done, count);
         }
       });
   for (std::size_t i = 0; i < count; ++i) {
@@ -864,6 +913,38 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
     out.runs.push_back(std::move(run));
   }
   return out;
+}
+
+void add_divergence_options(CLI::App& app, TrackOptions& o) {
+  app.add_option("--max-joint-speed", o.max_joint_speed,
+                 "Warn about a run whose joint speed |qdot| passes this bound, rad/s (default: 100)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-step-change", o.max_step_change,
+                 "Warn about a run whose joints move more than this in one step, rad or m (default: 0.5)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--strict", o.strict, "Fail (exit 1, no output) instead of warning when a bound is passed");
+}
+
+std::vector<std::string> divergence_warnings(const TrackOptions& o,
+                                             const std::vector<const Eigen::VectorXd*>& joint_speed,
+                                             const std::vector<const Eigen::VectorXd*>& step_change,
+                                             const std::vector<const Eigen::VectorXd*>& times) {
+  std::vector<std::string> lines;
+  const auto check = [&](std::size_t run, const Eigen::VectorXd& v, double bound, const char* what,
+                         const char* unit) {
+    Eigen::Index at = 0;
+    if (v.size() == 0 || !(v.maxCoeff(&at) > bound)) return;
+    const std::string line = "run " + std::to_string(run) + ": " + what + " " + number_text(v(at)) + " " +
+                             unit + " at t = " + number_text((*times[run])(at)) + " s (bound " +
+                             number_text(bound) + " " + unit + ")";
+    if (o.strict) throw ComputationError(line + "; --strict");
+    lines.push_back(line);
+  };
+  for (std::size_t i = 0; i < joint_speed.size(); ++i) {
+    check(i, *joint_speed[i], o.max_joint_speed, "joint speed", "rad/s");
+    check(i, *step_change[i], o.max_step_change, "step change", "rad");
+  }
+  return lines;
 }
 
 nlohmann::json run_summary(const control::Trajectory& r) {

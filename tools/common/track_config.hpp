@@ -33,19 +33,23 @@ struct TrackOptions {
   std::vector<int> reference_run;
   std::vector<std::string> path;
   std::string target_M, target_q, direction;
-  bool hold_position = false, pair = false;
+  bool hold_position = false, pair = false, no_model_limits = false;
   std::string controller, priority = "main", order = "velocity";
-  double gain_M = 1.0, gain_x = 1.0, gain_Md = 2.0, gain_xd = 2.0;
+  std::optional<double> gain_M;  ///< 1 when not given
+  double gain_x = 1.0, gain_Md = 2.0, gain_xd = 2.0;
   std::string nullspace_law = "projected";
   double nullspace_damping = 2.0;
   std::string gain_M_diag, gain_M_precision;
-  double dt = 0.0;  ///< 0: the reference's time step
-  int steps = -1;   ///< -1: the reference's length - 1
+  std::optional<double> dt;  ///< not given: the reference's time step
+  std::optional<int> steps;  ///< not given: the reference's length - 1
   std::string damping = "adaptive";
   double damping_lambda = 0.05, damping_threshold = 0.05;
   std::string q_min, q_max, qdot_max, posture, posture_gain;
   std::string actuator_limits;  ///< weights of the ellipsoid (Eq:WeightedFK); empty = unweighted
   int threads = 0;
+  double max_joint_speed = 100.0;  ///< rad/s (or m/s): a run above it is reported (issue 18.6)
+  double max_step_change = 0.5;    ///< rad (or m) in one step: likewise
+  bool strict = false;             ///< fail (exit 1, no output) instead of warning
 };
 
 /// Registers the options of TrackOptions (and --config) on app, with units and defaults in the help.
@@ -122,14 +126,24 @@ struct TrackResult {
 
 /// Simulates every case on `threads` threads (0: all cores); results in case order, trajectories
 /// independent of the thread count. The first failing case (in case order) is rethrown, its message
-/// prefixed "run <i>: ".
-std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads);
+/// prefixed "run <i>: ". With a context, shows the runs done as progress (on a terminal only).
+std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads, const ToolContext* ctx = nullptr);
 
 /// The trajectory file of the results: one run per case (t, q, x, M, diagnostics distance,
 /// position_error, joint_speed, step_change, limited, step_time), file metadata from the problem, each
 /// run's command the resolved command line reproducing it alone (output `output`).
 formats::Trajectory to_trajectory(const TrackProblem& problem, const std::vector<TrackResult>& results,
                                   const std::string& command, const std::string& output);
+
+/// Registers --max-joint-speed, --max-step-change and --strict (the divergence bounds) on app.
+void add_divergence_options(CLI::App& app, TrackOptions& options);
+
+/// One line per run whose joint speed or single-step change passed the options' bounds, e.g. "run 3:
+/// joint speed 1497 rad/s at t = 0.12 s (bound 100 rad/s)"; with --strict the first is a ComputationError.
+std::vector<std::string> divergence_warnings(const TrackOptions& options,
+                                             const std::vector<const Eigen::VectorXd*>& joint_speed,
+                                             const std::vector<const Eigen::VectorXd*>& step_change,
+                                             const std::vector<const Eigen::VectorXd*>& times);
 
 /// Per run: initial and final affine-invariant distance (null without an ellipsoid target), final
 /// position error (null without a position target), maximal joint speed, largest single-step change of q.

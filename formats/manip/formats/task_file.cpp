@@ -178,12 +178,7 @@ void read_reference(Reader& r, const json& j, const std::string& at, TaskSpec& t
   // The time grid: uniform, and the scenario's (nothing silently re-timed).
   const Eigen::VectorXd& t = run.t;
   if (t.size() >= 2) {
-    const double step = t(1) - t(0);
-    for (Eigen::Index k = 1; k + 1 < t.size(); ++k)
-      if (std::abs((t(k + 1) - t(k)) - step) > 1e-9 * std::max(1.0, std::abs(t(k))))
-        throw FileError(file.string() + ": " + label + "/t: uneven time steps (t[" + std::to_string(k + 1) +
-                        "] - t[" + std::to_string(k) + "] = " + number_text(t(k + 1) - t(k)) +
-                        " s, t[1] - t[0] = " + number_text(step) + " s); resample it on a uniform grid");
+    const double step = uniform_time_step(t, file.string() + ": " + label + "/t");
     if (!grid_from_file) {
       dt = step;
       steps = static_cast<int>(t.size()) - 1;

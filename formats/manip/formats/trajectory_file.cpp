@@ -393,6 +393,19 @@ class Reader {
 
 }  // namespace
 
+double uniform_time_step(const Eigen::VectorXd& t, const std::string& where) {
+  if (t.size() < 2) return 0.0;
+  const double step = t(1) - t(0);
+  for (Eigen::Index k = 1; k + 1 < t.size(); ++k) {
+    const double d = t(k + 1) - t(k);
+    if (std::abs(d - step) > 1e-9 * std::max(std::abs(step), std::abs(t(k + 1))))
+      throw FileError(where + ": uneven time steps (t[" + std::to_string(k + 1) + "] - t[" +
+                      std::to_string(k) + "] = " + number_text(d) + " s, t[1] - t[0] = " + number_text(step) +
+                      " s); resample it on a uniform grid");
+  }
+  return step;
+}
+
 void validate(const Trajectory& trajectory, const std::string& source) {
   if (auto p = trajectory_problem(trajectory)) throw InvalidInput(source + ": " + *p);
 }

@@ -59,6 +59,12 @@ struct Trajectory {
   std::vector<Run> runs;  ///< at least one
 };
 
+/// The time step of a uniform time grid t (0 for a single sample); throws FileError "<where>: uneven time
+/// steps ..." naming the first step that differs from t[1] - t[0] by more than 1e-9 relative. The tools
+/// follow a reference sample by sample at a fixed control period, so an uneven grid is refused, never
+/// re-timed (issue 18.3).
+double uniform_time_step(const Eigen::VectorXd& t, const std::string& where);
+
 /// Throws InvalidInput naming `source`, the dataset and the index of the first violation of the format's
 /// rules (README): shapes, finite values, SPD M, symmetric PSD covariances, increasing time.
 void validate(const Trajectory& trajectory, const std::string& source);

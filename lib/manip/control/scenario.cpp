@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -10,6 +12,14 @@
 
 namespace manip::control {
 namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+std::string number(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", x);
+  return buffer;
+}
 
 std::string where(std::size_t i, const TaskSpec& t) {
   return "tasks[" + std::to_string(i) + "] '" + t.name + "'";
@@ -100,7 +110,19 @@ std::unique_ptr<Task> make_task(const Scenario& s, const TaskSpec& t, const std:
 
 }  // namespace
 
-JointLimits Scenario::effective_limits() const { return limits; }
+JointLimits Scenario::effective_limits() const {
+  JointLimits out = limits;
+  if (!model_limits) return out;
+  const bool bounded =
+      (robot->q_min().array() > -kInfinity).any() || (robot->q_max().array() < kInfinity).any();
+  if (out.lower.size() == 0 && bounded) {
+    out.lower = robot->q_min();
+    out.upper = robot->q_max();
+  }
+  if (out.velocity.size() == 0 && (robot->qdot_max().array() < kInfinity).any())
+    out.velocity = robot->qdot_max();
+  return out;
+}
 
 void Scenario::validate() const {
   if (!robot) throw InvalidInput("robot: missing");
@@ -134,8 +156,8 @@ void Scenario::validate() const {
     for (int j = 0; j < n; ++j)
       if (q0[k](j) < bounds.lower(j) || q0[k](j) > bounds.upper(j))
         throw InvalidInput(at + ": joint '" + robot->body(robot->joint_body(j)).joint_name + "' at " +
-                           std::to_string(q0[k](j)) + " is outside its limits [" +
-                           std::to_string(bounds.lower(j)) + ", " + std::to_string(bounds.upper(j)) + "]");
+                           number(q0[k](j)) + " is outside its limits [" + number(bounds.lower(j)) + ", " +
+                           number(bounds.upper(j)) + "]");
   }
   // Each task's construction and every reference sample against the task measured at the first q0.
   StackState state(*robot);

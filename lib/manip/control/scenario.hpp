@@ -71,7 +71,8 @@ struct Scenario {
   /// Throws InvalidInput naming the field ("tasks[2] 'grip': rows: ...") of the first violation: names,
   /// links, rows, grasp sizes, gains, reference sizes, q0 sizes and limits, dt > 0, steps >= 0.
   void validate() const;
-  /// The limits the stack honours: the model's (if model_limits) with `limits` over them.
+  /// The limits the stack honours: `limits`, and the model's (if model_limits) for the kinds it leaves
+  /// empty; unbounded entries are infinite.
   JointLimits effective_limits() const;
   /// A Stack of the tasks (validated first).
   std::unique_ptr<Stack> build_stack() const;

@@ -1,6 +1,7 @@
 #include "manip/control/simulation.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "manip/error.hpp"
@@ -34,6 +35,17 @@ void check_channel(const std::vector<SymMatrix>& channel, int dim, const char* n
     else
       spd::require_symmetric(channel[i], what.c_str());
   }
+}
+
+// "(a, b, c)" for messages.
+std::string vector_text(const Eigen::VectorXd& v) {
+  std::string text = "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.6g", v(i));
+    text += (i > 0 ? ", " : "") + std::string(buffer);
+  }
+  return text + ")";
 }
 
 }  // namespace
@@ -98,10 +110,17 @@ Trajectory simulate(StateProvider& provider, Controller& controller, const Refer
       out.q.col(t) = q;
       out.qdot.col(t) = qdot;
       out.x.col(t) = state.x;
+      if (!spd::is_spd(state.M))
+        throw ComputationError(
+            "the ellipsoid M is not positive definite at q = " + vector_text(q) +
+            ": a singular configuration, or fewer joints move the tip than the ellipsoid has "
+            "rows");
       out.M.push_back(state.M);
       if (out.distance.size() > 0) out.distance(t) = spd::distance(state.M, target.M);
       if (out.position_error.size() > 0) out.position_error(t) = (target.x - state.x).norm();
       out.joint_speed(t) = qdot.norm();
+      if (!std::isfinite(out.joint_speed(t)))
+        throw ComputationError("the joint speed |qdot| overflowed (a gain too high for double precision?)");
       out.step_change(t) = t == 0 ? 0.0 : (out.q.col(t) - out.q.col(t - 1)).cwiseAbs().maxCoeff();
       if (t == steps) break;
 
