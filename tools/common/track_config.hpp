@@ -127,7 +127,8 @@ struct TrackResult {
 /// Simulates every case on `threads` threads (0: all cores); results in case order, trajectories
 /// independent of the thread count. The first failing case (in case order) is rethrown, its message
 /// prefixed "run <i>: ". With a context, shows the runs done as progress (on a terminal only).
-std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads, const ToolContext* ctx = nullptr);
+std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads,
+                                      const ToolContext* ctx = nullptr);
 
 /// The trajectory file of the results: one run per case (t, q, x, M, diagnostics distance,
 /// position_error, joint_speed, step_change, limited, step_time), file metadata from the problem, each
