@@ -210,9 +210,11 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
       {"seed", s.options.seed},
       {"regularization", s.options.regularization},
       {"tolerance", s.options.tolerance},
-      {"em", s.options.overrelaxation ? "overrelaxed" : "plain"},
+      {"em", s.options.overrelaxation ? "paper+overrelaxed" : "paper"},
+      {"mean_iterations", s.options.mean_max_iterations},
       {"max_iterations", s.options.max_iterations},
       {"iterations", fit.iterations},
+      {"paper_iterations", fit.paper_iterations},
       {"converged", fit.converged},
       {"warnings", warnings},
       {"metadata", demo_metadata(demos.front())},
@@ -226,6 +228,7 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
                   {"K", fit.model.components()},
                   {"log_likelihood", ll},
                   {"iterations", fit.iterations},
+                  {"paper_iterations", fit.paper_iterations},
                   {"converged", fit.converged},
                   {"bic", bic},
                   {"bic_per_K", bic_per_k},
@@ -292,11 +295,16 @@ int main(int argc, char** argv) {
                  "number of points, if larger)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--mean-iterations", s.options.mean_max_iterations,
+                 "Gauss-Newton steps of each component's mean per M-step (the paper's EM: exactly this many; "
+                 "the authors' example: 10)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   bool plain_em = false;
   app.add_flag(
       "--plain-em", plain_em,
-      "Run the paper's plain EM instead of the default adaptive overrelaxed EM (each iteration gains "
-      "at least as much; on time-driven data about 3 times fewer iterations)");
+      "Run only the paper's EM as printed (Eq:SPD_GMM), without the default's second phase (from the "
+      "paper's EM's result, overrelaxed EM that never lowers the log-likelihood)");
   app.add_option("--seed", s.options.seed, "Seed of the k-means++ initialisation")->capture_default_str();
   app.add_option("--baseline", s.baseline,
                  "Fit channel M with the Euclidean Cholesky-factor baseline instead of the SPD GMM (marked "

@@ -106,11 +106,14 @@ TEST_F(FitRegress, DemonstrationsToModelsToReference) {
     EXPECT_TRUE(model["bic"].is_number());
     EXPECT_EQ(model["bic_per_K"].size(), 1u);
     // EM either met the tolerance or ran into the iteration cap, which is then a warning.
+    // Each phase (the paper's EM, then the overrelaxed one) runs at most --max-iterations.
+    const int second = model["iterations"].get<int>() - model["paper_iterations"].get<int>();
+    EXPECT_LE(model["paper_iterations"].get<int>(), 200);
     if (model["converged"].get<bool>()) {
-      EXPECT_LT(model["iterations"].get<int>(), 200);
+      EXPECT_LT(second, 200);
       EXPECT_EQ(model["warnings"], json::array());
     } else {
-      EXPECT_EQ(model["iterations"], 200);
+      EXPECT_EQ(second, 200);
       EXPECT_EQ(model["warnings"],
                 json({"EM stopped at --max-iterations 200 before the log-likelihood changed by less than "
                       "--tolerance 1e-08 of its value (or of the number of points)"}));
@@ -125,7 +128,8 @@ TEST_F(FitRegress, DemonstrationsToModelsToReference) {
   EXPECT_EQ(m.input, std::vector<std::string>{"t"});
   EXPECT_EQ(m.output, std::vector<std::string>{"M"});
   EXPECT_EQ(m.training["method"], "gmm");
-  EXPECT_EQ(m.training["em"], "overrelaxed");
+  EXPECT_EQ(m.training["em"], "paper+overrelaxed");
+  EXPECT_EQ(m.training["mean_iterations"], 10);
   EXPECT_EQ(m.training["components"], 6);
   EXPECT_EQ(m.training["input_range"]["t"], json({{"min", {0.0}}, {"max", {kDuration}}}));
   EXPECT_NE(m.training["command"].get<std::string>().find("manip-fit demos.h5 -o model.json"),
@@ -217,12 +221,27 @@ TEST_F(FitRegress, BicChoosesKFromARange) {
   EXPECT_EQ(formats::read_model(work("model.json")).priors.size(), static_cast<std::size_t>(best));
 }
 
-TEST_F(FitRegress, PlainEmIsAnOptionAndIsRecorded) {
-  const json over = succeed("manip-fit", "demos.h5 -o over.json --channel M");
-  const json plain = succeed("manip-fit", "demos.h5 -o plain.json --channel M --plain-em");
-  EXPECT_GT(plain["models"][0]["iterations"].get<int>(), over["models"][0]["iterations"].get<int>());
-  EXPECT_EQ(formats::read_model(work("plain.json")).training["em"], "plain");
-  EXPECT_EQ(formats::read_model(work("over.json")).training["em"], "overrelaxed");
+// --plain-em is the paper's EM alone: the default's first phase, which the default continues from, so
+// the default ends no lower; --tolerance 0 runs every iteration and is never "converged".
+TEST_F(FitRegress, PlainEmIsThePapersEmAndIsRecorded) {
+  const json over = succeed("manip-fit", "demos.h5 -o over.json --channel M --regularization 1e-4");
+  const json plain =
+      succeed("manip-fit", "demos.h5 -o plain.json --channel M --regularization 1e-4 --plain-em");
+  const json& o = over["models"][0];
+  const json& p = plain["models"][0];
+  EXPECT_EQ(p["paper_iterations"], p["iterations"]);
+  EXPECT_EQ(o["paper_iterations"], p["iterations"]);  // the same first phase, converged or at the cap
+  EXPECT_GT(o["iterations"].get<int>(), o["paper_iterations"].get<int>());
+  EXPECT_GE(o["log_likelihood"].get<double>(), p["log_likelihood"].get<double>());
+  EXPECT_EQ(formats::read_model(work("plain.json")).training["em"], "paper");
+  EXPECT_EQ(formats::read_model(work("over.json")).training["em"], "paper+overrelaxed");
+  const json fixed =
+      succeed("manip-fit",
+              "demos.h5 -o fixed.json --channel M --plain-em --tolerance 0 --max-iterations 30 "
+              "--mean-iterations 3");
+  EXPECT_EQ(fixed["models"][0]["iterations"], 30);
+  EXPECT_EQ(fixed["models"][0]["converged"], false);
+  EXPECT_EQ(formats::read_model(work("fixed.json")).training["mean_iterations"], 3);
 }
 
 TEST_F(FitRegress, CholeskyBaselineIsMarkedAndRegressesToSpd) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <optional>
 #include <random>
@@ -54,9 +55,10 @@ std::vector<int> by_time(const Gmm& g) {
   return order;
 }
 
-void expect_non_decreasing(const std::vector<double>& ll) {
-  ASSERT_GE(ll.size(), 2u);
-  for (std::size_t i = 1; i < ll.size(); ++i) {
+// From iteration `from` on (the end of the paper's EM phase), the log-likelihood never decreases.
+void expect_non_decreasing(const std::vector<double>& ll, std::size_t from = 0) {
+  ASSERT_GE(ll.size(), from + 1);
+  for (std::size_t i = from + 1; i < ll.size(); ++i) {
     EXPECT_GE(ll[i], ll[i - 1] - 1e-10 * std::abs(ll[i - 1])) << "EM step " << i;
   }
 }
@@ -122,7 +124,9 @@ TEST(FitGmm, RecoversKnownSpdMixture) {
   }
 }
 
-TEST(FitGmm, LogLikelihoodNeverDecreases) {
+// The default EM's second phase (generalised, overrelaxed EM from the paper's EM's result) never lowers
+// the log-likelihood; the paper's EM alone can (PaperEm.DefaultEmNeverEndsBelowThePapersEm).
+TEST(FitGmm, LogLikelihoodNeverDecreasesAfterThePapersEm) {
   std::mt19937 rng(5);
   const MatrixXd spd_points = testing::sample_mixture(known_mixture(), 150, rng);
   const ProductManifold spd_m({Factor::euclidean(1), Factor::spd(2)});
@@ -135,43 +139,23 @@ TEST(FitGmm, LogLikelihoodNeverDecreases) {
   const ProductManifold euclid_m({Factor::euclidean(1), Factor::euclidean(2)});
   GmmFitOptions options;
   options.tolerance = 1e-12;
+  options.max_iterations = 2000;  // the paper's EM phase alone needs more than 200 on some of these
   for (int k : {2, 4, 6}) {
     options.components = k;
-    for (auto [init, overrelaxation] : {std::pair{GmmInit::TimeBins, true},
-                                        {GmmInit::TimeBins, false},
-                                        {GmmInit::KMeansPlusPlus, true},
-                                        {GmmInit::KMeansPlusPlus, false}}) {
+    for (GmmInit init : {GmmInit::TimeBins, GmmInit::KMeansPlusPlus}) {
       options.init = init;
-      options.overrelaxation = overrelaxation;
       for (const auto& [m, x] : {std::pair{&spd_m, &spd_points},
                                  {&demo_m, &demos},
                                  {&demo_m, &near_singular},
                                  {&euclid_m, &euclid}}) {
         const GmmFitResult fit = fit_gmm(*m, *x, options);
         ASSERT_EQ(fit.log_likelihood.size(), static_cast<std::size_t>(fit.iterations) + 1);
-        expect_non_decreasing(fit.log_likelihood);
+        ASSERT_LT(fit.paper_iterations, fit.iterations) << "K " << k;
+        expect_non_decreasing(fit.log_likelihood, static_cast<std::size_t>(fit.paper_iterations));
         EXPECT_NEAR(log_likelihood(fit.model, *x), fit.log_likelihood.back(),
                     1e-9 * std::abs(fit.log_likelihood.back()));
       }
     }
-  }
-}
-
-// Overrelaxed EM (the default) against the paper's plain EM on the benchmark's kind of data (4 x 100
-// time-driven 2x2 ellipsoids, K = 5), where plain EM creeps along a plateau for 57 to 230 iterations.
-TEST(FitGmm, OverrelaxationTakesFewerIterationsToNoLowerLikelihood) {
-  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
-  for (unsigned seed : {1u, 2u, 3u, 4u}) {
-    std::mt19937 rng(seed);
-    const MatrixXd x = testing::ellipsoid_demos(4, 100, 2, rng);
-    GmmFitOptions options;
-    options.tolerance = 1e-6;
-    const GmmFitResult over = fit_gmm(m, x, options);
-    options.overrelaxation = false;
-    const GmmFitResult plain = fit_gmm(m, x, options);
-    ASSERT_TRUE(over.converged && plain.converged) << "seed " << seed;
-    EXPECT_LT(2 * over.iterations, plain.iterations) << "seed " << seed;
-    EXPECT_GE(over.log_likelihood.back(), plain.log_likelihood.back()) << "seed " << seed;
   }
 }
 
@@ -221,9 +205,12 @@ TEST(FitGmm, StopsAtTheDocumentedLogLikelihoodChange) {
     const GmmFitResult fit = fit_gmm(ProductManifold({Factor::euclidean(1), Factor::spd(2)}), x, options);
     ASSERT_TRUE(fit.converged);
     const std::vector<double>& ll = fit.log_likelihood;
-    int first = 0;
-    while (std::abs(ll[first + 1] - ll[first]) > 1e-6 * std::max(std::abs(ll[first]), 400.0)) ++first;
-    EXPECT_EQ(fit.iterations, first + 1) << "scale " << scale;
+    const auto first_within = [&](int from) {  // the first iteration from `from` on within tolerance
+      while (std::abs(ll[from + 1] - ll[from]) > 1e-6 * std::max(std::abs(ll[from]), 400.0)) ++from;
+      return from + 1;
+    };
+    EXPECT_EQ(fit.paper_iterations, first_within(0)) << "scale " << scale;  // the paper's EM, then
+    EXPECT_EQ(fit.iterations, first_within(fit.paper_iterations)) << "scale " << scale;  // the second phase
   }
 }
 
@@ -237,7 +224,8 @@ MatrixXd stretched_demos(int d, double stretch, double scale) {
 
 // Ellipsoids of condition 1e6 to 2e8 at scales 1e-6 to 1e6: the covariance in the Mandel coordinates at an
 // ill-conditioned mean is positive definite but not in double precision (the fit threw), and choices made
-// on the scatter's Q lowered LL. The fit must give a valid model with a non-decreasing LL.
+// on the scatter's Q lowered LL. The fit must give a valid model with a LL non-decreasing after the
+// paper's EM.
 TEST(FitGmm, FitsHighlyAnisotropicEllipsoidsAtAnyScale) {
   for (int d : {2, 3}) {
     const ProductManifold m({Factor::euclidean(1), Factor::spd(d)});
@@ -249,7 +237,7 @@ TEST(FitGmm, FitsHighlyAnisotropicEllipsoidsAtAnyScale) {
         std::optional<GmmFitResult> fit;
         ASSERT_NO_THROW(fit.emplace(fit_gmm(m, x)));
         EXPECT_NO_THROW(validate(fit->model));
-        expect_non_decreasing(fit->log_likelihood);
+        expect_non_decreasing(fit->log_likelihood, static_cast<std::size_t>(fit->paper_iterations));
         ASSERT_TRUE(std::isfinite(fit->log_likelihood.back()));
         EXPECT_NEAR(log_likelihood(fit->model, x), fit->log_likelihood.back(),
                     1e-9 * std::abs(fit->log_likelihood.back()));

@@ -262,7 +262,7 @@ TEST(Gmr, ConvergesForEllipsoidsOfAnyScale) {
 
 // Ellipsoids stretching to condition 1e4 leave one slow linear mode in the iterated mean (successive
 // steps aligned, each 0.3 to 0.8 times the last): without extrapolating along it, a third of these queries
-// ran into the cap of 50 iterations.
+// ran into the cap of 50 iterations (now 100: the default EM's model needs up to about 70 at 6 inputs).
 TEST(Gmr, ConvergesOnNearlySingularEllipsoids) {
   std::mt19937 rng(1);
   const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});

@@ -215,6 +215,35 @@ class Em {
     }
   }
 
+  // The M-step of Eq:SPD_GMM as printed, from the responsibilities of the last E-step: pi_k = N_k / N;
+  // the mean's Gauss-Newton iteration Xi_k <- Exp_{Xi_k}(sum_i p(k|X_i) Log_{Xi_k}(X_i) / N_k), run exactly
+  // mean_max_iterations times from the previous mean (the authors' example: nbIter steps per M-step);
+  // then S_k = sum_i p(k|X_i) Log_{Xi_k}(X_i) Log_{Xi_k}(X_i)^T / N_k at that mean, plus regularization I.
+  // No step is refused; a Log that fails in double precision throws ComputationError naming the component.
+  void paper_m_step() {
+    for (int k = 0; k < k_; ++k) {
+      const VectorXd w = resp_.col(k);
+      const double nk = w.sum();
+      priors_(k) = nk / n_;
+      if (nk > kMinWeight) {
+        for (int it = 0; it < opt_.mean_max_iterations; ++it) {
+          step_.noalias() = tangents_[k] * w;
+          step_ /= nk;
+          m_.exp(means_[k], step_, next_mean_);
+          means_[k].swap(next_mean_);
+          if (!tangents_at(means_[k], x_, tangents_[k])) {
+            throw ComputationError("fit_gmm: " + component_name(k) +
+                                   ": Log of the data at its mean fails in double precision (ellipsoids of "
+                                   "condition number from about 1e12 on)");
+          }
+        }
+        weighted_scatter(tangents_[k], w, scatter_);
+      }
+      estimate_covariance(k, nk);
+      keep_candidate_covariance(k);
+    }
+  }
+
   Gmm model() const { return Gmm{m_, priors_, means_, covs_}; }
 
   // Replaces the parameters by `candidate` if its log-likelihood exceeds ll, which then becomes it, with
@@ -493,15 +522,21 @@ GmmFitResult fit_gmm(const ProductManifold& manifold, const MatrixXd& points, co
     em.init_kmeans(options.seed);
   }
   std::vector<double> history{em.e_step()};
-  int iterations = 0;
+  int iterations = 0, paper_iterations = 0;
   bool converged = false;
-  double eta = kFirstOverrelaxation;  // see GmmFitOptions::overrelaxation
+  bool paper_phase = true;            // see GmmFitOptions::overrelaxation
+  double eta = kFirstOverrelaxation;  // the overrelaxation's step
   std::optional<Gmm> before;
-  while (iterations < options.max_iterations) {
-    if (options.overrelaxation) before = em.model();
-    em.m_step();
+  while (paper_phase ? paper_iterations < options.max_iterations
+                     : iterations - paper_iterations < options.max_iterations) {
+    if (paper_phase) {
+      em.paper_m_step();
+    } else {
+      before = em.model();
+      em.m_step();
+    }
     double ll = em.e_step();
-    if (options.overrelaxation) {
+    if (!paper_phase) {
       bool better = false;
       try {
         Gmm trial = overrelax(*before, em.model(), eta);
@@ -512,14 +547,19 @@ GmmFitResult fit_gmm(const ProductManifold& manifold, const MatrixXd& points, co
     }
     history.push_back(ll);
     ++iterations;
+    if (paper_phase) ++paper_iterations;
     const double prev = history[history.size() - 2], cur = history.back();
-    if (std::abs(cur - prev) <=
-        options.tolerance * std::max(std::abs(prev), static_cast<double>(points.cols()))) {
+    const bool within = options.tolerance > 0.0 &&
+                        std::abs(cur - prev) <=
+                            options.tolerance * std::max(std::abs(prev), static_cast<double>(points.cols()));
+    if (paper_phase && options.overrelaxation && (within || paper_iterations == options.max_iterations)) {
+      paper_phase = false;
+    } else if (within) {
       converged = true;
       break;
     }
   }
-  GmmFitResult result{em.model(), std::move(history), iterations, converged, false, {}};
+  GmmFitResult result{em.model(), std::move(history), iterations, paper_iterations, converged, false, {}};
   const int d = manifold.tangent_size();
   for (int k = 0; k < result.model.components(); ++k) {
     const std::string name = component_name(k);

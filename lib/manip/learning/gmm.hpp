@@ -44,20 +44,24 @@ struct GmmFitOptions {
   std::uint32_t seed = 0;            ///< seed of the std::mt19937 used by k-means++
   double regularization = 1e-8;      ///< added to every covariance diagonal after each M-step
   /// Stop when |LL_t - LL_{t-1}| <= tolerance max(|LL_{t-1}|, N) for N points: relative, but never finer
-  /// than tolerance per point (LL crosses zero when the data's units change).
+  /// than tolerance per point (LL crosses zero when the data's units change); 0: never (max_iterations run).
   double tolerance = 1e-8;
-  int max_iterations = 200;  ///< cap on EM iterations
-  /// Adaptive overrelaxed EM (Salakhutdinov and Roweis 2003; overrelaxation.hpp): after each EM update,
-  /// the parameters eta of the way along it replace it when their log-likelihood is higher and their
-  /// covariances stay above regularization I / 2 (eta = 2, doubled after each success up to 1024, back to 2
-  /// after a failure). An iteration then gains at least what its EM update gains: the log-likelihood stays
-  /// non-decreasing and the stopping rule means the same. On the benchmark's 2x2 data it takes 3.7 times
-  /// fewer iterations. false runs the paper's plain EM.
+  int max_iterations = 200;  ///< cap on the EM iterations of each phase (see overrelaxation)
+  /// false: the paper's EM (Eq:SPD_GMM as printed, see fit_gmm) until the tolerance holds or for
+  /// max_iterations. true (default): the same, then, from its result, for at most max_iterations more
+  /// (so the paper's EM need not converge: on the letter C it wanders by tens in LL), adaptive overrelaxed EM
+  /// (Salakhutdinov and Roweis 2003; overrelaxation.hpp) on the generalised M-step that keeps only steps
+  /// raising each component's objective: after each such update, the parameters eta of the way along it
+  /// replace it when their log-likelihood is higher and their covariances stay above regularization I / 2
+  /// (eta = 2, doubled after each success up to 1024, back to 2 after a failure). That second phase never
+  /// lowers the log-likelihood, so the default never ends below the paper's EM on the same data and
+  /// options; the paper's EM alone can end lower (its weighted Karcher mean is not the mean that maximises
+  /// the likelihood of an anisotropic Gaussian) or higher than the generalised EM alone, which stalls where
+  /// no step raises the objective. With tolerance 0 every phase runs max_iterations.
   bool overrelaxation = true;
-  /// Cap on the steps of the iterated tangent-space mean per M-step, warm-started from the previous mean.
-  /// 1 lets the iteration continue across EM iterations: a third of the SPD logarithms on the benchmark
-  /// data, but a slightly different fitted model.
-  int mean_max_iterations = 20;
+  /// Steps of the mean's Gauss-Newton iteration per M-step, warm-started from the previous mean: exactly
+  /// this many in the paper's EM (the authors' example: 10), at most this many in the generalised M-step.
+  int mean_max_iterations = 10;
   /// Stop the mean iteration when its tangent update's norm is at most mean_tolerance max(1, |mean|), |mean|
   /// the norm of the flat point (relative for large data, so that any scale converges).
   double mean_tolerance = 1e-10;
@@ -67,24 +71,30 @@ struct GmmFitResult {
   Gmm model;
   std::vector<double> log_likelihood;     ///< LL of the initial model, then after each EM iteration
   int iterations = 0;                     ///< EM iterations run
-  bool converged = false;                 ///< the tolerance was met before max_iterations
+  int paper_iterations = 0;               ///< of which iterations of the paper's EM (the first ones)
+  bool converged = false;                 ///< the tolerance held (in the last phase) before max_iterations
   bool regularization_dominated = false;  ///< some component's data spread is no larger than the regulariser
   /// One line per component that collapsed, received no data, or whose covariance had its variances raised
   /// by a fraction (at most 1e-6) to be positive definite in double precision.
   std::vector<std::string> warnings;
 };
 
-/// Fits a GMM on `manifold` to points (point_size x N) by EM: E-step Eq:SPD_Estep, M-step with the iterated
-/// tangent-space mean, covariance and priors of Eq:SPD_GMM (the new covariance and each step of the mean,
-/// with the covariance re-estimated at it, are kept only if they do not lower the M-step objective, which
-/// makes the log-likelihood non-decreasing; the mean iteration stops at the first step that would, or whose
-/// Log cannot be computed in double precision). A covariance that is positive semi-definite but not
-/// positive definite in double precision (tangents at an ill-conditioned mean) has its variances raised by
-/// the smallest fraction, from tangent_size x machine epsilon, that makes it so (reported in warnings).
+/// Fits a GMM on `manifold` to points (point_size x N) by EM (Eq:SPD_GMM). The paper's EM as printed:
+/// E-step Eq:SPD_Estep; M-step per component pi_k = N_k / N, the mean's Gauss-Newton iteration
+/// Xi_k <- Exp_{Xi_k}(sum_i p(k|X_i) Log_{Xi_k}(X_i) / N_k) mean_max_iterations times, then the covariance
+/// at that mean plus regularization I; no step is refused, so the log-likelihood can decrease. By default
+/// (options.overrelaxation) this is followed by a phase that cannot lower it: each M-step keeps the new
+/// covariance and each step of the mean, with the covariance re-estimated at it, only if they do not lower
+/// the component's expected log-density (the mean iteration stops at the first step that would, or whose
+/// Log cannot be computed in double precision), and is overrelaxed. Stops when |LL_t - LL_{t-1}| <=
+/// tolerance max(|LL_{t-1}|, N) (never with tolerance 0) in the last phase, or after max_iterations in each.
+/// A covariance that is positive semi-definite but not positive definite in double precision (tangents at
+/// an ill-conditioned mean) has its variances raised by the smallest fraction, from tangent_size x machine
+/// epsilon, that makes it so (reported in warnings).
 /// Throws InvalidInput for bad options, a row count other than point_size, non-finite or non-SPD points, or
 /// fewer points than components; throws ComputationError naming the component if a covariance is singular
-/// (collapsed data with zero regularization) or if Log at an initial mean fails (ellipsoids of condition
-/// number from about 1e12 on).
+/// (collapsed data with zero regularization) or if Log at a mean of the paper's EM or an initial mean fails
+/// (ellipsoids of condition number from about 1e12 on).
 GmmFitResult fit_gmm(const spd::ProductManifold& manifold, const Eigen::MatrixXd& points,
                      const GmmFitOptions& options = {});
 

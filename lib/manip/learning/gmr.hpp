@@ -37,7 +37,9 @@ spd::ProductManifold sub_manifold(const spd::ProductManifold& m, const std::vect
 std::vector<int> output_factors(const spd::ProductManifold& m, const std::vector<int>& inputs);
 
 struct GmrOptions {
-  int max_iterations = 50;  ///< cap on the iterated conditional mean (Eq:SPD_GMRmean)
+  /// Cap on the iterated conditional mean (Eq:SPD_GMRmean). The default EM's model of ellipsoids of
+  /// condition 1e4 (tests/learning/test_gmr.cpp) needs up to about 70 at a few inputs.
+  int max_iterations = 100;
   /// Stop when the norm of sum_k h_k Delta_k (tangent coordinates, Mandel for SPD) is at most tolerance
   /// max(1, |estimate|), |estimate| the norm of the flat output point: relative for large outputs, so that
   /// ellipsoids of any scale converge (an absolute 1e-12 is below the rounding of entries of 1e5).
