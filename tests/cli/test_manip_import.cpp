@@ -83,6 +83,61 @@ TEST_F(ManipImport, SummaryIsOneJsonLine) {
   EXPECT_EQ(summary["joints"], nlohmann::json({"j1", "j2", "j3"}));
 }
 
+// Recorded joint trajectories of a 3-DoF planar arm (links of 5 m) -> x and M at every sample, checked
+// against the planar arm's forward kinematics and J J^T written here; then manip-fit takes the file.
+TEST_F(ManipImport, ComputesTipPositionAndEllipsoidThenFits) {
+  std::ostringstream csv;
+  csv << "t,q1,q2,q3\n";
+  std::vector<Eigen::Vector3d> qs;
+  for (int i = 0; i < 20; ++i) {
+    qs.emplace_back(0.3 + 0.05 * i, 0.8 - 0.02 * i, -0.4 + 0.03 * i);
+    csv << 0.01 * (i + 1) << "," << qs.back()(0) << "," << qs.back()(1) << "," << qs.back()(2) << "\n";
+  }
+  write("teacher1.csv", csv.str());
+  write("teacher2.csv", csv.str());
+  const Result r =
+      run("teacher1.csv teacher2.csv -o demos.h5 --robot 'planar:n=3;length=5' --ellipsoid velocity");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto tr = manip::formats::read_trajectory(work() / "demos.h5");
+  EXPECT_EQ(tr.meta.robot, "planar:n=3;length=5");
+  EXPECT_EQ(tr.meta.tip, "ee");
+  EXPECT_EQ(tr.meta.manipulability, "velocity");
+  EXPECT_EQ(tr.meta.task_rows, (std::vector<int>{0, 1}));
+  ASSERT_EQ(tr.runs.size(), 2u);
+  const manip::formats::Run& run0 = tr.runs[0];
+  ASSERT_TRUE(run0.x && run0.M);
+  ASSERT_EQ(run0.x->rows(), 20);
+  ASSERT_EQ(run0.x->cols(), 2);
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d& q = qs[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d a(q(0), q(0) + q(1), q(0) + q(1) + q(2));  // absolute link angles
+    Eigen::Matrix<double, 2, 3> j;
+    for (int c = 0; c < 3; ++c) {
+      j(0, c) = -5.0 * a.tail(3 - c).array().sin().sum();
+      j(1, c) = 5.0 * a.tail(3 - c).array().cos().sum();
+    }
+    const Eigen::Vector2d x(5.0 * a.array().cos().sum(), 5.0 * a.array().sin().sum());
+    EXPECT_LT((run0.x->row(i).transpose() - x).norm(), 1e-5) << "sample " << i;  // CSV rounding of q
+    EXPECT_LT(((*run0.M)[static_cast<std::size_t>(i)] - j * j.transpose()).norm(),
+              1e-4 * (j * j.transpose()).norm())
+        << "sample " << i;
+  }
+  const Result fit = CliTest::run("manip-fit", "demos.h5 -o model.json --channel x,M -K 2");
+  EXPECT_EQ(fit.code, 0) << fit.err;
+  EXPECT_TRUE(fs::exists(work() / "model-x.json") && fs::exists(work() / "model-M.json"));
+}
+
+TEST_F(ManipImport, BadKinematicsOptionsAreRefused) {
+  expect_refused("demo1.csv -o demos.h5 --ellipsoid velocity", "--ellipsoid: needs --robot");
+  expect_refused("demo1.csv -o demos.h5 --robot 'planar:n=3;length=5' --ellipsoid speed",
+                 "--ellipsoid: expected velocity, force or dynamic, got 'speed'");
+  expect_refused("demo1.csv -o demos.h5 --robot 'planar:n=2;length=5' --ellipsoid velocity",
+                 "demo1.csv: 3 joint columns, but the robot has 2 joints");
+  expect_refused("demo1.csv -o demos.h5 --robot 'planar:n=3;length=5' --ellipsoid velocity --task-rows 0,7",
+                 "--task-rows: expected row indices in 0..5, got '0,7'");
+  expect_refused("demo1.csv -o demos.h5 --task-rows 0,1", "--task-rows: only with --ellipsoid");
+}
+
 TEST_F(ManipImport, BadNumberIsRefusedWithLineAndColumn) {
   write("bad.csv", "t,j1,j2,j3\n0,1,2,3\n0.1,1,2x,3\n");
   expect_refused("demo1.csv bad.csv -o demos.h5",
