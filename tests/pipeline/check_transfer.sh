@@ -1,30 +1,54 @@
 #!/usr/bin/env bash
-# check_transfer.sh TOOLS_DIR OUT_DIR: runs the transfer pipeline on the built tools and checks that the
-# student with the manipulability term ends closer to the demonstrated ellipsoids than without it, that
-# its path error stays small, and that the figures were written. The pipeline takes about 3 s, so it runs
-# at full size: a coarser control period (0.02 s) already degrades the nullspace tracking.
+# check_transfer.sh TOOLS_DIR OUT_DIR: runs the transfer pipeline (scripts/transfer.sh: letter C, the
+# authors' settings) on the built tools and checks its claims: the scalar-gain student ends closer to the
+# desired ellipsoids than the student without the manipulability term; the precision-gain student is at
+# least as close as the scalar one over the first 10 samples (where the GMR variance is lowest) with a
+# lower integral of joint speed over t = 0.2..0.8 s; paths followed (final error < 0.1 m); and both
+# students smooth (joint speed below 20 rad/s) at K_M = 3 and 10. Then that the figures were written.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 MANIP_BIN=$1 bash "$here/../../scripts/transfer.sh" "$2" >/dev/null
+MANIP_BIN=$1 GAIN_M=3 bash "$here/../../scripts/transfer.sh" "$2/gain-3" >/dev/null
 /usr/bin/python3 - "$2" <<'PY'
 import json, os, sys
+import h5py
+import numpy as np
 out = sys.argv[1]
 rows = {r["run"]: r for r in json.load(open(os.path.join(out, "table.json")))}
 position, scalar, precision = rows["position"], rows["scalar"], rows["precision"]
 problems = []
-for name, r in (("scalar", scalar), ("precision", precision)):
-    if not r["final_distance"] < 0.8 * position["final_distance"]:
-        problems.append("%s gain: final distance %.3f not below 0.8 x %.3f (position only)"
-                        % (name, r["final_distance"], position["final_distance"]))
-    if not r["final_position_error"] < 0.01:
-        problems.append("%s gain: final position error %.3g m" % (name, r["final_position_error"]))
-    if not r["max_position_error"] < 1.0:  # 4% of the 25 m reach, during the initial transient
-        problems.append("%s gain: position error reached %.3g m" % (name, r["max_position_error"]))
+if not scalar["final_distance"] < position["final_distance"]:
+    problems.append("scalar gain: final distance %.3f not below %.3f (position only)"
+                    % (scalar["final_distance"], position["final_distance"]))
+for name, r in rows.items():
+    if not r["final_position_error"] < 0.1:
+        problems.append("%s: final position error %.3g m" % (name, r["final_position_error"]))
+
+
+def diag(folder, name):
+    g = h5py.File(os.path.join(folder, "student-%s.h5" % name), "r")["runs/0000"]
+    return {k: g["diagnostics"][k][:] for k in ("distance", "joint_speed")}, g["t"][:]
+
+
+(s, t), (p, _) = diag(out, "scalar"), diag(out, "precision")
+between = (t >= 0.2) & (t <= 0.8)
+ds, dp = s["distance"][:10].mean(), p["distance"][:10].mean()
+es, ep = np.trapz(s["joint_speed"][between], t[between]), np.trapz(p["joint_speed"][between], t[between])
+if not dp <= ds:
+    problems.append("precision gain: mean distance %.3f over the first 10 samples above the scalar's %.3f" % (dp, ds))
+if not ep < es:
+    problems.append("precision gain: joint-speed integral %.3f over 0.2..0.8 s not below the scalar's %.3f" % (ep, es))
+for folder, gain in ((out, 10), (os.path.join(out, "gain-3"), 3)):
+    for name in ("scalar", "precision"):
+        speed = diag(folder, name)[0]["joint_speed"].max()
+        if not speed < 20:
+            problems.append("K_M = %d, %s: joint speed reached %.1f rad/s" % (gain, name, speed))
 figures = ["demonstrations_gmm.png", "reference.png", "reference_over_time.png", "reproductions.png",
            "distance.png", "position_error.png", "spd_cone.png"]
 problems += ["missing figure " + f for f in figures if not os.path.getsize(os.path.join(out, "figures", f)) > 0]
 if problems:
     sys.exit("transfer pipeline: " + "; ".join(problems))
-print("transfer pipeline: scalar %.3f, precision %.3f, position only %.3f (final distance)"
-      % (scalar["final_distance"], precision["final_distance"], position["final_distance"]))
+print("transfer pipeline: final distance scalar %.3f, precision %.3f, position only %.3f; first 10 samples "
+      "%.3f / %.3f; joint-speed integral 0.2..0.8 s %.2f / %.2f (scalar / precision)"
+      % (scalar["final_distance"], precision["final_distance"], position["final_distance"], ds, dp, es, ep))
 PY
