@@ -32,7 +32,7 @@ def main(out):
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 5))
     mp.plot_paths_with_ellipses(ax[0], demos, mp.COLORS["demo"], "teacher demonstrations", SCALE)
-    mp.finish(ax[0], "Demonstrations (3-DoF teacher)")
+    mp.finish(ax[0], "Demonstrations (3-DoF teacher); ellipses: $M^{1/2}$ x %g" % SCALE)
     mp.plot_gmm_components(ax[1], demos, model, reference, SCALE)
     mp.finish(ax[1], "SPD GMM, K = %d" % len(model["components"]))
     fig.tight_layout()
@@ -40,7 +40,7 @@ def main(out):
 
     fig, ax = plt.subplots(figsize=(6, 5))
     mp.plot_paths_with_ellipses(ax, reference, mp.COLORS["reference"], "GMR $\\hat{x}_t$, $\\hat{M}_t$", SCALE)
-    mp.finish(ax, "Desired path and manipulability (GMR)")
+    mp.finish(ax, "Desired path and manipulability (GMR); ellipses x %g" % SCALE)
     fig.tight_layout()
     fig.savefig(os.path.join(fig_dir, "reference.png"), dpi=130)
 
@@ -64,9 +64,11 @@ def main(out):
             links = mp.planar_links(r["attrs"].get("robot", "").split(":", 1)[-1])
             if links:
                 for i, alpha in ((0, 0.35), (len(r["t"]) // 2, 0.55), (len(r["t"]) - 1, 0.9)):
-                    mp.draw_posture(ax, links, r["q"][i], "0.3", label="posture" if i == 0 else None,
-                                    alpha=alpha)
-            mp.finish(ax, "5-DoF student: " + label)
+                    tip = mp.draw_posture(ax, links, r["q"][i], "0.3", label="posture" if i == 0 else None,
+                                          alpha=alpha)
+                    ax.annotate("t = %.2f s" % r["t"][i], tip, textcoords="offset points", xytext=(6, 6),
+                                fontsize=8)
+            mp.finish(ax, "5-DoF student: " + label + "\n(ellipses x %g)" % SCALE)
         fig.tight_layout()
         fig.savefig(os.path.join(fig_dir, "reproductions.png"), dpi=130)
 
@@ -77,20 +79,28 @@ def main(out):
         fig.savefig(os.path.join(fig_dir, "distance.png"), dpi=130)
 
         fig, ax = plt.subplots(figsize=(7, 4))
+        mp.plot_distance(ax, [(label, runs) for label, runs, _ in students], key="joint_speed",
+                         ylabel="$\\|\\dot{q}_t\\|$ [rad/s]")
+        ax.set_title("Joint speed")
+        fig.tight_layout()
+        fig.savefig(os.path.join(fig_dir, "joint_speed.png"), dpi=130)
+
+        fig, ax = plt.subplots(figsize=(7, 4))
         mp.plot_distance(ax, [(label, runs) for label, runs, _ in students], key="position_error",
                          ylabel="$\\|\\hat{x}_t - x_t\\|$ [m]")
         ax.set_title("Position error")
         fig.tight_layout()
         fig.savefig(os.path.join(fig_dir, "position_error.png"), dpi=130)
 
-    fig = plt.figure(figsize=(6, 6))
+    fig = plt.figure(figsize=(7.5, 6))
     ax = fig.add_subplot(projection="3d")
-    series = [("demonstration %d" % (k + 1), d["M"], mp.COLORS["demo"]) for k, d in enumerate(demos)]
+    grey = ["0.35", "0.5", "0.65", "0.8"]
+    series = [("demonstration %d" % (k + 1), d["M"], grey[k % 4]) for k, d in enumerate(demos)]
     series.append(("GMR reference", reference[0]["M"], mp.COLORS["reference"]))
     series += [(label, runs[0]["M"], color) for label, runs, color in students]
     mp.plot_spd_cone(ax, series)
     ax.set_title("Ellipsoids in the SPD cone")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.0, right=0.72)
     fig.savefig(os.path.join(fig_dir, "spd_cone.png"), dpi=130)
     print(fig_dir)
 

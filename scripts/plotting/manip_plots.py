@@ -170,5 +170,6 @@ def plot_spd_cone(ax, series):
                       color="0.8", lw=0.4)
     ax.set_xlabel("$M_{11}$")
     ax.set_ylabel("$M_{22}$")
-    ax.set_zlabel("$\\sqrt{2}M_{12}$")
-    ax.legend(fontsize=8)
+    ax.set_zlabel("$\\sqrt{2}M_{12}$", labelpad=8)
+    ax.set_box_aspect(None, zoom=0.85)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
