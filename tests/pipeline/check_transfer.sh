@@ -44,7 +44,7 @@ for folder, gain in ((out, 10), (os.path.join(out, "gain-3"), 3)):
         if not speed < 20:
             problems.append("K_M = %d, %s: joint speed reached %.1f rad/s" % (gain, name, speed))
 figures = ["demonstrations_gmm.png", "reference.png", "reference_over_time.png", "reproductions.png",
-           "distance.png", "position_error.png", "spd_cone.png"]
+           "distance.png", "joint_speed.png", "position_error.png", "spd_cone.png"]
 problems += ["missing figure " + f for f in figures if not os.path.getsize(os.path.join(out, "figures", f)) > 0]
 if problems:
     sys.exit("transfer pipeline: " + "; ".join(problems))
