@@ -45,6 +45,7 @@ struct LinkInertia {
 /// Limits of one joint, in its own units (rad, rad/s, N m for revolute; m, m/s, N for prismatic).
 /// Unbounded is +-infinity: a URDF joint without a <limit>, the position of a continuous joint, a velocity
 /// or effort given as 0 (URDFs such as the Allegro hand's write 0 for "not specified"), a virtual joint.
+/// A <limit> without lower or upper gives 0 there, as the URDF specification (and urdfdom) says.
 struct JointLimits {
   double lower = -std::numeric_limits<double>::infinity();    ///< position lower bound
   double upper = std::numeric_limits<double>::infinity();     ///< position upper bound
