@@ -1,5 +1,7 @@
 #include "common/track_config.hpp"
 
+#include "common/robot_spec.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -28,7 +30,6 @@ namespace manip::tool {
 
 namespace {
 
-constexpr const char* kPlanarPrefix = "planar:";
 constexpr double kMaxResultBytes = 4e9;
 
 const std::pair<const char*, ControllerKind> kControllers[] = {
@@ -420,13 +421,9 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   if (o.gain_M && !o.gain_M_diag.empty())
     throw InvalidInput("--gain-M and --gain-M-diag: give one of them (--gain-M-diag is the whole K_M)");
   if (o.robot.empty()) throw InvalidInput("--robot is required (or the task file's key 'robot')");
-  const bool planar = o.robot.rfind(kPlanarPrefix, 0) == 0;
-  if (planar) {
-    p.robot = std::make_unique<Robot>(parse_planar_chain(o.robot.substr(std::string(kPlanarPrefix).size())));
-  } else {
-    ctx.add_input(o.robot);
-    p.robot = std::make_unique<Robot>(Robot::from_urdf_file(o.robot));
-  }
+  const bool planar = is_planar_spec(o.robot);
+  if (!planar) ctx.add_input(o.robot);
+  p.robot = std::make_unique<Robot>(load_robot(o.robot));
   const Robot& robot = *p.robot;
   p.robot_name = o.robot;
   const int n = robot.num_joints();

@@ -5,7 +5,7 @@
 namespace manip::control {
 
 RobotStateProvider::RobotStateProvider(const Robot& robot, ManipulabilitySpec spec)
-    : robot_(&robot), workspace_(robot, std::move(spec)) {
+    : robot_(&robot), workspace_(robot, std::move(spec)), data_(robot) {
   const ManipulabilitySpec& s = workspace_.spec();
   if (s.tips.size() > 1 || s.grasp.size() > 0)
     throw InvalidInput("robot state: expected one tip (or the centre of mass) and no grasp matrix");
@@ -17,6 +17,7 @@ RobotStateProvider::RobotStateProvider(const Robot& robot, ManipulabilitySpec sp
   jac_.setZero(6, n);
   jac_dot_.setZero(6, n);
   djac_.setZero(6, n * n);
+  djac_dot_.setZero(6, n * n);
 }
 
 void RobotStateProvider::update(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -33,7 +34,13 @@ void RobotStateProvider::update(const Eigen::Ref<const Eigen::VectorXd>& q,
   if (derivatives) state.Jm_dot = workspace_.manipulability_jacobian_dot();
   const ManipulabilitySpec& s = workspace_.spec();
   const Data& data = workspace_.data();
-  if (derivatives && body_ >= 0) {
+  if (derivatives && body_ >= 0 && robot_->has_mimic()) {
+    // dJ/dt with the couplings (J = J_motion C): the kinematics' own derivative, on the provider's Data.
+    forward_kinematics(*robot_, data_, q);
+    frame_jacobian_time_derivatives(*robot_, data_, body_,
+                                    data_.pose[static_cast<std::size_t>(body_)].translation(), qdot, jac_,
+                                    djac_, jac_dot_, djac_dot_);
+  } else if (derivatives && body_ >= 0) {
     tip_jacobian(*robot_, data, body_, jac_);
     jacobian_joint_derivative(jac_, djac_);
     jacobian_time_derivative(djac_, qdot, jac_dot_);

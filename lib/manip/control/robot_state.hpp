@@ -37,8 +37,9 @@ class RobotStateProvider final : public StateProvider {
   Dimensions dims_;
   int body_ = -1;  // tip body, -1 for the centre of mass
   std::vector<int> position_rows_;
+  Data data_;  // kinematics for dJ/dt of a robot with mimic joints
   Jacobian jac_, jac_dot_;
-  Eigen::MatrixXd djac_;
+  Eigen::MatrixXd djac_, djac_dot_;
 };
 
 }  // namespace manip::control
