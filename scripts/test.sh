@@ -8,6 +8,9 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc)
+# Unity batches (cmake/manip_unity.cmake) in all three builds: fewer CPU seconds than file by file (the spd
+# library 155 -> 106, learning 50 -> 38 at -O3; issue 20).
+export MANIP_UNITY=ON
 
 "$root/scripts/install-deps.sh"
 "$root/scripts/check-format.sh"
