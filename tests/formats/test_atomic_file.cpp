@@ -1,4 +1,8 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include "manip/error.hpp"
 #include "manip/formats/atomic_file.hpp"
@@ -31,10 +35,40 @@ TEST(AtomicFile, CommitReplacesTheTarget) {
 
 TEST(AtomicFile, FailedCommitLeavesNothing) {
   const test::Scratch scratch;
-  std::filesystem::create_directories(scratch / "taken" / "child");
   AtomicFile out(scratch / "taken");
-  EXPECT_THROW(out.commit(), FileError);
+  std::filesystem::create_directories(scratch / "taken" / "child");  // the target became a folder
+  const std::string message = test::error_of<FileError>([&] { out.commit(); });
+  EXPECT_EQ(message.find("Success"), std::string::npos)
+      << "the rename's error, not the cleanup's: " << message;
   EXPECT_EQ(scratch.entries(), std::set<std::string>{"taken"});
+}
+
+TEST(AtomicFile, RefusesADirectoryAsTarget) {
+  const test::Scratch scratch;
+  std::filesystem::create_directories(scratch / "folder");
+  EXPECT_EQ(test::error_of<FileError>([&] { AtomicFile out(scratch / "folder"); }),
+            (scratch / "folder").string() + ": is a directory (expected an output file name)");
+  EXPECT_EQ(scratch.entries(), std::set<std::string>{"folder"});
+}
+
+// A process ended by SIGINT or SIGTERM while it holds a temporary file leaves nothing behind, and still
+// dies of that signal (its parent sees the usual status).
+TEST(AtomicFile, SignalRemovesTheTemporaryFile) {
+  for (const int signal : {SIGINT, SIGTERM}) {
+    const test::Scratch scratch;
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      AtomicFile out(scratch / "out.h5");
+      out.write("partial");
+      std::raise(signal);
+      ::_exit(0);  // not reached
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == signal) << status;
+    EXPECT_TRUE(scratch.entries().empty()) << *scratch.entries().begin();
+  }
 }
 
 }  // namespace

@@ -174,6 +174,102 @@ TEST(Trajectory, WriterRefusesMissingFolder) {
   EXPECT_TRUE(scratch.entries().empty());
 }
 
+// Writes attribute `name` as strings of another HDF5 string type than ours: fixed-length `size` bytes
+// with padding `pad` (numpy's 'S' dtype: NULLPAD), or variable-length (size 0) ASCII (h5py's bytes).
+void write_foreign_strings(hid_t loc, const char* name, const std::vector<std::string>& values,
+                           std::size_t size, H5T_str_t pad, bool scalar) {
+  if (H5Aexists(loc, name) > 0) {
+    ASSERT_GE(H5Adelete(loc, name), 0);
+  }
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  ASSERT_GE(H5Tset_size(type, size == 0 ? H5T_VARIABLE : size), 0);
+  ASSERT_GE(H5Tset_strpad(type, pad), 0);
+  ASSERT_GE(H5Tset_cset(type, H5T_CSET_ASCII), 0);
+  const hsize_t dims[1] = {values.size()};
+  const hid_t space = scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, dims, nullptr);
+  const hid_t attr = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  std::vector<char> fixed(values.size() * size, pad == H5T_STR_SPACEPAD ? ' ' : '\0');
+  std::vector<const char*> pointers;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (size > 0)
+      std::copy(values[i].begin(), values[i].end(), fixed.begin() + static_cast<std::ptrdiff_t>(i * size));
+    pointers.push_back(values[i].c_str());
+  }
+  EXPECT_GE(H5Awrite(attr, type, size == 0 ? static_cast<const void*>(pointers.data()) : fixed.data()), 0);
+  H5Aclose(attr);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+TEST(Trajectory, ReadsFixedLengthAndAsciiStringsAsNumpyAndH5pyWriteThem) {
+  Scratch scratch;
+  const auto path = scratch / "foreign.h5";
+  Trajectory tr = sample(2);
+  for (auto& run : tr.runs) run.q->conservativeResize(Eigen::NoChange, 2);
+  write_trajectory(path, tr);
+  h5::silence_errors();
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  // "manip-trajectory" fills its 16 bytes exactly: no terminator (it was read as 'manip-trajector').
+  write_foreign_strings(file, "format", {"manip-trajectory"}, 16, H5T_STR_NULLPAD, true);
+  write_foreign_strings(file, "robot", {"planar"}, 0, H5T_STR_NULLTERM, true);
+  write_foreign_strings(file, "tip", {"ee"}, 8, H5T_STR_NULLTERM, true);
+  write_foreign_strings(file, "command", {"make"}, 10, H5T_STR_SPACEPAD, true);
+  write_foreign_strings(file, "joint_names", {"shoulder", "j2"}, 8, H5T_STR_NULLPAD, false);
+  H5Fclose(file);
+  const Trajectory back = read_trajectory(path);
+  EXPECT_EQ(back.meta.robot, "planar");
+  EXPECT_EQ(back.meta.tip, "ee");
+  EXPECT_EQ(back.meta.command, "make");
+  EXPECT_EQ(back.meta.joint_names, (std::vector<std::string>{"shoulder", "j2"}));
+}
+
+TEST(Trajectory, FixedTargetsAndUnitsPerDataset) {
+  Scratch scratch;
+  const auto path = scratch / "targets.h5";
+  Trajectory tr = sample(2);
+  tr.runs[0].M_target = (Eigen::Matrix2d() << 2.0, 0.5, 0.5, 1.0).finished();
+  tr.runs[0].x_target = Eigen::Vector3d(0.1, 0.2, 0.3);
+  write_trajectory(path, tr);
+  const Trajectory back = read_trajectory(path);
+  ASSERT_TRUE(back.runs[0].M_target && back.runs[0].x_target);
+  EXPECT_EQ(Eigen::MatrixXd(*back.runs[0].M_target), Eigen::MatrixXd(*tr.runs[0].M_target));
+  EXPECT_EQ(*back.runs[0].x_target, *tr.runs[0].x_target);
+  EXPECT_FALSE(back.runs[1].M_target || back.runs[1].x_target);
+  // Every dataset states its unit, as h5py users read it: t in s, x in m, position_error in m.
+  h5::silence_errors();
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const std::pair<const char*, const char*> expected[] = {{"/runs/0000/t", "s"},
+                                                          {"/runs/0000/x", "m"},
+                                                          {"/runs/0000/x_target", "m"},
+                                                          {"/runs/0000/diagnostics/position_error", "m"},
+                                                          {"/runs/0001/x_cov", "m^2"}};
+  for (const auto& [name, units] : expected) {
+    const hid_t dataset = H5Dopen2(file, name, H5P_DEFAULT);
+    EXPECT_EQ(h5::read_string(dataset, "units", name), std::optional<std::string>(units)) << name;
+    H5Dclose(dataset);
+  }
+  // A unit other than the format's is refused, not misread.
+  const hid_t t = H5Dopen2(file, "/runs/0001/t", H5P_DEFAULT);
+  ASSERT_TRUE(h5::write_string(t, "units", "ms"));
+  H5Dclose(t);
+  H5Fclose(file);
+  EXPECT_EQ(error_of<FileError>([&] { read_trajectory(path); }),
+            path.string() + ": /runs/0001/t: attribute 'units': expected 's', got 'ms'");
+  // Targets must fit the run's channels.
+  tr.runs[0].M_target = Eigen::Matrix3d::Identity();
+  EXPECT_EQ(error_of<InvalidInput>([&] { validate(tr, "f.h5"); }),
+            "f.h5: /runs/0000/M_target: 3 x 3, but M is 2 x 2");
+  tr.runs[0].M_target = (Eigen::Matrix2d() << 1.0, 2.0, 2.0, 1.0).finished();
+  EXPECT_EQ(error_of<InvalidInput>([&] { validate(tr, "f.h5"); }),
+            "f.h5: /runs/0000/M_target: not symmetric positive definite");
+  tr.runs[0].M_target.reset();
+  tr.runs[0].x_target = Eigen::Vector2d(0, 0);
+  EXPECT_EQ(error_of<InvalidInput>([&] { validate(tr, "f.h5"); }),
+            "f.h5: /runs/0000/x_target: 2 coordinates, but x has 3");
+}
+
 // ---- the strict reader: one test per kind of bad input ----
 
 class BadTrajectory : public ::testing::Test {

@@ -1,7 +1,10 @@
 #pragma once
 // Atomic output (GUIDE section 6): a writer fills a temporary file in the target's folder, and only a
-// successful commit() renames it into place, so a failed run never leaves a half-written file behind.
+// successful commit() renames it into place, so a failed run never leaves a half-written file behind. The
+// temporary files of a process are also removed when SIGINT or SIGTERM ends it (where the program has not
+// installed its own handler for them): the handler unlinks them and re-raises the signal.
 
+#include <cstddef>
 #include <filesystem>
 #include <string_view>
 
@@ -9,7 +12,8 @@ namespace manip::formats {
 
 class AtomicFile {
  public:
-  /// Creates an empty temporary file next to `target`; throws FileError if the folder is not writable.
+  /// Creates an empty temporary file next to `target`; throws FileError if the folder is not writable or
+  /// `target` is a directory.
   explicit AtomicFile(std::filesystem::path target);
   /// Removes the temporary file unless commit() succeeded.
   ~AtomicFile();
@@ -29,6 +33,7 @@ class AtomicFile {
  private:
   std::filesystem::path target_, temp_;
   bool done_ = false;
+  std::size_t slot_;  ///< its entry in the list of temporaries removed on a signal
 };
 
 }  // namespace manip::formats

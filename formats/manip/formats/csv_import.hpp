@@ -1,5 +1,5 @@
 #pragma once
-// CSV import of recorded demonstrations (formats/README.md, "CSV demonstrations"): one file per
+// CSV import of recorded demonstrations (formats/README.md, "CSV files"): one file per
 // demonstration, a header row `t,<joint 1>,...,<joint n>` (or `time,...`), then one row per time step of
 // comma-separated numbers: time in seconds, strictly increasing, and joint positions (rad or m).
 

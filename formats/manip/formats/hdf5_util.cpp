@@ -9,10 +9,11 @@ namespace {
 // Largest dataset we read (doubles): guards allocation against corrupt or hostile dimensions.
 constexpr hsize_t kMaxElements = hsize_t{1} << 28;
 
-Handle string_type(bool variable, std::size_t size) {
+// A variable-length string type of character set `cset` (HDF5 converts between strings of one set only).
+Handle variable_string_type(H5T_cset_t cset) {
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), variable ? H5T_VARIABLE : size);
-  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), cset);
   return type;
 }
 
@@ -77,9 +78,11 @@ std::optional<std::vector<std::string>> read_strings(hid_t loc, const char* name
   const hssize_t n = point_count(attr.get());
   if (n < 0 || static_cast<hsize_t>(n) > kMaxElements) fail(where, name, "cannot be read");
   Handle file_type(H5Aget_type(attr.get()), H5Tclose);
+  const H5T_cset_t cset = file_type.valid() ? H5Tget_cset(file_type.get()) : H5T_CSET_ERROR;
+  if (cset == H5T_CSET_ERROR) fail(where, name, "cannot be read");
   std::vector<std::string> out;
   if (H5Tis_variable_str(file_type.get()) > 0) {
-    const Handle type = string_type(true, 0);
+    const Handle type = variable_string_type(cset);
     std::vector<char*> buffer(static_cast<std::size_t>(n), nullptr);
     const bool ok = H5Aread(attr.get(), type.get(), buffer.data()) >= 0;
     for (char* s : buffer) {
@@ -88,14 +91,18 @@ std::optional<std::vector<std::string>> read_strings(hid_t loc, const char* name
     }
     if (!ok) fail(where, name, "cannot be read");
   } else {
+    // Fixed-length: read the bytes as stored (the file's own type, so a value filling its whole size
+    // keeps its last character), then drop the padding: everything from the first NUL, and for
+    // space-padded strings the trailing spaces.
     const std::size_t size = H5Tget_size(file_type.get());
-    const Handle type = string_type(false, size);
+    const bool space_padded = H5Tget_strpad(file_type.get()) == H5T_STR_SPACEPAD;
     std::vector<char> buffer(size * static_cast<std::size_t>(n));
-    if (H5Aread(attr.get(), type.get(), buffer.data()) < 0) fail(where, name, "cannot be read");
+    if (H5Aread(attr.get(), file_type.get(), buffer.data()) < 0) fail(where, name, "cannot be read");
     for (hssize_t i = 0; i < n; ++i) {
       const char* begin = buffer.data() + static_cast<std::size_t>(i) * size;
       std::size_t length = 0;
       while (length < size && begin[length] != '\0') ++length;
+      while (space_padded && length > 0 && begin[length - 1] == ' ') --length;
       out.emplace_back(begin, length);
     }
   }
@@ -120,14 +127,14 @@ std::optional<std::vector<std::int64_t>> read_ints(hid_t loc, const char* name, 
 }
 
 bool write_string(hid_t loc, const char* name, const std::string& value) {
-  const Handle type = string_type(true, 0);
+  const Handle type = variable_string_type(H5T_CSET_UTF8);
   const Handle space = scalar_or_vector_space(1, true);
   const char* data = value.c_str();
   return write_attribute(loc, name, type.get(), type.get(), space.get(), &data);
 }
 
 bool write_strings(hid_t loc, const char* name, const std::vector<std::string>& values) {
-  const Handle type = string_type(true, 0);
+  const Handle type = variable_string_type(H5T_CSET_UTF8);
   const Handle space = scalar_or_vector_space(values.size(), false);
   std::vector<const char*> data;
   for (const auto& v : values) data.push_back(v.c_str());
@@ -181,17 +188,20 @@ Array read_array(hid_t loc, const std::string& name, const std::string& where) {
       H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.values.data()) < 0) {
     throw FileError(where + ": cannot read the values (truncated or corrupt file)");
   }
+  array.units = read_string(dataset.get(), "units", where);
   return array;
 }
 
-bool write_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const double* values) {
+bool write_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const double* values,
+                 const std::string& units) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   if (!space.valid()) return false;
   Handle dataset(
       H5Dcreate2(loc, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
       H5Dclose);
   return dataset.valid() &&
-         H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) >= 0;
+         H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) >= 0 &&
+         (units.empty() || write_string(dataset.get(), "units", units));
 }
 
 }  // namespace manip::formats::h5

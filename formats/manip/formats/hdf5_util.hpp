@@ -35,10 +35,11 @@ class Handle {
 /// Turns off HDF5's own printing of its error stack; our errors say what went wrong.
 void silence_errors();
 
-/// A dataset read as doubles: its shape (row-major, first axis first) and values.
+/// A dataset read as doubles: its shape (row-major, first axis first), values and `units` attribute.
 struct Array {
   std::vector<hsize_t> dims;
   std::vector<double> values;
+  std::optional<std::string> units;
 };
 
 /// Attribute readers; nullopt if absent. On a wrong type or a read failure they throw FileError
@@ -56,7 +57,9 @@ bool write_ints(hid_t loc, const char* name, const std::vector<std::int64_t>& va
 std::optional<std::vector<std::string>> members(hid_t group);
 /// Reads the floating-point dataset `name` as doubles; throws FileError "<where>: <expectation>".
 Array read_array(hid_t loc, const std::string& name, const std::string& where);
-/// Writes a float64 dataset of shape `dims` from row-major `values`; returns false on failure.
-bool write_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const double* values);
+/// Writes a float64 dataset of shape `dims` from row-major `values`, with a `units` attribute unless
+/// `units` is empty; returns false on failure.
+bool write_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const double* values,
+                 const std::string& units = {});
 
 }  // namespace manip::formats::h5

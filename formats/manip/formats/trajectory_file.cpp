@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 
 #include "manip/error.hpp"
@@ -18,7 +19,26 @@ using h5::Handle;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Problem = std::optional<std::string>;
 
-const std::set<std::string> kChannels = {"t", "q", "x", "M", "x_cov", "M_cov", "diagnostics"};
+const std::set<std::string> kChannels = {"t",     "q",        "x",        "M",          "x_cov",
+                                         "M_cov", "M_target", "x_target", "diagnostics"};
+
+// The `units` attribute of each dataset the format defines (README), the one home of these strings.
+const std::map<std::string, std::string> kUnits = {
+    {"t", "s"},
+    {"q", "rad or m (revolute or prismatic joint)"},
+    {"x", "m"},
+    {"x_cov", "m^2"},
+    {"M", "of the ellipsoid type in attribute 'manipulability', from the Jacobian in SI units"},
+    {"M_cov", "squared units of M, Mandel coordinates"},
+    {"M_target", "as M"},
+    {"x_target", "m"},
+    {"distance", "1 (affine-invariant distance)"},
+    {"position_error", "m"},
+    {"joint_speed", "rad/s or m/s"},
+    {"step_change", "rad or m"},
+    {"limited", "1 (flag)"},
+    {"step_time", "s"},
+    {"extrapolated", "1 (flag)"}};
 
 std::string run_name(std::size_t i) {
   char buffer[32];
@@ -108,6 +128,23 @@ Problem run_problem(const std::string& path, const Run& run, const Metadata& fil
     if (auto p = matrices_problem(path + "/M", *run.M, n, dim, spd, "not symmetric positive definite"))
       return p;
   }
+  if (run.M_target) {
+    const Eigen::Index dim = run.M_target->rows();
+    if (dim < 1 || dim > kMaxSpdDim || run.M_target->cols() != dim)
+      return path + "/M_target: expected a D x D matrix, 1 <= D <= 6";
+    if (run.M && run.M->front().rows() != dim)
+      return path + "/M_target: " + std::to_string(dim) + " x " + std::to_string(dim) + ", but M is " +
+             std::to_string(run.M->front().rows()) + " x " + std::to_string(run.M->front().rows());
+    if (!run.M_target->allFinite() || !spd::is_spd(*run.M_target))
+      return path + "/M_target: not symmetric positive definite";
+  }
+  if (run.x_target) {
+    if (run.x_target->size() < 1) return path + "/x_target: expected at least one coordinate";
+    if (run.x && run.x->cols() != run.x_target->size())
+      return path + "/x_target: " + std::to_string(run.x_target->size()) + " coordinates, but x has " +
+             std::to_string(run.x->cols());
+    if (!run.x_target->allFinite()) return path + "/x_target: expected finite values";
+  }
   auto covariance = [](const auto& m) { return is_covariance(m); };
   const char* not_covariance = "not a symmetric positive semi-definite covariance";
   if (run.x_cov) {
@@ -181,14 +218,15 @@ void write_matrices(hid_t group, const char* name, const std::vector<Matrix>& ms
     const RowMatrix row_major = m;
     values.insert(values.end(), row_major.data(), row_major.data() + row_major.size());
   }
-  check(h5::write_array(group, name, {ms.size(), size, size}, values.data()), file, path + "/" + name);
+  check(h5::write_array(group, name, {ms.size(), size, size}, values.data(), dataset_units(name)), file,
+        path + "/" + name);
 }
 
 void write_table(hid_t group, const char* name, const Eigen::MatrixXd& m, const std::string& file,
                  const std::string& path) {
   const RowMatrix row_major = m;
   const std::vector<hsize_t> dims = {static_cast<hsize_t>(m.rows()), static_cast<hsize_t>(m.cols())};
-  check(h5::write_array(group, name, dims, row_major.data()), file, path + "/" + name);
+  check(h5::write_array(group, name, dims, row_major.data(), dataset_units(name)), file, path + "/" + name);
 }
 
 void write_run(hid_t runs, std::size_t index, const Run& run, const std::string& file) {
@@ -197,17 +235,25 @@ void write_run(hid_t runs, std::size_t index, const Run& run, const std::string&
   check(group.valid(), file, path);
   write_metadata(group.get(), run.meta, file, path);
   const hid_t g = group.get();
-  check(h5::write_array(g, "t", {static_cast<hsize_t>(run.t.size())}, run.t.data()), file, path + "/t");
+  check(h5::write_array(g, "t", {static_cast<hsize_t>(run.t.size())}, run.t.data(), dataset_units("t")), file,
+        path + "/t");
   if (run.q) write_table(g, "q", *run.q, file, path);
   if (run.x) write_table(g, "x", *run.x, file, path);
   if (run.M) write_matrices(g, "M", *run.M, file, path);
   if (run.x_cov) write_matrices(g, "x_cov", *run.x_cov, file, path);
   if (run.M_cov) write_matrices(g, "M_cov", *run.M_cov, file, path);
+  if (run.M_target) write_table(g, "M_target", *run.M_target, file, path);
+  if (run.x_target) {
+    check(h5::write_array(g, "x_target", {static_cast<hsize_t>(run.x_target->size())}, run.x_target->data(),
+                          dataset_units("x_target")),
+          file, path + "/x_target");
+  }
   if (run.diagnostics.empty()) return;
   Handle diagnostics(H5Gcreate2(g, "diagnostics", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
   check(diagnostics.valid(), file, path + "/diagnostics");
   for (const auto& [name, values] : run.diagnostics) {
-    check(h5::write_array(diagnostics.get(), name, {static_cast<hsize_t>(values.size())}, values.data()),
+    check(h5::write_array(diagnostics.get(), name, {static_cast<hsize_t>(values.size())}, values.data(),
+                          dataset_units(name)),
           file, path + "/diagnostics/" + name);
   }
 }
@@ -274,6 +320,9 @@ class Reader {
   h5::Array array(hid_t group, const std::string& name, const std::string& path, std::size_t rank,
                   const char* shape) const {
     h5::Array a = h5::read_array(group, name, where(path));
+    const std::string units = dataset_units(name);
+    if (a.units && !units.empty() && *a.units != units)
+      fail(path, "attribute 'units': expected '" + units + "', got '" + *a.units + "'");
     if (a.dims.size() != rank) {
       fail(path, "expected a " + std::to_string(rank) + "-D dataset (" + shape + "), got " +
                      std::to_string(a.dims.size()) + "-D");
@@ -320,6 +369,17 @@ class Reader {
     if (has("M")) run.M = matrices<SymMatrix>(group, "M", path + "/M", kMaxSpdDim);
     if (has("x_cov")) run.x_cov = matrices<Eigen::MatrixXd>(group, "x_cov", path + "/x_cov", 1 << 12);
     if (has("M_cov")) run.M_cov = matrices<MandelMatrix>(group, "M_cov", path + "/M_cov", kMaxMandelDim);
+    if (has("M_target")) {
+      const Eigen::MatrixXd m = table(group, "M_target", path + "/M_target");
+      if (m.rows() != m.cols() || m.rows() < 1 || m.rows() > kMaxSpdDim)
+        fail(path + "/M_target", "expected a D x D matrix, 1 <= D <= 6");
+      run.M_target = m;
+    }
+    if (has("x_target")) {
+      const h5::Array a = array(group, "x_target", path + "/x_target", 1, "d");
+      run.x_target =
+          Eigen::Map<const Eigen::VectorXd>(a.values.data(), static_cast<Eigen::Index>(a.values.size()));
+    }
     if (has("diagnostics")) {
       const Handle diagnostics = open_group(group, "diagnostics", path + "/diagnostics");
       for (const auto& name : members(diagnostics.get(), path + "/diagnostics")) {
@@ -353,6 +413,11 @@ class Reader {
 };
 
 }  // namespace
+
+std::string dataset_units(const std::string& name) {
+  const auto it = kUnits.find(name);
+  return it == kUnits.end() ? std::string() : it->second;
+}
 
 void validate(const Trajectory& trajectory, const std::string& source) {
   if (auto p = trajectory_problem(trajectory)) throw InvalidInput(source + ": " + *p);

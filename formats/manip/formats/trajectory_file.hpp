@@ -41,6 +41,8 @@ struct Run {
   std::optional<std::vector<SymMatrix>> M;             ///< N matrices D x D, SPD (manipulability)
   std::optional<std::vector<Eigen::MatrixXd>> x_cov;   ///< N covariances d x d of x (needs x)
   std::optional<std::vector<MandelMatrix>> M_cov;      ///< N covariances D~ x D~ of M, Mandel (needs M)
+  std::optional<SymMatrix> M_target;                   ///< fixed target ellipsoid D x D, SPD (as M's D)
+  std::optional<Eigen::VectorXd> x_target;             ///< fixed target tip position d (as x's d), m
   std::map<std::string, Eigen::VectorXd> diagnostics;  ///< named per-step values, each of length N
 };
 
@@ -48,6 +50,10 @@ struct Trajectory {
   Metadata meta;
   std::vector<Run> runs;  ///< at least one
 };
+
+/// The unit of a channel or diagnostic as the `units` attribute of its dataset states it (README), e.g.
+/// "s" for t; empty for a diagnostic name the format does not define.
+std::string dataset_units(const std::string& name);
 
 /// Throws InvalidInput naming `source`, the dataset and the index of the first violation of the format's
 /// rules (README): shapes, finite values, SPD M, symmetric PSD covariances, increasing time.
