@@ -279,6 +279,53 @@ TEST(Gmr, ConvergesOnNearlySingularEllipsoids) {
   EXPECT_LT(total, 20 * 100);
 }
 
+// Two components of equal weight whose outputs do not depend on the input (S_OI = 0): the conditional
+// mean is their Karcher mean, the midpoint of the geodesic between them. Ellipsoids of condition up to 1e8
+// turned by 1.2 rad: from condition 1e6 the undamped iteration threw ComputationError ("diverged").
+TEST(Gmr, MidpointOfIllConditionedRotatedEllipsoids) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  for (const double condition : {1e2, 1e4, 1e6, 1e7, 1e8}) {
+    const MatrixXd a = testing::rotating_ellipsoid(2, 0.0, condition) / std::sqrt(condition);
+    const MatrixXd b = testing::rotating_ellipsoid(2, 1.2, condition) / std::sqrt(condition);
+    Gmm g{m, VectorXd::Constant(2, 0.5), {}, {}};
+    for (const MatrixXd* x : {&a, &b}) {
+      VectorXd mean(m.point_size());
+      mean(0) = x == &a ? 0.0 : 1.0;
+      m.set_spd_part(mean, 1, *x);
+      g.means.push_back(mean);
+      g.covariances.push_back(0.01 * MatrixXd::Identity(4, 4));
+    }
+    Gmr gmr(g, {0});
+    const GmrPrediction& p = gmr.regress(scalar(0.5));
+    ASSERT_NEAR(p.responsibilities(0), 0.5, 1e-12);
+    EXPECT_TRUE(p.converged) << condition << " after " << p.iterations << " iterations";
+    const MatrixXd midpoint = spd::geodesic(a, b, 0.5);
+    EXPECT_LT(spd::distance(matrix_of(p.mean), midpoint), 1e-6) << condition;
+  }
+}
+
+// Fitted models of ellipsoids stretching to condition 1e6 .. 1e8 regress everywhere to SPD means, without
+// an exception. The damped iteration converges slowly on them and not always (converged says which; the
+// counts are printed): a Newton step would be needed for all of them.
+TEST(Gmr, RegressesFittedModelsOfConditionUpTo1e8) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  for (const double stretch : {1e6, 1e7, 1e8}) {
+    std::mt19937 rng(1);
+    GmmFitOptions options;
+    options.components = 5;
+    GmrOptions slow;
+    slow.max_iterations = 1000;
+    Gmr gmr(fit_gmm(m, testing::ellipsoid_demos(4, 100, 2, rng, stretch), options).model, {0}, slow);
+    int converged = 0;
+    for (int i = 0; i < 100; ++i) {
+      const GmrPrediction& p = gmr.regress(scalar(i / 99.0));
+      converged += p.converged ? 1 : 0;
+      EXPECT_TRUE(spd::is_spd(Eigen::Map<const MatrixXd>(p.mean.data(), 2, 2))) << "t = " << i / 99.0;
+    }
+    std::printf("stretch %g: %d of 100 queries converged within 1000 iterations\n", stretch, converged);
+  }
+}
+
 TEST(Gmr, BadQueriesAndFactorsAreInvalid) {
   const GeodesicDemo demo;
   GmmFitOptions options;

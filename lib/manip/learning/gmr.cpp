@@ -1,6 +1,7 @@
 #include "manip/learning/gmr.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -30,6 +31,17 @@ constexpr double kNegligibleResponsibility = 1e-14;
 // ratio r extrapolated (a step of at most 1 / (1 - r) = 10 times the update).
 constexpr double kAligned = 0.99;
 constexpr double kMaxRatio = 0.9;
+// Gmr::regress: halvings of a step whose residual is not smaller before the iteration counts as stalled,
+// and the rounding floor of the residual, this many times machine epsilon times the largest condition of
+// the estimate and of the active components' means (the Log's relative accuracy, Chart::log_and_transport).
+constexpr int kMaxHalvings = 30;
+constexpr double kRounding = 16.0 * std::numeric_limits<double>::epsilon();
+
+// The condition number of an SPD matrix (2-norm), from its eigenvalues; allocates nothing.
+double condition(MatrixRef x) {
+  const Eigen::SelfAdjointEigenSolver<SymMatrix> eigen(SymMatrix(x), Eigen::EigenvaluesOnly);
+  return eigen.eigenvalues().maxCoeff() / eigen.eigenvalues().minCoeff();
+}
 
 std::vector<int> validated_outputs(const Gmm& model, const std::vector<int>& inputs) {
   validate(model);
@@ -166,6 +178,13 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
     c.conditional = 0.5 * (c.conditional + c.conditional.transpose()).eval();
     c.log_prior =
         model.priors(k) > 0.0 ? std::log(model.priors(k)) : -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < output_factors_.size(); ++i) {
+      const Factor& f = m.factors()[output_factors_[i]];
+      if (f.kind == Factor::Kind::Spd)
+        c.condition = std::max(
+            c.condition,
+            condition(ConstSquare(model.means[k].data() + m.point_offset(output_factors_[i]), f.dim, f.dim)));
+    }
     components_.push_back(std::move(c));
   }
   const int d_in = input_manifold_.tangent_size(), d_out = output_manifold_.tangent_size();
@@ -176,6 +195,7 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
   v_ = VectorXd::Zero(d_in);
   work_ = VectorXd::Zero(d_in);
   step_ = VectorXd::Zero(d_out);
+  direction_ = VectorXd::Zero(d_out);
   previous_step_ = VectorXd::Zero(d_out);
   next_ = VectorXd::Zero(output_manifold_.point_size());
   b_ = MatrixXd::Zero(d_out, k_count);
@@ -222,20 +242,66 @@ void Gmr::exp_step(VectorRef mean) {
     const Factor& f = m.factors()[i];
     const int p = m.point_offset(i), t = m.tangent_offset(i), n = f.tangent_size();
     if (f.kind == Factor::Kind::Euclidean) {
-      next_.segment(p, n) = mean.segment(p, n) + step_.segment(t, n);
+      next_.segment(p, n) = mean.segment(p, n) + direction_.segment(t, n);
     } else {
-      estimate_charts_[j++].advance(step_.segment(t, n),
+      estimate_charts_[j++].advance(direction_.segment(t, n),
                                     Eigen::Map<MatrixXd>(next_.data() + p, f.dim, f.dim));
     }
   }
 }
 
-void Gmr::extrapolate_step() {
+void Gmr::reset_charts(VectorRef mean) {
+  const ProductManifold& m = output_manifold_;
+  for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
+    const Factor& f = m.factors()[i];
+    if (f.kind == Factor::Kind::Spd)
+      estimate_charts_[j++].reset(ConstSquare(mean.data() + m.point_offset(i), f.dim, f.dim));
+  }
+}
+
+void Gmr::residual(VectorRef mean) {
+  step_.setZero();
+  update_delta(mean);
+  const VectorXd& h = prediction_.responsibilities;
+  for (int a = 0; a < active_count_; ++a) step_ += h(active_[a]) * delta_.col(active_[a]);
+}
+
+std::pair<double, double> Gmr::residual_norm(VectorRef mean, bool with_floor) const {
+  const ProductManifold& m = output_manifold_;
+  double squared = 0.0, floor = 0.0, components = 1.0;
+  if (with_floor) {
+    for (int a = 0; a < active_count_; ++a)
+      components = std::max(components, components_[active_[a]].condition);
+  }
+  for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
+    const Factor& f = m.factors()[i];
+    const int p = m.point_offset(i), t = m.tangent_offset(i), n = f.tangent_size();
+    if (f.kind == Factor::Kind::Euclidean) {
+      squared += step_.segment(t, n).squaredNorm() / std::max(1.0, mean.segment(p, n).squaredNorm());
+      continue;
+    }
+    // The affine-invariant norm at the estimate: |A^-1 U A^-T|_F for the base A A^T.
+    const SymMatrix& a = estimate_charts_[j++].factor();
+    SymMatrix w = a.triangularView<Eigen::Lower>().solve(mandel::mat(step_.segment(t, n)));
+    w = a.triangularView<Eigen::Lower>().solve(w.transpose()).eval();
+    squared += w.squaredNorm();
+    if (with_floor)
+      floor = std::max(
+          floor, kRounding * std::max(condition(ConstSquare(mean.data() + p, f.dim, f.dim)), components));
+  }
+  return {std::sqrt(squared), floor};
+}
+
+double Gmr::extrapolate_step() {
   const bool first = prediction_.iterations == 0;
   const double pp = previous_step_.squaredNorm(), dot = previous_step_.dot(step_), r = dot / pp;
   previous_step_ = step_;
-  if (first || dot < kAligned * std::sqrt(pp * step_.squaredNorm()) || r <= 0.0 || r > kMaxRatio) return;
-  step_ /= 1.0 - r;
+  const double damping = std::min(1.0, taken_);
+  const bool aligned =
+      !first && dot >= kAligned * std::sqrt(pp * step_.squaredNorm()) && r > 0.0 && r <= kMaxRatio;
+  const double multiplier = aligned ? damping / (1.0 - r) : std::min(1.0, 2.0 * damping);
+  direction_ = multiplier * step_;
+  return multiplier;
 }
 
 void Gmr::output_transport_matrix(int a) {
@@ -298,32 +364,44 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
   Eigen::Index start = 0;
   h.maxCoeff(&start);
   mean = components_[start].mean_out;
-  // Eq:SPD_GMRmeanParam and Eq:SPD_GMRmean, iterated in the tangent space of the estimate.
+  // Eq:SPD_GMRmeanParam and Eq:SPD_GMRmean, iterated in the tangent space of the estimate, as a damped
+  // fixed-point iteration: a step (extrapolate_step) is taken when the residual sum_k h_k Delta_k at its
+  // end is smaller in the affine-invariant norm, else halved, up to kMaxHalvings times (an Exp that fails
+  // counts as no decrease). Converged: the residual is at most the tolerance, or at the rounding floor.
   prediction_.iterations = 0;
   prediction_.converged = false;
-  for (int i = 0, j = 0; i < static_cast<int>(output_manifold_.factors().size()); ++i) {
-    const Factor& f = output_manifold_.factors()[i];
-    if (f.kind == Factor::Kind::Spd) {
-      estimate_charts_[j++].reset(ConstSquare(mean.data() + output_manifold_.point_offset(i), f.dim, f.dim));
-    }
-  }
+  taken_ = 1.0;
+  reset_charts(mean);
+  residual(mean);
   for (;;) {
-    step_.setZero();
-    update_delta(mean);
-    for (int a = 0; a < active_count_; ++a) step_ += h(active_[a]) * delta_.col(active_[a]);
-    if (step_.norm() <= options_.tolerance * std::max(1.0, mean.norm())) {
+    const double norm = residual_norm(mean, false).first;
+    if (norm <= options_.tolerance || norm <= residual_norm(mean, true).second) {
       prediction_.converged = true;
       break;
     }
     if (prediction_.iterations >= options_.max_iterations) break;
-    extrapolate_step();
-    try {
-      exp_step(mean);
-    } catch (const ComputationError& e) {
-      throw ComputationError("Gmr::regress: the conditional mean diverged at iteration " +
-                             std::to_string(prediction_.iterations) +
-                             " (nearly singular ellipsoids?): " + e.what());
+    double multiplier = extrapolate_step();
+    bool decreased = false;
+    for (int halving = 0; halving <= kMaxHalvings && !decreased; ++halving) {
+      if (halving > 0) {
+        direction_ *= 0.5;
+        multiplier *= 0.5;
+        reset_charts(mean);
+      }
+      try {
+        exp_step(mean);
+      } catch (const ComputationError&) {
+        continue;
+      }
+      residual(next_);
+      decreased = residual_norm(next_, false).first < norm;
     }
+    if (!decreased) {  // stalled above the tolerance: report the last estimate, not converged
+      reset_charts(mean);
+      residual(mean);
+      break;
+    }
+    taken_ = multiplier;
     mean.swap(next_);
     ++prediction_.iterations;
   }

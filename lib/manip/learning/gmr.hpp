@@ -19,6 +19,7 @@
 //   sum_k h_k (T_O,k C_k T_O,k^T + Delta_k Delta_k^T) - d d^T,  d = sum_k h_k Delta_k (zero at convergence).
 
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "manip/learning/gaussian.hpp"
@@ -38,9 +39,11 @@ std::vector<int> output_factors(const spd::ProductManifold& m, const std::vector
 
 struct GmrOptions {
   int max_iterations = 50;  ///< cap on the iterated conditional mean (Eq:SPD_GMRmean)
-  /// Stop when the norm of sum_k h_k Delta_k (tangent coordinates, Mandel for SPD) is at most tolerance
-  /// max(1, |estimate|), |estimate| the norm of the flat output point: relative for large outputs, so that
-  /// ellipsoids of any scale converge (an absolute 1e-12 is below the rounding of entries of 1e5).
+  /// Stop when the residual sum_k h_k Delta_k is at most tolerance in the norm that is invariant to the
+  /// outputs' scale: for an SPD factor the affine-invariant norm at the estimate (Eq:SPDinnerprod), for a
+  /// Euclidean factor x the norm divided by max(1, |x|); or when it is at the rounding floor of the
+  /// Log, 16 machine epsilon times the largest condition number of the estimate and of the active
+  /// components' means (3.6e-7 at condition 1e8).
   double tolerance = 1e-12;
 };
 
@@ -50,7 +53,9 @@ struct GmrPrediction {
   Eigen::MatrixXd covariance;  ///< S^_OO (Eq:SPD_GMRcov) in tangent coordinates at mean (Mandel for SPD)
   Eigen::VectorXd responsibilities;  ///< h_k (Eq:SPD_h)
   int iterations = 0;                ///< Exp updates of the conditional mean
-  bool converged = false;            ///< the tolerance was met within max_iterations
+  /// The tolerance (or the rounding floor) was met within max_iterations; false also when no step
+  /// along the update, halved up to 30 times, made the residual smaller (mean is then the last estimate).
+  bool converged = false;
 };
 
 /// A GMR query object: everything a query needs is precomputed or preallocated by the constructor, so
@@ -81,6 +86,7 @@ class Gmr {
     Eigen::MatrixXd regression;         // S_OI S_II^-1
     Eigen::MatrixXd conditional;        // S_OO - S_OI S_II^-1 S_IO
     double log_prior = 0.0;
+    double condition = 1.0;  // largest condition number of its SPD output means
   };
 
   // delta_.col(k) for the active components k: Log_mean(Xi_OO,k) + Gamma_{Xi_OO,k -> mean}(b_k), with the
@@ -89,12 +95,22 @@ class Gmr {
   // Aitken's extrapolation of the fixed-point iteration along one direction: where the update step_ is
   // aligned with the previous one and r times as long (0 < r < 1), as where one slow linear mode remains
   // (nearly singular ellipsoids: r up to 0.8), the iteration would go on along that direction by r^n
-  // times the update, so step_ becomes their sum, step_ / (1 - r). The fixed point and the convergence test
-  // are unchanged. The previous step lies in the previous estimate's tangent space, close to the current
-  // one when r is small.
-  void extrapolate_step();
-  // next_ = Exp_mean(step_) (Eq:SPD_GMRmean) with the charts at mean, which move to next_.
+  // times the update, so the step direction_ is their sum, step_ / (1 - r). The fixed point and the
+  // convergence test are unchanged. The previous step lies in the previous estimate's tangent space, close
+  // to the current one when r is small. Damped: after a step that had to be shortened to a fraction
+  // taken_ < 1 of the update, the next one starts from that fraction (extrapolated) or twice it (not).
+  // Returns the multiplier of step_ in direction_.
+  double extrapolate_step();
+  // next_ = Exp_mean(direction_) (Eq:SPD_GMRmean) with the charts at mean, which move to next_; throws
+  // ComputationError when an Exp is not numerically SPD.
   void exp_step(VectorRef mean);
+  // The charts of the SPD output factors at the factors of mean.
+  void reset_charts(VectorRef mean);
+  // step_ = sum_k h_k Delta_k at mean (delta_ too), with the charts at mean.
+  void residual(VectorRef mean);
+  // The norm of step_ that GmrOptions::tolerance bounds, and (with_floor) the rounding floor at the
+  // estimate mean (from the conditions of its SPD factors and of the active components; 0 without).
+  std::pair<double, double> residual_norm(VectorRef mean, bool with_floor) const;
   // transport_ = block-diagonal Mandel matrix of U -> E U E^T from the factors of active component a.
   void output_transport_matrix(int a);
 
@@ -104,7 +120,7 @@ class Gmr {
   std::vector<Component> components_;
   GmrPrediction prediction_;
   // Workspace.
-  Eigen::VectorXd log_h_, v_, work_, step_, previous_step_, next_;
+  Eigen::VectorXd log_h_, v_, work_, step_, direction_, previous_step_, next_;
   Eigen::MatrixXd b_, delta_, transport_, product_;
   std::vector<int> active_;  // the components with h_k >= kNegligibleResponsibility, active_count_ of them
   int active_count_ = 0;
@@ -117,6 +133,7 @@ class Gmr {
   SymMatrix factor_;                         // E of one component and factor
   std::vector<spd::Chart> estimate_charts_;  // Chart at the current estimate per SPD output factor
   int spd_outputs_ = 0;
+  double taken_ = 1.0;  // multiplier of the update in the last step taken
 };
 
 }  // namespace manip::learning
