@@ -93,8 +93,10 @@ int main(int argc, char** argv) {
       "Compares tracking results: for every run of every trajectory file, or of every controller of "
       "--controllers run on one tracking task, the initial and final affine-invariant distance to the "
       "reference ellipsoids, the steps until the distance falls to the tolerance, the largest single-step "
-      "change of q, the position error (or drift from the initial position) and the time per control step "
-      "when recorded; printed as one table."};
+      "change of q, the largest and final position error (to --reference's x, the run's position target or "
+      "x_target; n/a without one), the largest drift from the initial tip position, and the time per "
+      "control step when recorded; printed as one table. Against --reference, runs are compared at equal "
+      "times (geodesic interpolation between its samples)."};
   std::vector<std::string> args, controllers;
   std::string output = "-", format = "markdown", trajectories;
   double tolerance = 0.1;
@@ -114,7 +116,7 @@ int main(int argc, char** argv) {
       ->type_name("FILE");
   app.add_option("--tolerance", tolerance,
                  "Distance (affine-invariant, dimensionless) counted as reached (default 0.1)")
-      ->check(CLI::PositiveNumber);
+      ->check(manip::tool::positive_number());
   app.add_option("--format", format, "Table format: markdown, csv or json (default markdown)")
       ->check(CLI::IsMember({"markdown", "csv", "json"}));
   app.add_option("-o,--output", output, "Where to write the table; '-' for stdout (default)")
@@ -125,6 +127,16 @@ int main(int argc, char** argv) {
       "With --controllers: the task every controller runs (manip-track's options and --config; "
       "a task file's keys 'controller' and 'output' are not used)");
   manip::tool::add_track_options(*task_group, task);
+  // In file mode the two reference options mean less than in manip-track: one run, compared at equal times.
+  app.get_option("--reference")
+      ->description(
+          "Reference profile (trajectory file) the results are compared against at equal times (geodesic "
+          "interpolation between its samples, its last sample held after its end); with --controllers, "
+          "the task's reference as in manip-track");
+  app.get_option("--reference-run")
+      ->description(
+          "File mode: the one run of --reference compared against (default 0); with --controllers, the "
+          "runs tracked as in manip-track (default all)");
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
     if (!task.config.empty()) {

@@ -269,7 +269,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"x", "M"}))
       ->capture_default_str();
   auto* k_option = app.add_option("-K,--components", s.components, "Number of Gaussian components")
-                       ->check(CLI::PositiveNumber)
+                       ->check(manip::tool::positive_number())
                        ->capture_default_str();
   app.add_option("--K-range", k_range,
                  "Fit K = MIN..MAX and keep the lowest BIC (instead of -K); default: not used")
@@ -282,15 +282,15 @@ int main(int argc, char** argv) {
   app.add_option("--regularization", s.options.regularization,
                  "Added to every covariance diagonal after each M-step (tangent coordinates: s^2, m^2 or the "
                  "squared unit of M)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(manip::tool::non_negative_number())
       ->capture_default_str();
   app.add_option("--max-iterations", s.options.max_iterations, "Cap on EM iterations")
-      ->check(CLI::NonNegativeNumber)
+      ->check(manip::tool::non_negative_number())
       ->capture_default_str();
   app.add_option("--tolerance", s.options.tolerance,
                  "Stop EM when the log-likelihood changes by at most this fraction of its value (of the "
                  "number of points, if larger)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(manip::tool::non_negative_number())
       ->capture_default_str();
   bool plain_em = false;
   app.add_flag(

@@ -18,8 +18,10 @@
 #include "manip/formats/gmm_model.hpp"
 #include "manip/formats/model_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
+#include "manip/formats/validation.hpp"
 #include "manip/learning/cholesky_baseline.hpp"
 #include "manip/learning/gmr.hpp"
+#include "manip/spd/geometry.hpp"
 #include "manip/spd/mandel.hpp"
 
 namespace {
@@ -220,7 +222,24 @@ Eigen::VectorXd extrapolated(const Eigen::MatrixXd& points, const Model& model) 
 
 // GMR of every step into the run's output channels (x, x_cov; M, M_cov except for the Cholesky baseline,
 // whose covariance lives in Cholesky coordinates).
-void regress(Model& model, const Eigen::MatrixXd& points, formats::Run& run, Eigen::Index& unconverged) {
+// Throws ComputationError (a failed computation, not bad input or output) when the regression at step s
+// of `where` gave a mean or covariance the trajectory format cannot hold: not finite, M not SPD, a
+// covariance not PSD, as from a model whose ellipsoids are too ill-conditioned for double precision.
+void check_prediction(const formats::Run& run, Eigen::Index s, const Model& model, const std::string& where) {
+  const auto i = static_cast<std::size_t>(s);
+  const char* what = nullptr;
+  if (run.x && (!run.x->row(s).allFinite() || !formats::is_covariance((*run.x_cov)[i]))) what = "x";
+  if (run.M && !spd::is_spd((*run.M)[i])) what = "M";
+  if (run.M_cov && !formats::is_covariance((*run.M_cov)[i])) what = "M_cov";
+  if (what == nullptr) return;
+  throw manip::ComputationError("GMR of " + model.path + " at " + where + " step " + std::to_string(s) +
+                                " (t = " + text_of(run.t(s)) + " s): the conditional " + what +
+                                " is not finite and symmetric positive (semi-)definite; the model's "
+                                "ellipsoids may be too ill-conditioned for double precision");
+}
+
+void regress(Model& model, const Eigen::MatrixXd& points, formats::Run& run, Eigen::Index& unconverged,
+             const std::string& where, manip::tool::Progress& progress) {
   const Eigen::Index n = points.cols();
   for (const auto& f : model.outputs) {
     if (f.channel == Channel::X) {
@@ -261,6 +280,8 @@ void regress(Model& model, const Eigen::MatrixXd& points, formats::Run& run, Eig
       point += point_size;
       tangent += tangent_size;
     }
+    check_prediction(run, s, model, where);
+    progress.advance();
   }
 }
 
@@ -309,6 +330,24 @@ std::optional<std::pair<double, double>> time_range(const std::vector<Model>& mo
   return range;
 }
 
+// Refuses a grid of more than 10^7 times before anything is allocated, with the size of the reference it
+// would make (t, the extrapolated flag and every output with its covariance, as float64).
+void check_size(double times, const std::string& option, const std::vector<Model>& models) {
+  if (times <= 1e7) return;
+  double per_time = 2;
+  for (const auto& model : models) {
+    for (const auto& f : model.outputs) {
+      const double point = f.channel == Channel::M ? f.dim * f.dim : f.dim;
+      const double tangent = f.channel == Channel::M ? f.dim * (f.dim + 1) / 2 : f.dim;
+      per_time += point + (f.channel == Channel::M && model.cholesky ? 0 : tangent * tangent);
+    }
+  }
+  char text[96];
+  std::snprintf(text, sizeof text, ": %.15g time steps, more than 10^7 (the reference would hold %.3g GB)",
+                times, times * per_time * 8 / 1e9);
+  throw InvalidInput(option + text);
+}
+
 Eigen::VectorXd time_grid(const Grid& g, const std::vector<Model>& models) {
   const Model& first = models.front();
   if (first.inputs.size() != 1 || first.inputs.front().channel != Channel::T) {
@@ -328,12 +367,13 @@ Eigen::VectorXd time_grid(const Grid& g, const std::vector<Model>& models) {
   if (g.step) {
     if (!(*g.step > 0)) throw InvalidInput("--step: expected a positive number of seconds");
     const double steps = std::floor((stop - start) / *g.step + 1e-9);
-    if (steps > 1e7) throw InvalidInput("--step: more than 10^7 time steps");
+    check_size(steps + 1, "--step " + text_of(*g.step), models);
     Eigen::VectorXd t(static_cast<Eigen::Index>(steps) + 1);
     for (Eigen::Index i = 0; i < t.size(); ++i) t(i) = start + static_cast<double>(i) * *g.step;
     return t;
   }
   const int count = g.count.value_or(100);
+  check_size(count, "--count " + std::to_string(count), models);
   if (count > 1 && stop == start) throw InvalidInput("--count > 1 needs --stop after --start");
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(count, start, stop);
   if (count == 1) t(0) = start;
@@ -362,12 +402,15 @@ int main(int argc, char** argv) {
       ->required()
       ->type_name("FILE");
   auto* start_option =
-      app.add_option("--start", start, "First time of the grid, s; default: demonstrated start");
-  auto* stop_option = app.add_option("--stop", stop, "Last time of the grid, s; default: demonstrated end");
-  auto* step_option = app.add_option("--step", step, "Time step of the grid, s (instead of --count)");
+      app.add_option("--start", start, "First time of the grid, s; default: demonstrated start")
+          ->check(manip::tool::finite_number());
+  auto* stop_option = app.add_option("--stop", stop, "Last time of the grid, s; default: demonstrated end")
+                          ->check(manip::tool::finite_number());
+  auto* step_option = app.add_option("--step", step, "Time step of the grid, s (instead of --count)")
+                          ->check(manip::tool::positive_number());
   auto* count_option =
       app.add_option("--count", count, "Number of grid times from start to stop; default: 100")
-          ->check(CLI::PositiveNumber)
+          ->check(manip::tool::positive_number())
           ->excludes(step_option);
   app.add_option("--inputs", inputs_path,
                  "Trajectory file whose runs give the inputs (t, or the model's x/M channels) instead of a "
@@ -426,6 +469,9 @@ int main(int argc, char** argv) {
         checked = checked && (model.ranges[i] || model.inputs[i].channel == Channel::M);
     }
     Eigen::Index steps = 0, extrapolated_steps = 0, unconverged = 0;
+    std::size_t queries = 0;
+    for (const auto& source : sources) queries += static_cast<std::size_t>(source.t.size()) * models.size();
+    manip::tool::Progress progress(ctx, "regressing", queries, "GMR queries");
     for (std::size_t r = 0; r < sources.size(); ++r) {
       const std::string where =
           (inputs_path.empty() ? std::string("grid") : inputs_path + ": " + run_path(r));
@@ -435,13 +481,12 @@ int main(int argc, char** argv) {
       for (auto& model : models) {
         const Eigen::MatrixXd points = inputs_of(sources[r], model, where);
         outside = outside.cwiseMax(extrapolated(points, model));
-        regress(model, points, run, unconverged);
+        regress(model, points, run, unconverged, where, progress);
       }
       if (checked) run.diagnostics["extrapolated"] = outside;
       steps += run.t.size();
       extrapolated_steps += static_cast<Eigen::Index>(outside.sum());
       reference.runs.push_back(std::move(run));
-      ctx.progress("regressing", r + 1, sources.size());
     }
     formats::write_trajectory(out.file(), reference);
     out.commit();

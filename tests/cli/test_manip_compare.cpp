@@ -78,8 +78,63 @@ TEST_F(ManipCompare, JsonTableHasTheMeasures) {
   EXPECT_TRUE(table[2]["steps_to_tolerance"].is_null());
   EXPECT_NEAR(table[0]["max_step_change"].get<double>(), 0.1, 1e-12);
   EXPECT_NEAR(table[1]["max_step_change"].get<double>(), 0.05, 1e-12);
-  EXPECT_NEAR(table[0]["max_position_error"].get<double>(), 0.04, 1e-12);  // drift without a reference x
+  // Without a position target there is no position error (it was the drift under that name).
+  EXPECT_TRUE(table[0]["max_position_error"].is_null());
+  EXPECT_TRUE(table[0]["final_position_error"].is_null());
+  EXPECT_NEAR(table[0]["max_drift"].get<double>(), 0.04, 1e-12);
   EXPECT_TRUE(table[0]["time_per_step"].is_null());
+}
+
+TEST_F(ManipCompare, FixedTargetsOfTheRunAreItsReference) {
+  formats::Run targeted = result(1.0);
+  targeted.M_target = diag(1.0, 1.0);
+  targeted.x_target = Eigen::Vector2d(0.04, 0.0);
+  save(work() / "target.h5", {targeted});
+  const auto table = json_table("target.h5");
+  ASSERT_EQ(table.size(), 1u);
+  EXPECT_NEAR(table[0]["initial_distance"].get<double>(), std::log(4.0), 1e-12);
+  EXPECT_NEAR(table[0]["final_distance"].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(table[0]["max_position_error"].get<double>(), 0.04, 1e-12);
+  EXPECT_NEAR(table[0]["final_position_error"].get<double>(), 0.0, 1e-12);
+  const auto md = run("manip-compare", "target.h5");
+  EXPECT_NE(md.out.find("| max position error [m] | final position error [m] | max drift from x_0 [m] |"),
+            std::string::npos)
+      << md.out;
+}
+
+// Saves a reference of `count` samples from t = `start` to 0.4 s on the geodesic that result(1.0) follows
+// in time, with x on its straight line: at equal times every distance and position error is zero.
+void save_reference_on_grid(const manip::testing::fs::path& path, int count, double start) {
+  std::vector<formats::Run> runs(1);
+  formats::Run& ref = runs.front();
+  ref.t = Eigen::VectorXd::LinSpaced(count, start, 0.4);
+  ref.x.emplace(count, 2);
+  ref.M.emplace();
+  for (int i = 0; i < count; ++i) {
+    ref.x->row(i) << 0.1 * ref.t(i), 0.0;
+    ref.M->push_back(diag(std::pow(4.0, 1.0 - ref.t(i) / 0.4), 1.0));
+  }
+  save(path, std::move(runs));
+}
+
+TEST_F(ManipCompare, ReferenceOnAnotherGridIsComparedAtEqualTimes) {
+  // Samples at 0.05 s (index k of the run is index 2k of the reference), and only the two ends (the run's
+  // middle samples lie on the geodesic between them); matched by index, both gave distances up to log 4.
+  for (const int count : {9, 2}) {
+    save_reference_on_grid(work() / "grid.h5", count, 0.0);
+    const auto table = json_table("fast.h5 --reference grid.h5 --tolerance 1e-9");
+    ASSERT_EQ(table.size(), 1u);
+    EXPECT_NEAR(table[0]["initial_distance"].get<double>(), 0.0, 1e-12) << count;
+    EXPECT_NEAR(table[0]["final_distance"].get<double>(), 0.0, 1e-12) << count;
+    EXPECT_EQ(table[0]["steps_to_tolerance"], 0) << count;
+    EXPECT_NEAR(table[0]["max_position_error"].get<double>(), 0.0, 1e-12) << count;
+  }
+  // Before the reference starts there is nothing to compare with.
+  save_reference_on_grid(work() / "late.h5", 3, 0.1);
+  const auto late = refused("manip-compare", "fast.h5 --reference late.h5 -o t.md");
+  EXPECT_NE(late.err.find("fast.h5 (fast.h5): t[0]: time 0 s is before the reference's first time 0.1 s"),
+            std::string::npos)
+      << late.err;
 }
 
 TEST_F(ManipCompare, TimePerStepIsTheMeanOverTheSteps) {
@@ -109,15 +164,20 @@ TEST_F(ManipCompare, BadInputIsRefusedAndLeavesNothing) {
   big.t = Eigen::VectorXd::Zero(1);
   big.M.emplace(1, SymMatrix::Identity(3, 3));
   save(work() / "ref3.h5", {big});
+  manip::testing::fs::create_directories(work() / "folder");
   const auto before = files();
   struct Case {
     std::string args, message;
   };
-  for (const Case& c : {Case{"fast=missing.h5 -o t.md", "missing.h5"},
-                        Case{"fast=fast.h5 --reference ref3.h5 -o t.md", "but the reference's are 3x3"},
-                        Case{"=fast.h5 -o t.md", "expected LABEL=FILE"},
-                        Case{"fast.h5 --reference ref.h5 --reference-run 3 -o t.md", "the file has 1 runs"},
-                        Case{"fast.h5 -o fast.h5", "fast.h5"}}) {
+  for (const Case& c :
+       {Case{"fast=missing.h5 -o t.md", "missing.h5"},
+        Case{"fast=fast.h5 --reference ref3.h5 -o t.md", "but the reference's are 3x3"},
+        Case{"=fast.h5 -o t.md", "expected LABEL=FILE"},
+        Case{"fast.h5 --reference ref.h5 --reference-run 3 -o t.md", "the file has 1 runs"},
+        Case{"fast.h5 -o fast.h5", "fast.h5"},
+        Case{"fast.h5 -o folder", "folder: is a directory (expected an output file name)"},
+        Case{"fast.h5 --tolerance nan", "--tolerance: expected a finite number > 0, got 'nan'"},
+        Case{"fast.h5 --tolerance 1e999", "expected a finite number > 0, got '1e999'"}}) {
     const auto r = run("manip-compare", c.args);
     EXPECT_EQ(r.code, 2) << c.args;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
@@ -235,7 +295,11 @@ TEST_F(ManipCompare, BadScenarioInputIsRefused) {
         Case{"--controllers volume,stein:gain-M=0.1 " + kTask + " --gain-M-diag 1,1,1 -o t.md",
              "--controller volume: a gradient baseline takes a scalar --gain-M"},
         Case{"--controllers geometric --config task.json --trajectories task.json -o t.md", "task.json"},
-        Case{"--controllers geometric --config missing.json -o t.md", "missing.json"}}) {
+        Case{"--controllers geometric --config missing.json -o t.md", "missing.json"},
+        Case{"--controllers geometric " + kTask + " --manipulability dynamic -o t.md",
+             "a planar arm needs link masses, e.g. 'planar:n=4;length=4;mass=1'"},
+        Case{"--controllers geometric " + kTask + " --trajectories t.h5 -o t.h5",
+             "t.h5: named as two outputs; one would overwrite the other"}}) {
     const auto r = refused("manip-compare", c.args);
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
   }

@@ -380,6 +380,70 @@ TEST_F(FitRegress, OptionsAreChecked) {
   ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 2").code, 0);
   expect_refused("manip-regress", "model.json -o reference.h5 --start 2 --stop 1",
                  "--stop 1.0 is before --start 2.0");
+  // Not a number, or out of range: one short line (CLI11's own check printed its bound with 300 digits
+  // and let nan through to "before --start null").
+  expect_refused("manip-regress", "model.json -o reference.h5 --start nan --stop 1",
+                 "--start: expected a finite number, got 'nan' (see --help)");
+  expect_refused("manip-regress", "model.json -o reference.h5 --step -1",
+                 "--step: expected a finite number > 0, got '-1' (see --help)");
+  expect_refused("manip-fit", "demos.h5 -o m.json -K 0",
+                 "--components: expected a finite number > 0, got '0' (see --help)");
+  expect_refused("manip-fit", "demos.h5 -o m.json --tolerance nan",
+                 "--tolerance: expected a finite number >= 0, got 'nan' (see --help)");
+}
+
+// A grid too large to hold is refused before anything is allocated, with the size it would take (it
+// grew to 6.6 GB in 10 s): t, the extrapolated flag, M (4) and M_cov (9) per time, float64.
+TEST_F(FitRegress, HugeGridsAreRefusedWithTheirSize) {
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 2").code, 0);
+  expect_refused(
+      "manip-regress", "model.json -o reference.h5 --count 1000000000",
+      "--count 1000000000: 1000000000 time steps, more than 10^7 (the reference would hold 120 GB)");
+  expect_refused("manip-regress", "model.json -o reference.h5 --step 1e-300",
+                 "--step 1e-300: 2e+300 time steps, more than 10^7 (the reference would hold 2.4e+293 GB)");
+}
+
+// A model valid as a file whose ellipsoids double precision cannot regress is a failed computation (exit
+// 1) named by model, step and time, not an invalid output file.
+TEST_F(FitRegress, UnrepresentableRegressionIsAFailedComputation) {
+  write("huge.json", R"json({"format": "manip-model", "version": 1,
+    "factors": [{"name": "t", "kind": "euclidean", "dim": 1}, {"name": "M", "kind": "spd", "dim": 2}],
+    "input": ["t"], "output": ["M"], "tangent_coordinates": ["t(1)", "M(1,1)", "M(2,2)", "sqrt2*M(1,2)"],
+    "components": [{"prior": 0.5, "mean": {"t": [0.0], "M": [[1e300, 0.0], [0.0, 1e-300]]},
+      "covariance": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]},
+      {"prior": 0.5, "mean": {"t": [1.0], "M": [[1, 0], [0, 1]]},
+      "covariance": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}],
+    "training": {}, "log_likelihood": 0})json");
+  const auto before = files();
+  const Result r = run("manip-regress", "huge.json -o reference.h5 --start 0 --stop 1 --count 3 --quiet");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(r.err,
+            "manip-regress: GMR of huge.json at grid step 0 (t = 0.0 s): the conditional M_cov is not "
+            "finite and symmetric positive (semi-)definite; the model's ellipsoids may be too "
+            "ill-conditioned for double precision\n");
+  EXPECT_EQ(r.err.find("reference.h5"), std::string::npos) << r.err;
+  EXPECT_EQ(files(), before);
+}
+
+// Progress only on a terminal (script(1) gives the tool a pseudo-terminal), counted in GMR queries up to
+// the total; nothing in a pipe or with --quiet.
+TEST_F(FitRegress, ProgressOnATerminalOnly) {
+  if (std::system("script --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "script(1) is not installed";
+  ASSERT_EQ(run("manip-fit", "demos.h5 -o model.json -K 2").code, 0);
+  auto on_terminal = [&](const std::string& args) {
+    const std::string command = "cd '" + work().string() + "' && script -qec \"" + MANIP_TOOLS_DIR +
+                                "manip-regress model.json " + args + "\" /dev/null >tty.txt 2>&1 </dev/null";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    const std::string text = read_text(work("tty.txt"));
+    fs::remove(work("tty.txt"));
+    return text;
+  };
+  const std::string shown = on_terminal("-o a.h5 --count 20000");
+  EXPECT_NE(shown.find("manip-regress: regressing 20000/20000 GMR queries"), std::string::npos) << shown;
+  EXPECT_EQ(on_terminal("-o b.h5 --count 20000 --quiet"), "");
+  const Result piped = run("manip-regress", "model.json -o c.h5 --count 20000");
+  EXPECT_EQ(piped.code, 0);
+  EXPECT_EQ(piped.err, "") << "no progress in a pipe";
 }
 
 TEST_F(FitRegress, ModelCanGoToStdout) {

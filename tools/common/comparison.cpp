@@ -6,13 +6,29 @@
 #include <nlohmann/json.hpp>
 
 #include "manip/error.hpp"
+#include "manip/formats/validation.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::tool {
 
 namespace {
 
-Eigen::Index sample(Eigen::Index t, Eigen::Index size) { return std::min(t, size - 1); }
+using formats::number_text;
+
+/// Where time `time` falls among the reference's sample times: the sample i before it and the fraction s
+/// of the way to sample i + 1 (s = 0 at or after the last sample, which the reference holds as manip-track
+/// does). Throws InvalidInput naming `where` for a time before the first sample of a reference with
+/// several samples.
+std::pair<Eigen::Index, double> locate(const Eigen::VectorXd& t, double time, const std::string& where) {
+  const Eigen::Index n = t.size();
+  if (n == 1 || time >= t(n - 1)) return {n - 1, 0.0};
+  if (time < t(0)) {
+    throw InvalidInput(where + ": time " + number_text(time) + " s is before the reference's first time " +
+                       number_text(t(0)) + " s");
+  }
+  const auto i = static_cast<Eigen::Index>(std::upper_bound(t.data(), t.data() + n, time) - t.data()) - 1;
+  return {i, (time - t(i)) / (t(i + 1) - t(i))};
+}
 
 }  // namespace
 
@@ -32,11 +48,18 @@ RunMeasures measure(const formats::Run& run, const formats::Run* reference, doub
                          std::to_string(ref.front().rows()) + "x" + std::to_string(ref.front().rows()));
     }
     distance.resize(n);
-    for (Eigen::Index t = 0; t < n; ++t) {
-      distance(t) = spd::distance((*run.M)[t], ref[sample(t, static_cast<Eigen::Index>(ref.size()))]);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto [i, s] = locate(reference->t, run.t(k), label + ": t[" + std::to_string(k) + "]");
+      const auto at = static_cast<std::size_t>(i);
+      const SymMatrix target = s == 0.0 ? ref[at] : spd::geodesic(ref[at], ref[at + 1], s);
+      distance(k) = spd::distance((*run.M)[static_cast<std::size_t>(k)], target);
     }
   } else if (auto it = run.diagnostics.find("distance"); it != run.diagnostics.end()) {
     distance = it->second;
+  } else if (run.M && run.M_target) {
+    distance.resize(n);
+    for (Eigen::Index k = 0; k < n; ++k)
+      distance(k) = spd::distance((*run.M)[static_cast<std::size_t>(k)], *run.M_target);
   }
   if (distance.size() > 0) {
     m.initial_distance = distance(0);
@@ -61,18 +84,22 @@ RunMeasures measure(const formats::Run& run, const formats::Run* reference, doub
                          " coordinates but the reference's have " + std::to_string(rx.cols()));
     }
     position_error.resize(n);
-    for (Eigen::Index t = 0; t < n; ++t) {
-      position_error(t) = (run.x->row(t) - rx.row(sample(t, rx.rows()))).norm();
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto [i, s] = locate(reference->t, run.t(k), label + ": t[" + std::to_string(k) + "]");
+      const Eigen::RowVectorXd target =
+          s == 0.0 ? rx.row(i).eval() : ((1 - s) * rx.row(i) + s * rx.row(i + 1)).eval();
+      position_error(k) = (run.x->row(k) - target).norm();
     }
   } else if (auto it = run.diagnostics.find("position_error"); it != run.diagnostics.end()) {
     position_error = it->second;
-  } else if (run.x) {
-    position_error = (run.x->rowwise() - run.x->row(0)).rowwise().norm();
+  } else if (run.x && run.x_target) {
+    position_error = (run.x->rowwise() - run.x_target->transpose()).rowwise().norm();
   }
   if (position_error.size() > 0) {
-    m.position_drift = position_error.maxCoeff();
+    m.max_position_error = position_error.maxCoeff();
     m.final_position_error = position_error(n - 1);
   }
+  if (run.x) m.max_drift = (run.x->rowwise() - run.x->row(0)).rowwise().norm().maxCoeff();
   if (auto it = run.diagnostics.find("step_time"); it != run.diagnostics.end() && n > 1) {
     m.time_per_step = it->second.tail(n - 1).mean();  // sample 0 is the initial state, no step
   }
@@ -97,8 +124,9 @@ std::vector<std::string> cells(const RunMeasures& r) {
           cell(r.final_distance),
           cell(r.steps_to_tolerance),
           cell(r.max_step_change),
-          cell(r.position_drift),
+          cell(r.max_position_error),
           cell(r.final_position_error),
+          cell(r.max_drift),
           r.time_per_step ? cell(*r.time_per_step * 1e6, "%.3g") : "n/a"};
 }
 
@@ -120,6 +148,7 @@ std::string format_table(const std::vector<RunMeasures>& rows, TableFormat forma
                                            "max step change of q [rad]",
                                            "max position error [m]",
                                            "final position error [m]",
+                                           "max drift from x_0 [m]",
                                            "time per step [us]"};
   std::string out;
   if (format == TableFormat::Json) {
@@ -132,8 +161,9 @@ std::string format_table(const std::vector<RunMeasures>& rows, TableFormat forma
                        {"tolerance", tolerance},
                        {"steps_to_tolerance", value(r.steps_to_tolerance)},
                        {"max_step_change", value(r.max_step_change)},
-                       {"max_position_error", value(r.position_drift)},
+                       {"max_position_error", value(r.max_position_error)},
                        {"final_position_error", value(r.final_position_error)},
+                       {"max_drift", value(r.max_drift)},
                        {"time_per_step", value(r.time_per_step)}});
     }
     return table.dump() + "\n";

@@ -1,7 +1,8 @@
 #pragma once
 // The measures manip-compare tabulates for one tracking run (paper, "Importance of geometry-awareness /
 // Tracking", Table TrackingComp): initial and final affine-invariant distance to the reference, steps to
-// reach a distance tolerance, the largest single-step change of q ("sudden change"), position drift, and
+// reach a distance tolerance, the largest single-step change of q ("sudden change"), the position error to
+// a position target and the drift from the initial position, and
 // the controller's time per step when the run recorded it.
 
 #include <optional>
@@ -18,15 +19,20 @@ struct RunMeasures {
   std::optional<double> initial_distance, final_distance;  ///< d(M_0, M_hat_0), d(M_N, M_hat_N)
   std::optional<int> steps_to_tolerance;                   ///< first t with distance <= tolerance
   std::optional<double> max_step_change;                   ///< max_t max_i |q_t,i - q_t-1,i|
-  std::optional<double> position_drift;                    ///< max_t position error (or |x_t - x_0|)
+  std::optional<double> max_position_error;                ///< max_t position error (n/a without a target)
   std::optional<double> final_position_error;              ///< position error at t = N
+  std::optional<double> max_drift;                         ///< max_t |x_t - x_0|
   std::optional<double> time_per_step;                     ///< mean of diagnostics/step_time, s
 };
 
-/// Measures of `run`. The distance comes from `reference` (sample min(t, size - 1), as manip-track
-/// samples references) when given, else from the run's diagnostics/distance; the position error likewise
-/// from the reference's x, else diagnostics/position_error, else the drift |x_t - x_0|. Throws
-/// InvalidInput naming `label` when the reference's ellipsoids do not match the run's.
+/// Measures of `run`. The distance comes from `reference` when given, compared at equal times: at a run
+/// time between two reference samples, the point that fraction of the way along the geodesic between them
+/// (spd::geodesic; linear for x); after the reference's last time, its last sample (held, as manip-track
+/// holds it); else from the run's diagnostics/distance, else from its fixed target M_target. The position
+/// error likewise from the reference's x, else diagnostics/position_error, else x_target; without any,
+/// it is n/a (the drift |x_t - x_0| is its own measure). Throws InvalidInput naming `label`
+/// when the reference's ellipsoids do not match the run's, or for a run time before the first time of a
+/// reference with several samples.
 RunMeasures measure(const formats::Run& run, const formats::Run* reference, double tolerance,
                     const std::string& label);
 

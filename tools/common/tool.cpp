@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <new>
@@ -78,17 +81,84 @@ ToolContext::ToolContext(std::string name, std::string command_line, bool quiet,
       progress_(!quiet && ::isatty(STDERR_FILENO) == 1),
       summary_json_(summary_json) {}
 
-OutputFile ToolContext::output(const std::string& path, OutputKind kind) const {
+OutputFile ToolContext::output(const std::string& path, OutputKind kind) {
   if (path == "-" && summary_json_) {
     throw InvalidInput("-o - and --summary json: both would write to stdout");
   }
-  return OutputFile(path, kind, inputs_);
+  for (const auto& other : outputs_) {
+    if (path != "-" && same_file(path, other))
+      throw InvalidInput(path + ": named as two outputs; one would overwrite the other");
+  }
+  OutputFile file(path, kind, inputs_);
+  outputs_.push_back(path);
+  return file;
 }
 
 void ToolContext::progress(std::string_view label, std::size_t done, std::size_t total) const {
   if (!progress_) return;
   std::cerr << '\r' << name_ << ": " << label << ' ' << done << '/' << total << (done >= total ? "\n" : "")
             << std::flush;
+}
+
+Progress::Progress(const ToolContext& ctx, std::string label, std::size_t total, std::string unit)
+    : prefix_(ctx.name() + ": " + label + " "),
+      unit_(unit.empty() ? unit : " " + unit),
+      total_(total),
+      shown_(ctx.show_progress()) {}
+
+Progress::~Progress() {
+  if (open_) std::cerr << std::endl;
+}
+
+void Progress::advance(std::size_t count) {
+  const std::size_t done = done_.fetch_add(count) + count;
+  if (!shown_) return;
+  if (done >= total_) {
+    const std::lock_guard<std::mutex> lock(drawing_);
+    if (!finished_) draw(done);
+    return;
+  }
+  std::unique_lock<std::mutex> lock(drawing_, std::try_to_lock);
+  if (lock.owns_lock() && std::chrono::steady_clock::now() - last_ >= std::chrono::milliseconds(100))
+    draw(done);
+}
+
+void Progress::draw(std::size_t done) {
+  const bool end = done >= total_;
+  std::cerr << '\r' << prefix_ << std::min(done, total_) << '/' << total_ << unit_ << (end ? "\n" : "")
+            << std::flush;
+  open_ = !end;
+  finished_ = end;
+  last_ = std::chrono::steady_clock::now();
+}
+
+namespace {
+
+// A validator accepting a finite number for which `ok` holds, described as "a finite number<what>".
+CLI::Validator number_check(const std::string& name, const char* what, bool (*ok)(double)) {
+  return CLI::Validator(
+      [what, ok](std::string& input) {
+        char* end = nullptr;
+        errno = 0;
+        const double value = std::strtod(input.c_str(), &end);
+        if (!input.empty() && end == input.c_str() + input.size() && errno == 0 && std::isfinite(value) &&
+            ok(value))
+          return std::string();
+        return std::string("expected a finite number") + what + ", got '" + input + "'";
+      },
+      name);
+}
+
+}  // namespace
+
+CLI::Validator finite_number() {
+  return number_check("NUMBER", "", [](double) { return true; });
+}
+CLI::Validator positive_number() {
+  return number_check("POSITIVE", " > 0", [](double v) { return v > 0; });
+}
+CLI::Validator non_negative_number() {
+  return number_check("NONNEGATIVE", " >= 0", [](double v) { return v >= 0; });
 }
 
 std::string quote_command_line(int argc, const char* const* argv) {

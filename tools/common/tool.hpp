@@ -18,8 +18,11 @@
 //   }
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <functional>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -67,12 +70,14 @@ class ToolContext {
   /// Registers an input file; output() refuses to overwrite it.
   void add_input(const std::string& path) { inputs_.push_back(path); }
   const std::vector<std::string>& inputs() const { return inputs_; }
-  /// An output at `path`; throws InvalidInput for an input, or for "-" together with --summary json.
-  OutputFile output(const std::string& path, OutputKind kind) const;
+  /// An output at `path`; throws InvalidInput for an input, for a file another output of this run
+  /// already names, or for "-" together with --summary json.
+  OutputFile output(const std::string& path, OutputKind kind);
 
   /// True when progress is shown: stderr is a terminal and --quiet was not given.
   bool show_progress() const { return progress_; }
-  /// Shows "<name>: <label> done/total" in place on stderr when show_progress().
+  /// Shows "<name>: <label> done/total" in place on stderr when show_progress() (see Progress for work
+  /// counted in many small steps).
   void progress(std::string_view label, std::size_t done, std::size_t total) const;
   /// The object printed as one JSON line on stdout after success when --summary json was given.
   nlohmann::json& summary() { return summary_; }
@@ -81,9 +86,45 @@ class ToolContext {
 
  private:
   std::string name_, command_line_;
-  std::vector<std::string> inputs_;
+  std::vector<std::string> inputs_, outputs_;
   bool progress_, summary_json_;
   nlohmann::json summary_ = nlohmann::json::object();
+};
+
+/// CLI11 checks of number options with one short message ("expected a finite number > 0, got 'nan'"):
+/// CLI11's own Range checks let NaN through and print their bounds with 300 digits.
+CLI::Validator finite_number();
+CLI::Validator positive_number();
+CLI::Validator non_negative_number();
+
+/// Progress of long work counted in small steps, from any thread: the line "<tool>: <label> done/total
+/// <unit>" on stderr, redrawn in place at most every 0.1 s and when the total is reached (then with a
+/// newline). Shows nothing unless ctx.show_progress() (stderr a terminal, no --quiet), so pipes and logs
+/// stay clean.
+///   manip::tool::Progress progress(ctx, "simulating", runs, "runs");
+///   parallel_for(..., [&](int i) { simulate(i); progress.advance(); });
+class Progress {
+ public:
+  Progress(const ToolContext& ctx, std::string label, std::size_t total, std::string unit = {});
+  /// Ends a line that was drawn but did not reach the total (the work failed or stopped early).
+  ~Progress();
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  /// Counts `count` more units done. Thread-safe; costs one atomic addition when nothing is drawn.
+  void advance(std::size_t count = 1);
+
+ private:
+  void draw(std::size_t done);
+
+  std::string prefix_, unit_;
+  std::size_t total_;
+  bool shown_;
+  std::atomic<std::size_t> done_{0};
+  std::mutex drawing_;
+  std::chrono::steady_clock::time_point last_{};
+  bool open_ = false;      // a line was drawn without its newline
+  bool finished_ = false;  // the line of the total was drawn
 };
 
 /// The shell-quoted command line of argv (arguments with special characters in single quotes).

@@ -100,7 +100,8 @@ Robot::Robot(std::vector<Body> bodies, bool floating_base, std::string source) :
     const Body& b = bodies_[i];
     if (b.type != JointType::Fixed && !(subtree[i] > 0.0))
       dynamics_problem_ = "joint " + quoted(b.joint_name) + " moves zero mass (link " + quoted(b.name) +
-                          " and its children are massless)";
+                          " and its children are massless; a planar arm needs link masses, e.g. "
+                          "'planar:n=4;length=4;mass=1', a URDF link an <inertial> with a <mass>)";
   }
 }
 
