@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz with clang (AddressSanitizer + UBSan) in build-fuzz/ and runs
-# each for a fixed time from a seed corpus copied from data/examples/. Exits non-zero on a crash, a
-# sanitizer report or a leak (libFuzzer's exit code).
+# each for a fixed time from a seed corpus copied from data/examples/ (data/robots/ for the URDF loader).
+# Exits non-zero on a crash, a sanitizer report or a leak (libFuzzer's exit code).
 #   scripts/fuzz.sh [SECONDS_PER_TARGET]    default 20
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -10,7 +10,8 @@ seconds=${1:-20}
 
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMANIP_BUILD_FUZZ=ON \
   -DMANIP_SANITIZE=ON -DMANIP_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link >/dev/null
-cmake --build "$build" -j "$(nproc)" --target fuzz_model_reader fuzz_csv_import
+cmake --build "$build" -j "$(nproc)" --target fuzz_model_reader fuzz_csv_import fuzz_trajectory_reader \
+  fuzz_urdf_loader
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -25,4 +26,6 @@ run() {  # run TARGET SEED_GLOB
 }
 run fuzz_model_reader "$root/data/examples/*.json"
 run fuzz_csv_import "$root/data/examples/*.csv"
+run fuzz_trajectory_reader "$root/data/examples/*.h5"
+run fuzz_urdf_loader "$root/data/robots/planar_[34]dof.urdf"
 echo "fuzz.sh: no crash, no sanitizer report" >&2
