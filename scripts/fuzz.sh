@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz with clang (AddressSanitizer + UBSan) in build-fuzz/ and runs
-# each for a fixed time from a seed corpus copied from data/examples/. Exits non-zero on a crash, a
-# sanitizer report or a leak (libFuzzer's exit code). Compiled at -O1 -g1 (cheaper to build than -O2 -g, the
-# usual level for fuzzing, line numbers in the reports), in unity batches when MANIP_UNITY=ON (scripts/test.sh).
+# each for a fixed time from a seed corpus copied from data/examples/ (data/robots/ for the URDF loader).
+# Exits non-zero on a crash, a sanitizer report or a leak (libFuzzer's exit code). Compiled at -O1 -g1 (cheaper
+# to build than -O2 -g, the usual level for fuzzing, line numbers in the reports), in unity batches when
+# MANIP_UNITY=ON (scripts/test.sh).
 #   scripts/fuzz.sh [SECONDS_PER_TARGET]    default 20
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,7 +15,8 @@ generator=()
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMANIP_BUILD_FUZZ=ON \
   -DMANIP_SANITIZE=ON -DMANIP_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DMANIP_UNITY=${MANIP_UNITY:-OFF}" >/dev/null
-cmake --build "$build" -j "$(nproc)" --target fuzz_model_reader fuzz_csv_import
+cmake --build "$build" -j "$(nproc)" --target fuzz_model_reader fuzz_csv_import fuzz_trajectory_reader \
+  fuzz_urdf_loader
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -29,4 +31,6 @@ run() {  # run TARGET SEED_GLOB
 }
 run fuzz_model_reader "$root/data/examples/*.json"
 run fuzz_csv_import "$root/data/examples/*.csv"
+run fuzz_trajectory_reader "$root/data/examples/*.h5"
+run fuzz_urdf_loader "$root/data/robots/planar_[34]dof.urdf"
 echo "fuzz.sh: no crash, no sanitizer report" >&2
