@@ -31,5 +31,5 @@ run fuzz_csv_import "$root/data/examples/*.csv"
 run fuzz_trajectory_reader "$root/data/examples/*.h5"
 # urdfdom 3.0's parseURDF leaks on some malformed documents (found by this target in 60 s): leaks are not
 # ours to fix there, crashes and other sanitizer reports still fail the run.
-run fuzz_urdf_loader "$root/data/robots/planar_[34]dof.urdf" -detect_leaks=0
+ASAN_OPTIONS=detect_leaks=0 run fuzz_urdf_loader "$root/data/robots/planar_[34]dof.urdf" -detect_leaks=0
 echo "fuzz.sh: no crash, no sanitizer report" >&2
