@@ -24,9 +24,13 @@
 #include "manip/control/robot_state.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
+#include "manip/formats/csv_table.hpp"
+#include "manip/formats/validation.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::tool {
+
+using formats::number_text;
 
 namespace {
 
@@ -62,12 +66,6 @@ std::optional<double> number(const std::string& text) {
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) return std::nullopt;
   return value;
-}
-
-std::string number_text(double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
 }
 
 std::string list_text(const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -122,44 +120,6 @@ T pick(const std::string& value, const std::string& what, const std::map<std::st
   const auto it = choices.find(value);
   if (it == choices.end()) throw InvalidInput(what + ": unknown value '" + value + "'");
   return it->second;
-}
-
-// A numeric CSV file with a header row; rows of numbers. FileError "<path>:<line>: ..." on bad content.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<Eigen::VectorXd> rows;
-};
-
-Table read_table(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw FileError(path + ": no such file or not readable");
-  Table table;
-  std::string line;
-  int number_of_line = 0;
-  while (std::getline(in, line)) {
-    ++number_of_line;
-    if (trim(line).empty()) continue;
-    const auto fields = split(line, ',');
-    if (table.header.empty()) {
-      table.header = fields;
-      continue;
-    }
-    const std::string where = path + ":" + std::to_string(number_of_line);
-    if (fields.size() != table.header.size())
-      throw FileError(where + ": expected " + std::to_string(table.header.size()) + " fields, got " +
-                      std::to_string(fields.size()));
-    Eigen::VectorXd row(static_cast<Eigen::Index>(fields.size()));
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      const auto value = number(fields[i]);
-      if (!value)
-        throw FileError(where + ": column '" + table.header[i] + "': expected a finite number, got '" +
-                        fields[i] + "'");
-      row(static_cast<Eigen::Index>(i)) = *value;
-    }
-    table.rows.push_back(std::move(row));
-  }
-  if (table.rows.empty()) throw FileError(path + ": expected a header row and at least one row of numbers");
-  return table;
 }
 
 // Feed-forward velocities of a sampled path: (x_{k+1} - x_k) / (t_{k+1} - t_k), 0 for the last sample.
@@ -284,7 +244,8 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
                  "Robot: a URDF file, or a planar arm 'planar:n=N;length=L[;mass=m]' or "
                  "'planar:lengths=l1,l2,...[;masses=...]' (links in m, masses in kg). Required")
       ->type_name("ROBOT");
-  app.add_option("--tip", o.tip, "Tip link (default: the model's last link; 'ee' for planar arms)")
+  app.add_option("--tip", o.tip,
+                 "Tip link (default: the model's only leaf; required when it has several, listed)")
       ->type_name("LINK");
   app.add_option("--manipulability", o.manipulability, "Ellipsoid type (default: velocity)")
       ->check(CLI::IsMember({"velocity", "force", "dynamic"}));
@@ -306,12 +267,16 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
                  "Cartesian path CSV 't,x,y[,z]' (s, m; one column per position row): the robot follows "
                  "it (teacher mode, default controller position); repeat for a batch")
       ->type_name("FILE");
-  app.add_option("--target-M", o.target_M,
-                 "Fixed desired ellipsoid 'm11,m12;m21,m22' (rows separated by ';')")
+  app.add_option(
+         "--target-M", o.target_M,
+         "Fixed desired ellipsoid 'm11,m12;m21,m22' (rows separated by ';'), D x D SPD, in the units of "
+         "--manipulability's ellipsoid (default: none)")
       ->type_name("MATRIX");
   app.add_option("--target-q", o.target_q, "Fixed desired ellipsoid: the one of configuration a,b,... (rad)")
       ->type_name("LIST");
-  app.add_option("--direction", o.direction, "Direction u of the compatibility index, D entries")
+  app.add_option(
+         "--direction", o.direction,
+         "Direction u of the compatibility index, D entries (task-space axes; normalised; default: none)")
       ->type_name("LIST");
   app.add_flag("--hold-position", o.hold_position, "Position target: hold the initial tip position");
   app.add_flag("--pair", o.pair,
@@ -332,7 +297,8 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
   app.add_option("--gain-M", o.gain_M,
                  "Scalar K_M (1/s; acceleration: stiffness, 1/s^2), the scale of --gain-M-precision, or the "
                  "gradient step alpha (default: 1)");
-  app.add_option("--gain-M-diag", o.gain_M_diag, "Diagonal K_M, D(D+1)/2 entries in Mandel order")
+  app.add_option("--gain-M-diag", o.gain_M_diag,
+                 "Diagonal K_M, D(D+1)/2 entries in Mandel order, 1/s (default: none; not with --gain-M)")
       ->type_name("LIST");
   app.add_option("--gain-M-precision", o.gain_M_precision,
                  "K_M = gain-M * inverse of the reference's M_cov per sample (Eq:FullGainMat), its "
@@ -357,12 +323,19 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
   app.add_option("--damping", o.damping,
                  "Pseudo-inverse damping rule (lib/manip/control/pseudo_inverse.hpp) (default: adaptive)")
       ->check(CLI::IsMember({"none", "constant", "adaptive"}));
-  app.add_option("--damping-lambda", o.damping_lambda, "Largest damping lambda (default: 0.05)");
+  app.add_option("--damping-lambda", o.damping_lambda,
+                 "Largest damping lambda, in the units of the Jacobian's singular values (default: 0.05)");
   app.add_option("--damping-threshold", o.damping_threshold,
-                 "Adaptive: smallest singular value below which damping acts (default: 0.05)");
-  app.add_option("--q-min", o.q_min, "Lower joint limits, n entries (rad or m)")->type_name("LIST");
-  app.add_option("--q-max", o.q_max, "Upper joint limits, n entries (rad or m)")->type_name("LIST");
-  app.add_option("--qdot-max", o.qdot_max, "Joint speed limits, n entries (rad/s or m/s)")->type_name("LIST");
+                 "Adaptive: smallest singular value below which damping acts, absolute (default: 0.05)");
+  app.add_option("--q-min", o.q_min,
+                 "Lower joint limits, n entries (rad or m) (default: the model's, none for planar arms)")
+      ->type_name("LIST");
+  app.add_option("--q-max", o.q_max,
+                 "Upper joint limits, n entries (rad or m) (default: the model's, none for planar arms)")
+      ->type_name("LIST");
+  app.add_option("--qdot-max", o.qdot_max,
+                 "Joint speed limits, n entries (rad/s or m/s) (default: the model's, none for planar arms)")
+      ->type_name("LIST");
   app.add_option("--actuator-limits", o.actuator_limits,
                  "Actuator contribution W = diag(w), n positive entries: maximal joint velocities (rad/s or "
                  "m/s) of a velocity ellipsoid M = J W W^T J^T (Eq:WeightedFK, "
@@ -371,7 +344,7 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
       ->type_name("LIST");
   app.add_option("--posture", o.posture,
                  "Nullspace posture a,b,... (rad) of the main-task manipulability controllers "
-                 "(Eq:ManipTrackNullspace)")
+                 "(Eq:ManipTrackNullspace) (default: none)")
       ->type_name("LIST");
   app.add_option("--posture-gain", o.posture_gain, "Posture gains, 1/s: one value or n (default: 1)")
       ->type_name("LIST");
@@ -470,7 +443,7 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     q0s.push_back(parse_sized(o.q0[i], "--q0 #" + std::to_string(i + 1), n, joints));
   if (!o.q0_file.empty()) {
     ctx.add_input(o.q0_file);
-    const Table table = read_table(o.q0_file);
+    const formats::CsvTable table = formats::read_csv_table(o.q0_file);
     if (static_cast<int>(table.header.size()) != n)
       throw InvalidInput(o.q0_file + ":1: expected " + std::to_string(n) + " columns of " + joints +
                          ", got " + std::to_string(table.header.size()));
@@ -494,9 +467,8 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   if (!o.path.empty() && !o.reference.empty()) throw InvalidInput("--path and --reference: give one of them");
   for (const auto& file : o.path) {
     ctx.add_input(file);
-    const Table table = read_table(file);
-    if (table.header.front() != "t" && table.header.front() != "time")
-      throw FileError(file + ":1: expected the first column 't' (time, s)");
+    const formats::CsvTable table = formats::read_csv_table(file, formats::time_series_header("coordinate"));
+    formats::require_increasing_time(table);
     const int columns = static_cast<int>(table.header.size()) - 1;
     if (columns != dims.task_rows)
       throw InvalidInput(file + ": " + std::to_string(columns) + " position columns, but the task (" +
@@ -505,8 +477,6 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     Eigen::VectorXd t(static_cast<Eigen::Index>(table.rows.size()));
     for (std::size_t k = 0; k < table.rows.size(); ++k) {
       t(static_cast<Eigen::Index>(k)) = table.rows[k](0);
-      if (k > 0 && !(t(static_cast<Eigen::Index>(k)) > t(static_cast<Eigen::Index>(k) - 1)))
-        throw FileError(file + ": row " + std::to_string(k + 1) + ": time not strictly increasing");
       s.reference.x.push_back(table.rows[k].tail(columns));
     }
     s.reference.x_dot = finite_differences(s.reference.x, t);
