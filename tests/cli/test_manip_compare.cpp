@@ -293,6 +293,9 @@ TEST_F(ManipCompare, BadScenarioInputIsRefused) {
         Case{"--controllers geometric --robot 'planar:n=4;length=4' --target-q 1,1,1,1 --q0 0.1,0.2 -o t.md",
              "--q0 #1: expected 4 joint positions"},
         Case{"--controllers volume,stein:gain-M=0.1 " + kTask + " --gain-M-diag 1,1,1 -o t.md",
+             "--gain-M and --gain-M-diag: give one of them"},
+        Case{"--controllers volume --robot 'planar:n=4;length=4' --target-q 1.2,-0.8,0.9,0.4 --hold-position "
+             "--q0 0.5,0.6,-0.3,0.8 --steps 10 --gain-M-diag 1,1,1 -o t.md",
              "--controller volume: a gradient baseline takes a scalar --gain-M"},
         Case{"--controllers geometric --config task.json --trajectories task.json -o t.md", "task.json"},
         Case{"--controllers geometric --config missing.json -o t.md", "missing.json"},

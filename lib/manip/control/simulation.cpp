@@ -120,7 +120,8 @@ Trajectory simulate(StateProvider& provider, Controller& controller, const Refer
       if (out.position_error.size() > 0) out.position_error(t) = (target.x - state.x).norm();
       out.joint_speed(t) = qdot.norm();
       if (!std::isfinite(out.joint_speed(t)))
-        throw ComputationError("the joint speed |qdot| overflowed (a gain too high for double precision?)");
+        throw ComputationError(
+            "non-finite joint speed |qdot| (it overflowed: a gain too high, or a diverging law)");
       out.step_change(t) = t == 0 ? 0.0 : (out.q.col(t) - out.q.col(t - 1)).cwiseAbs().maxCoeff();
       if (t == steps) break;
 
