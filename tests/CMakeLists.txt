@@ -7,10 +7,10 @@ include(GoogleTest)
 # The tests' own code (set-up, comparisons, finite differences) is compiled at -O1 in the optimised builds;
 # the code under test (lib/, formats/, tools/) keeps the build type's flags, and so do the benchmarks
 # (tests/bench). test_kinematics.cpp: 21 CPU s at -O1, 29 at -O2, 30 at -O3 (g++ 12). At -O1 g++ 12 reports
-# a false maybe-uninitialized in Eigen's destructor under std::optional (test_manip_fit_regress.cpp): that
-# warning stays a warning there.
-add_compile_options($<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>
-                    $<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-Wno-error=maybe-uninitialized>)
+# a false maybe-uninitialized in Eigen's destructor under std::optional (test_manip_fit_regress.cpp), and
+# so does the sanitizer build (-O1, ASan) in std::regex's std::function (test_kinematics): in the tests'
+# own code that warning stays a warning.
+add_compile_options($<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1> -Wno-error=maybe-uninitialized)
 
 add_library(manip_test_support INTERFACE)
 target_compile_definitions(manip_test_support INTERFACE

@@ -47,11 +47,13 @@ def transfer(out):
              "end %s the reference ellipsoids than the position-only student; the precision-gain student's "
              "mean joint speed is %s the scalar-gain one's. Figures in figures/ (scripts/plot-transfer.py)."
              % ("closer to" if closer else "NOT closer to", "below" if lower_effort else "NOT below"))
-    setup = ("3-DoF planar teacher (links 5 m) follows four C-shaped paths (data/c-shape); manip-fit K = 5 "
-             "(Euclidean GMM on (t, x), SPD GMM on (t, M)); manip-regress x_hat, M_hat with covariances; a "
-             "5-DoF planar student (links 5 m) tracks x_hat (K_x = 10/s) with M_hat in the position nullspace "
-             "(Eq:ManipTrackSecTask), K_M = 10/s or 0.01 x the diagonal of the GMR precision "
-             "(Eq:FullGainMat), and without the manipulability term (scripts/transfer.sh).")
+    setup = ("3-DoF planar teacher (links 5 m) follows the first 4 handwritten demonstrations of C "
+             "(data/letters, resampled to 100 points, t = 0.01..1 s) by inverse kinematics from "
+             "q0 = (pi/4, 0, -pi/9); manip-import computes x and M; manip-fit K = 5 (Euclidean GMM on (t, x), "
+             "SPD GMM on (t, M)); manip-regress x_hat, M_hat with covariances; a 5-DoF planar student (links "
+             "5 m), started on the path, tracks x_hat (K_x = 100/s) with M_hat in the position nullspace "
+             "(Eq:ManipTrackSecTask), K_M = 10/s or the diagonal of the GMR precision scaled to 10/s where it "
+             "is highest (Eq:FullGainMat), and without the manipulability term (scripts/transfer.sh).")
     figures = sorted(os.path.join("figures", f) for f in os.listdir(os.path.join(out, "figures"))
                      if f.endswith(".png"))
     tp.write_results(out, "transfer", "Manipulability transfer on the C-shape task",

@@ -134,6 +134,17 @@ TEST_F(ManipTrackChecks, InvalidValuesAreRefusedNotReplacedByDefaults) {
   EXPECT_NE(refused("manip-track", task + " --steps 2000000000").err.find("GB"), std::string::npos);
 }
 
+TEST_F(ManipTrackChecks, AFixedTargetIsADatasetOfTheRun) {
+  const auto r = run("manip-track",
+                     "--robot 'planar:n=3;length=1' --target-M '2,0.5;0.5,1' --hold-position "
+                     "--priority nullspace --q0 0.3,0.5,0.4 --steps 5 -o fixed.h5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto out = read_trajectory(work("fixed.h5")).runs.front();
+  ASSERT_TRUE(out.M_target && out.x_target);
+  EXPECT_EQ(*out.M_target, (manip::SymMatrix(2, 2) << 2.0, 0.5, 0.5, 1.0).finished());
+  EXPECT_EQ(*out.x_target, out.x->row(0).transpose()) << "the held position is the initial one";
+}
+
 TEST_F(ManipTrackChecks, AReferenceOnAnUnevenGridIsRefused) {
   write("path.csv", "t,x,y\n0,1,1\n0.2,1.1,1\n0.3,1.2,1\n");
   const auto r =

@@ -859,6 +859,11 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
     run.q = r.q.transpose();
     if (r.x.rows() > 0) run.x = r.x.transpose();
     run.M = r.M;
+    // A fixed target (one sample, or the held initial position) is a dataset of its own (issue 18.19).
+    if (c.reference.M.size() == 1) run.M_target = c.reference.M.front();
+    if (c.reference.x.size() == 1) run.x_target = c.reference.x.front();
+    if (c.reference.x.empty() && c.simulation.hold_initial_position && r.x.rows() > 0)
+      run.x_target = Eigen::VectorXd(r.x.col(0));
     if (r.distance.size() > 0) run.diagnostics["distance"] = r.distance;
     if (r.position_error.size() > 0) run.diagnostics["position_error"] = r.position_error;
     run.diagnostics["joint_speed"] = r.joint_speed;
