@@ -75,7 +75,8 @@ void check_against_kdl(const Robot& robot, const std::string& tip_name) {
     inertia_matrix(robot, data);
 
     KDL::JntArray kq(nk);
-    kq.data = path_motion(robot, tip, q);
+    const VectorXd motion = path_motion(robot, tip, q);
+    kq.data = motion;  // a copy into KDL's buffer: a moved VectorXd would hand KDL's allocation to our free
     KDL::Frame frame;
     ASSERT_GE(fk.JntToCart(kq, frame), 0);
     const Eigen::Isometry3d& pose = data.pose[static_cast<std::size_t>(tip)];

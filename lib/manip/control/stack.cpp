@@ -42,12 +42,23 @@ void Stack::add(std::unique_ptr<Task> task, int priority, std::vector<int> joint
   built_ = false;
 }
 
+Stack::Level::Level(std::vector<int> members, int rows, int n, int rank)
+    : tasks(std::move(members)),
+      full(Eigen::MatrixXd::Zero(rows, n)),
+      jacobian(full),
+      jn(full),
+      command(Eigen::VectorXd::Zero(rows)),
+      residual(command),
+      pinv(rows, n),
+      pinv_jn(rows, n, rank) {}
+
 void Stack::build_levels() {
   if (tasks_.empty()) throw InvalidInput("stack: no tasks");
   std::set<int> priorities;
   for (const Entry& e : tasks_) priorities.insert(e.priority);
   const int n = robot_->num_joints();
   levels_.clear();
+  levels_.reserve(priorities.size());
   int rows_above = 0;
   for (const int p : priorities) {
     std::vector<int> members;
@@ -59,10 +70,7 @@ void Stack::build_levels() {
     }
     // J_l N_{l-1} has rank at most n - (rows above) (structural zeros of the pseudo-inverse beyond it).
     const int rank = std::clamp(n - rows_above, 0, std::min(rows, n));
-    levels_.push_back(Level{std::move(members), Eigen::MatrixXd::Zero(rows, n),
-                            Eigen::MatrixXd::Zero(rows, n), Eigen::MatrixXd::Zero(rows, n),
-                            Eigen::VectorXd::Zero(rows), Eigen::VectorXd::Zero(rows), PseudoInverse(rows, n),
-                            PseudoInverse(rows, n, rank)});
+    levels_.emplace_back(std::move(members), rows, n, rank);
     rows_above += rows;
   }
   null_ = Eigen::MatrixXd::Identity(n, n);

@@ -77,11 +77,15 @@ class Stack {
     std::vector<int> frozen;  // columns zeroed in the solve (the joints the task may not move)
   };
   struct Level {
+    // Built in place (levels_ is reserved first): a PseudoInverse is never copied or moved, so that no
+    // copy reads the unset state of its eigensolver.
+    Level(std::vector<int> members, int rows, int n, int rank);
     std::vector<int> tasks;              // indices into tasks_
     Eigen::MatrixXd full, jacobian, jn;  // J_l, J_l with the frozen joints' columns zero, J_l N_{l-1}
     Eigen::VectorXd command, residual;
     PseudoInverse pinv, pinv_jn;
   };
+
   void build_levels();
 
   const Robot* robot_;
