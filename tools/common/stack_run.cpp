@@ -1,5 +1,7 @@
 #include "common/stack_run.hpp"
 
+#include "common/track_config.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -32,19 +34,7 @@ std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& sc
                         ctx.progress("runs", ++done, count);
                       }
                     });
-  for (std::size_t i = 0; i < count; ++i) {
-    if (!errors[i]) continue;
-    const std::string prefix = "run " + std::to_string(i) + ": ";
-    try {
-      std::rethrow_exception(errors[i]);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(prefix + e.what());
-    } catch (const ModelError& e) {
-      throw ModelError(prefix + e.what());
-    } catch (const ComputationError& e) {
-      throw ComputationError(prefix + e.what());
-    }
-  }
+  rethrow_first(errors);
   return results;
 }
 

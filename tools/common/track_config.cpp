@@ -794,6 +794,22 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
   throw InvalidInput("unknown controller");
 }
 
+void rethrow_first(const std::vector<std::exception_ptr>& errors) {
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    if (!errors[i]) continue;
+    const std::string prefix = "run " + std::to_string(i) + ": ";
+    try {
+      std::rethrow_exception(errors[i]);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(prefix + e.what());
+    } catch (const ModelError& e) {
+      throw ModelError(prefix + e.what());
+    } catch (const ComputationError& e) {
+      throw ComputationError(prefix + e.what());
+    }
+  }
+}
+
 std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const ToolContext* ctx) {
   const std::size_t count = p.cases.size();
   std::atomic<std::size_t> done{0};
@@ -821,19 +837,7 @@ std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const 
           if (ctx != nullptr) ctx->progress("runs", ++done, count);
         }
       });
-  for (std::size_t i = 0; i < count; ++i) {
-    if (!errors[i]) continue;
-    const std::string prefix = "run " + std::to_string(i) + ": ";
-    try {
-      std::rethrow_exception(errors[i]);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(prefix + e.what());
-    } catch (const ModelError& e) {
-      throw ModelError(prefix + e.what());
-    } catch (const ComputationError& e) {
-      throw ComputationError(prefix + e.what());
-    }
-  }
+  rethrow_first(errors);
   return results;
 }
 

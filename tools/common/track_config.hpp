@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <exception>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -129,6 +130,9 @@ struct TrackResult {
 /// prefixed "run <i>: ". With a context, shows the runs done as progress (on a terminal only).
 std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads,
                                       const ToolContext* ctx = nullptr);
+
+/// Rethrows the first error of a batch (in case order), its message prefixed "run <i>: ".
+void rethrow_first(const std::vector<std::exception_ptr>& errors);
 
 /// The trajectory file of the results: one run per case (t, q, x, M, diagnostics distance,
 /// position_error, joint_speed, step_change, limited, step_time), file metadata from the problem, each
