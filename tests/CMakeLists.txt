@@ -9,8 +9,10 @@ include(GoogleTest)
 # (tests/bench). test_kinematics.cpp: 21 CPU s at -O1, 29 at -O2, 30 at -O3 (g++ 12). At -O1 g++ 12 reports
 # a false maybe-uninitialized in Eigen's destructor under std::optional (test_manip_fit_regress.cpp), and
 # so does the sanitizer build (-O1, ASan) in std::regex's std::function (test_kinematics): in the tests'
-# own code that warning stays a warning.
-add_compile_options($<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1> -Wno-error=maybe-uninitialized)
+# own code that warning stays a warning (a g++ option: clang, in the fuzz build, has no such warning and
+# refuses the flag).
+add_compile_options($<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized>)
 
 add_library(manip_test_support INTERFACE)
 target_compile_definitions(manip_test_support INTERFACE
