@@ -1,22 +1,15 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of tests/fuzz with clang (AddressSanitizer + UBSan) in build-fuzz/ and runs
-# each for a fixed time from a seed corpus copied from data/examples/ (data/robots/ for the URDF loader).
-# Exits non-zero on a crash, a sanitizer report or a leak (libFuzzer's exit code). Compiled at -O1 -g1 (cheaper
-# to build than -O2 -g, the usual level for fuzzing, line numbers in the reports), in unity batches when
-# MANIP_UNITY=ON (scripts/test.sh).
+# Runs each libFuzzer target of tests/fuzz for a fixed time from a seed corpus copied from data/examples/
+# (data/robots/ for the URDF loader), in the sanitizer tree of scripts/build-sanitize.sh (clang,
+# AddressSanitizer + UBSan, assertions on; built first if needed, the same tree as the sanitizer unit tests).
+# Exits non-zero on a crash, a sanitizer report or a leak (libFuzzer's exit code).
 #   scripts/fuzz.sh [SECONDS_PER_TARGET]    default 20
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=$root/build-fuzz
+build=$root/build-sanitize
 seconds=${1:-20}
 
-generator=()
-[ -f "$build/CMakeCache.txt" ] || generator=(-G Ninja)
-CC=clang CXX=clang++ cmake -S "$root" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMANIP_BUILD_FUZZ=ON \
-  -DMANIP_SANITIZE=ON -DMANIP_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DMANIP_UNITY=${MANIP_UNITY:-OFF}" >/dev/null
-cmake --build "$build" -j "$(nproc)" --target fuzz_model_reader fuzz_csv_import fuzz_trajectory_reader \
-  fuzz_urdf_loader
+MANIP_TARGET=fuzz_targets "$root/scripts/build-sanitize.sh" "$build"
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -1,32 +1,39 @@
 #!/usr/bin/env bash
-# Builds and runs every test from nothing: installs packages, checks formatting, builds (Release) and runs
-# ctest, then builds and runs the unit tests once more under AddressSanitizer + UndefinedBehaviorSanitizer
-# (at -O1 with assertions on, Eigen's bounds and size checks included: faster to build than -O3 and a
-# stricter check), then runs the fuzz targets for a short fixed budget.
+# Builds and runs every test from nothing: installs packages, checks formatting, builds (Release, g++) and
+# runs ctest, then builds the sanitizer tree (scripts/build-sanitize.sh: clang, AddressSanitizer +
+# UndefinedBehaviorSanitizer at -O1 with assertions on) and runs the unit tests in it, then runs the fuzz
+# targets of the same tree for a short fixed budget (scripts/fuzz.sh). Prints each stage's duration.
 #   scripts/test.sh            everything (what CI runs)
 #   scripts/test.sh --quick    Release build and ctest only
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc)
-# Unity batches (cmake/manip_unity.cmake) in all three builds: fewer CPU seconds than file by file (the spd
+# Unity batches (cmake/manip_unity.cmake) in both builds: fewer CPU seconds than file by file (the spd
 # library 155 -> 106, learning 50 -> 38 at -O3; issue 20).
 export MANIP_UNITY=ON
 
+# stage NAME: prints the seconds since the previous stage (CI's log shows where its time goes).
+last=$SECONDS
+stage() {
+  echo "test.sh: $1 took $((SECONDS - last)) s" >&2
+  last=$SECONDS
+}
+
 "$root/scripts/install-deps.sh"
 "$root/scripts/check-format.sh"
+stage "packages and format check"
 
 "$root/scripts/build.sh" "$root/build"
 ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
-
+stage "Release build and ctest"
 if [ "${1:-}" = "--quick" ]; then
   exit 0
 fi
 
-MANIP_TARGET=unit_tests "$root/scripts/build.sh" "$root/build-sanitize" -DMANIP_SANITIZE=ON \
-  -DMANIP_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1"
+MANIP_TARGET="unit_tests fuzz_targets" "$root/scripts/build-sanitize.sh" "$root/build-sanitize"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure -j "$jobs" -L unit
+stage "sanitizer build and unit tests"
 
-if [ -x "$root/scripts/fuzz.sh" ]; then
-  "$root/scripts/fuzz.sh"
-fi
+"$root/scripts/fuzz.sh"
+stage "fuzzing"

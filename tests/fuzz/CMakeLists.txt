@@ -1,9 +1,10 @@
 # libFuzzer targets for the readers of untrusted input: the model JSON reader, the CSV importer, the
 # trajectory-file (HDF5) reader and the URDF loader. libFuzzer needs clang, so they are built only in the
-# separate clang build of scripts/fuzz.sh (-DMANIP_BUILD_FUZZ=ON); the main g++ build skips this folder. The
-# two text readers compile their formats/ sources directly (no HDF5, no robot modules) and link manip_spd
-# for the SPD checks; all run under AddressSanitizer + UBSan (-DMANIP_SANITIZE=ON).
-option(MANIP_BUILD_FUZZ "Build the libFuzzer targets (clang only; see scripts/fuzz.sh)" OFF)
+# clang sanitizer tree of scripts/build-sanitize.sh (-DMANIP_BUILD_FUZZ=ON, target fuzz_targets), which also
+# builds the unit tests there; the main g++ build skips this folder. The two text readers compile their
+# formats/ sources directly (no HDF5, no robot modules) and link manip_spd for the SPD checks; all run under
+# AddressSanitizer + UBSan (-DMANIP_SANITIZE=ON).
+option(MANIP_BUILD_FUZZ "Build the libFuzzer targets (clang only; see scripts/build-sanitize.sh)" OFF)
 if(NOT MANIP_BUILD_FUZZ)
   return()
 endif()
@@ -19,13 +20,16 @@ manip_warnings(manip_fuzz_text_readers)
 target_include_directories(manip_fuzz_text_readers PUBLIC ${PROJECT_SOURCE_DIR}/formats)
 target_link_libraries(manip_fuzz_text_readers PUBLIC manip_spd nlohmann_json::nlohmann_json)
 
-# manip_fuzzer(NAME LIBRARIES...): the libFuzzer executable of NAME.cpp.
+add_custom_target(fuzz_targets)
+
+# manip_fuzzer(NAME LIBRARIES...): the libFuzzer executable of NAME.cpp, part of fuzz_targets.
 function(manip_fuzzer name)
   add_executable(${name} ${name}.cpp)
   manip_warnings(${name})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(${name} PRIVATE ${ARGN})
+  add_dependencies(fuzz_targets ${name})
 endfunction()
 
 manip_fuzzer(fuzz_model_reader manip_fuzz_text_readers)
