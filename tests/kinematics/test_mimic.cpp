@@ -5,8 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include "kinematics_test_models.hpp"
 #include "manip/error.hpp"
 
@@ -18,7 +16,7 @@ using Eigen::VectorXd;
 using test::finite_difference;
 using test::relative_error;
 
-const std::string kNao = std::string(MANIP_SOURCE_DIR) + "/../shared/robots/nao_v50.urdf";
+const std::string kNao = std::string(MANIP_SOURCE_DIR) + "/data/robots/nao_v50.urdf";
 
 /// C = d(motion)/dq, num_motions x n.
 MatrixXd coupling_matrix(const Robot& robot) {
@@ -111,7 +109,6 @@ TEST(Mimic, CoupledModelIsTheExpandedModelContracted) {
 }
 
 TEST(Mimic, NaoHandsAgreeWithFiniteDifferences) {
-  if (!std::filesystem::exists(kNao)) GTEST_SKIP() << kNao << " is absent (../shared)";
   const Robot nao = Robot::from_urdf_file(kNao);
   EXPECT_EQ(nao.num_motions(), 42);
   EXPECT_EQ(nao.num_joints(), 25);  // 42 moving joints, 17 of them mimic a hand or LHipYawPitch

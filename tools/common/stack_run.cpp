@@ -7,7 +7,6 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
-#include <atomic>
 #include <exception>
 
 #include "manip/error.hpp"
@@ -19,7 +18,7 @@ std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& sc
   const std::size_t count = scenario.q0.size();
   std::vector<control::StackTrajectory> results(count);
   std::vector<std::exception_ptr> errors(count);
-  std::atomic<std::size_t> done{0};
+  Progress progress(ctx, "simulating", count, "runs");
   const int parallelism = threads > 0 ? threads : tbb::info::default_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                             static_cast<std::size_t>(parallelism));
@@ -31,7 +30,7 @@ std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& sc
                         } catch (...) {
                           errors[i] = std::current_exception();
                         }
-                        ctx.progress("runs", ++done, count);
+                        progress.advance();
                       }
                     });
   rethrow_first(errors);

@@ -1,13 +1,10 @@
 #include "common/track_config.hpp"
 
-#include "common/robot_spec.hpp"
-
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
-#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -25,6 +22,7 @@
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
 #include "manip/formats/csv_table.hpp"
+#include "manip/formats/robot_spec.hpp"
 #include "manip/formats/validation.hpp"
 #include "manip/spd/geometry.hpp"
 
@@ -394,9 +392,9 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   if (o.gain_M && !o.gain_M_diag.empty())
     throw InvalidInput("--gain-M and --gain-M-diag: give one of them (--gain-M-diag is the whole K_M)");
   if (o.robot.empty()) throw InvalidInput("--robot is required (or the task file's key 'robot')");
-  const bool planar = is_planar_spec(o.robot);
+  const bool planar = formats::is_planar_spec(o.robot);
   if (!planar) ctx.add_input(o.robot);
-  p.robot = std::make_unique<Robot>(load_robot(o.robot));
+  p.robot = std::make_unique<Robot>(formats::load_robot(o.robot));
   const Robot& robot = *p.robot;
   p.robot_name = o.robot;
   const int n = robot.num_joints();
@@ -812,7 +810,8 @@ void rethrow_first(const std::vector<std::exception_ptr>& errors) {
 
 std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const ToolContext* ctx) {
   const std::size_t count = p.cases.size();
-  std::atomic<std::size_t> done{0};
+  std::optional<Progress> progress;
+  if (ctx != nullptr) progress.emplace(*ctx, "simulating", count, "runs");
   std::vector<TrackResult> results(count);
   std::vector<std::exception_ptr> errors(count);
   const int parallelism = threads > 0 ? threads : tbb::info::default_concurrency();
@@ -834,7 +833,7 @@ std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const 
           } catch (...) {
             errors[i] = std::current_exception();
           }
-          if (ctx != nullptr) ctx->progress("runs", ++done, count);
+          if (progress) progress->advance();
         }
       });
   rethrow_first(errors);
