@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "common/robot_spec.hpp"
 #include "common/tool.hpp"
 #include "manip/error.hpp"
 #include "manip/formats/csv_import.hpp"
+#include "manip/formats/robot_spec.hpp"
 #include "manip/formats/trajectory_file.hpp"
 #include "manip/manipulability/manipulability.hpp"
 
@@ -100,9 +100,8 @@ int main(int argc, char** argv) {
     manip::ManipulabilitySpec spec;
     if (!ellipsoid.empty()) {
       if (robot_spec.empty()) throw manip::InvalidInput("--ellipsoid: needs --robot");
-      const bool planar = robot_spec.rfind("planar:", 0) == 0;
-      if (!planar) ctx.add_input(robot_spec);
-      robot.emplace(manip::tool::load_robot(robot_spec));
+      if (!manip::formats::is_planar_spec(robot_spec)) ctx.add_input(robot_spec);
+      robot.emplace(manip::formats::load_robot(robot_spec));
       if (tip.empty()) tip = robot->body(robot->num_bodies() - 1).name;
       robot->body_index(tip);
       if (ellipsoid == "velocity") {

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <string>
 
-#include "common/robot_spec.hpp"
 #include "common/tool.hpp"
+#include "manip/formats/robot_spec.hpp"
 
 namespace {
 
@@ -141,8 +141,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_flag("--floating-base", floating, "prepend the six virtual floating-base joints");
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
-    if (!manip::tool::is_planar_spec(spec)) ctx.add_input(spec);
-    const Robot robot = manip::tool::load_robot(spec, floating);
+    if (!manip::formats::is_planar_spec(spec)) ctx.add_input(spec);
+    const Robot robot = manip::formats::load_robot(spec, floating);
     if (ctx.summary_requested())
       ctx.summary() = describe(robot, spec);
     else

@@ -1,8 +1,8 @@
-#include "common/robot_spec.hpp"
+#include "manip/formats/robot_spec.hpp"
 
 #include "manip/error.hpp"
 
-namespace manip::tool {
+namespace manip::formats {
 
 bool is_planar_spec(const std::string& spec) { return spec.rfind(kPlanarPrefix, 0) == 0; }
 
@@ -12,4 +12,4 @@ Robot load_robot(const std::string& spec, bool floating_base) {
   return parse_planar_chain(spec.substr(std::string(kPlanarPrefix).size()));
 }
 
-}  // namespace manip::tool
+}  // namespace manip::formats

@@ -1,12 +1,12 @@
 #pragma once
-// The robot argument every tool takes: a URDF path, or "planar:" followed by a planar description
+// The robot every tool and task file names: a URDF path, or "planar:" followed by a planar description
 // (manip::parse_planar_chain, e.g. "planar:n=4;length=4;mass=1").
 
 #include <string>
 
 #include "manip/kinematics/robot.hpp"
 
-namespace manip::tool {
+namespace manip::formats {
 
 /// The prefix of a planar description.
 inline constexpr const char* kPlanarPrefix = "planar:";
@@ -17,4 +17,4 @@ bool is_planar_spec(const std::string& spec);
 /// Loads the robot named by `spec`; ModelError names the file or the bad field.
 Robot load_robot(const std::string& spec, bool floating_base = false);
 
-}  // namespace manip::tool
+}  // namespace manip::formats

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "manip/error.hpp"
+#include "manip/formats/robot_spec.hpp"
 #include "manip/formats/text_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
 #include "manip/formats/validation.hpp"
@@ -119,12 +120,9 @@ Eigen::Isometry3d pose(const Reader& r, const json& j, const std::string& at) {
 
 Robot load_model(Reader& r, const json& j, const std::string& at, bool floating_base) {
   const std::string model = r.string(j, at);
-  constexpr std::string_view planar = "planar:";
-  if (model.rfind(planar, 0) == 0) {
-    if (floating_base) r.fail(at, "a planar arm has no floating base");
-    return parse_planar_chain(std::string_view(model).substr(planar.size()));
-  }
-  return Robot::from_urdf_file(r.path(j, at).string(), floating_base);
+  if (!is_planar_spec(model)) return load_robot(r.path(j, at).string(), floating_base);
+  if (floating_base) r.fail(at, "a planar arm has no floating base");
+  return load_robot(model);
 }
 
 std::shared_ptr<const Robot> read_robot(Reader& r, const json& doc, std::string& name) {
