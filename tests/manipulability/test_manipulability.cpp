@@ -237,6 +237,33 @@ TEST(Ellipsoids, CenterOfMassUsesTheComJacobian) {
       1e-12);
 }
 
+TEST(Ellipsoids, SharedKinematicsGiveTheSameTerms) {
+  // compute(Data&) on forward kinematics done by the caller (a stack's shared state) equals compute(q),
+  // for each type, a tip and the CoM; a workspace of another robot is refused.
+  const Robot robot = Robot::from_urdf_file(test::robot_path("panda.urdf"));
+  std::mt19937 rng(5);
+  const VectorXd q = test::nonsingular_configuration(robot, {"panda_hand_tcp"}, rng);
+  for (const auto t :
+       {ManipulabilityType::Velocity, ManipulabilityType::Force, ManipulabilityType::Dynamic}) {
+    for (const auto& sp :
+         {spec(t, {"panda_hand_tcp"}, task_rows::full), com_spec(t, task_rows::translation)}) {
+      SCOPED_TRACE(type_name(t) + (sp.center_of_mass ? " com" : " tip"));
+      ManipulabilityWorkspace own(robot, sp), shared(robot, sp);
+      own.compute(q);
+      Data data(robot);
+      forward_kinematics(robot, data, q);
+      shared.compute(data);
+      EXPECT_EQ(&shared.data(), &data);
+      EXPECT_LT(relative_error(shared.manipulability(), own.manipulability()), 1e-15);
+      EXPECT_LT(relative_error(shared.manipulability_jacobian(), own.manipulability_jacobian()), 1e-15);
+    }
+  }
+  const Robot planar = Robot::from_urdf_file(test::robot_path("planar_4dof.urdf"));
+  Data other(planar);
+  ManipulabilityWorkspace ws(robot, spec(ManipulabilityType::Velocity, {"panda_hand_tcp"}, task_rows::full));
+  EXPECT_THROW(ws.compute(other), InvalidInput);
+}
+
 // ------------------------------------------------------------------------------------ bad specs
 
 TEST(BadSpecs, AreReportedClearly) {

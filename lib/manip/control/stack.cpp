@@ -122,12 +122,14 @@ bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
       null_.noalias() -= level.pinv.matrix() * level.jacobian;
       continue;
     }
-    level.jn.noalias() = level.jacobian * null_;
     if (settings_.law == NullspaceLaw::Projected) {
       level.pinv.solve(level.jacobian, damping, level.command, w_);
       qdot.noalias() += null_ * w_;
-      if (l < last) level.pinv_jn.compute(level.jn, damping);
+      if (l == last) break;  // J_l N_{l-1} only shapes the projector of the levels below
+      level.jn.noalias() = level.jacobian * null_;
+      level.pinv_jn.compute(level.jn, damping);
     } else {
+      level.jn.noalias() = level.jacobian * null_;
       level.residual = level.command;
       level.residual.noalias() -= level.full * qdot;
       level.pinv_jn.compute(level.jn, damping);

@@ -170,7 +170,7 @@ ManipulabilityTask::ManipulabilityTask(std::string name, const Robot& robot, Man
       error_mandel_(MandelVector::Zero(workspace_.mandel_dim())) {}
 
 void ManipulabilityTask::measure(StackState& state) {
-  workspace_.compute(state.q);
+  workspace_.compute(state.data);  // the stack's forward kinematics at q
   value_ = mandel::vec(workspace_.manipulability());
   jacobian_ = workspace_.manipulability_jacobian();
 }
@@ -246,7 +246,7 @@ GradientTask::GradientTask(std::string name, const Robot& robot, ManipulabilityS
   jacobian_.setIdentity();
 }
 
-void GradientTask::measure(StackState& state) { workspace_.compute(state.q); }
+void GradientTask::measure(StackState& state) { workspace_.compute(state.data); }
 
 void GradientTask::compare(const TaskTarget& target) {
   double sign = 1.0;

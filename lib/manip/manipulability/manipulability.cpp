@@ -89,38 +89,36 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   x_stack_.setZero(dim_ * n_, dim_);
 }
 
-void ManipulabilityWorkspace::task_terms(const Eigen::Ref<const Eigen::VectorXd>& q,
-                                         const Eigen::VectorXd* qdot) {
+void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot) {
   const Robot& robot = *robot_;
-  forward_kinematics(robot, data_, q);
   if (spec_.type == ManipulabilityType::Dynamic) {
     if (qdot)
-      inertia_matrix_time_derivatives(robot, data_, *qdot);
+      inertia_matrix_time_derivatives(robot, data, *qdot);
     else
-      inertia_matrix_derivative(robot, data_);
+      inertia_matrix_derivative(robot, data);
   }
   if (spec_.center_of_mass) {
     if (qdot)
-      center_of_mass_time_derivatives(robot, data_, *qdot);
+      center_of_mass_time_derivatives(robot, data, *qdot);
     else
-      center_of_mass_derivative(robot, data_);
+      center_of_mass_derivative(robot, data);
     for (int r = 0; r < rows_; ++r) {
       const int row = spec_.rows[static_cast<std::size_t>(r)];
-      jt_.row(r) = data_.com_jacobian.row(row);
-      djt_.row(r) = data_.com_jacobian_derivative.row(row);
+      jt_.row(r) = data.com_jacobian.row(row);
+      djt_.row(r) = data.com_jacobian_derivative.row(row);
       if (qdot) {
-        jt_dot_.row(r) = data_.com_jacobian_dot.row(row);
-        djt_dot_.row(r) = data_.com_jacobian_derivative_dot.row(row);
+        jt_dot_.row(r) = data.com_jacobian_dot.row(row);
+        djt_dot_.row(r) = data.com_jacobian_derivative_dot.row(row);
       }
     }
   } else {
     for (std::size_t c = 0; c < tip_bodies_.size(); ++c) {
       const int tip = tip_bodies_[c];
-      const Eigen::Vector3d point = data_.pose[static_cast<std::size_t>(tip)].translation();
+      const Eigen::Vector3d point = data.pose[static_cast<std::size_t>(tip)].translation();
       if (qdot)
-        frame_jacobian_time_derivatives(robot, data_, tip, point, *qdot, jac_, djac_, jac_dot_, djac_dot_);
+        frame_jacobian_time_derivatives(robot, data, tip, point, *qdot, jac_, djac_, jac_dot_, djac_dot_);
       else
-        frame_jacobian_derivative(robot, data_, tip, point, jac_, djac_);
+        frame_jacobian_derivative(robot, data, tip, point, jac_, djac_);
       for (int r = 0; r < rows_; ++r) {
         const int row = spec_.rows[static_cast<std::size_t>(r)];
         const Eigen::Index out = static_cast<Eigen::Index>(c) * rows_ + r;
@@ -143,7 +141,7 @@ void ManipulabilityWorkspace::task_terms(const Eigen::Ref<const Eigen::VectorXd>
   }
 }
 
-void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
+void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative) {
   const Eigen::Index n = n_, d = dim_;
   // Without a grasp map A_0 is J_t itself; without dynamics A is A_0 (no copies).
   const bool mapped = grasp_map_.size() != 0, dynamic = spec_.type == ManipulabilityType::Dynamic;
@@ -157,27 +155,27 @@ void ManipulabilityWorkspace::ellipsoid_terms(bool derivative) {
   const Eigen::MatrixXd& da_dot = dynamic ? da_dot_ : da0_dot;
   if (dynamic) {
     // Upsilon = A_0 Lambda^-1 and its derivatives (Eq:DynManipJacobian).
-    inertia_llt_.compute(data_.inertia);
+    inertia_llt_.compute(data.inertia);
     if (inertia_llt_.info() != Eigen::Success)
       throw ComputationError("dynamic manipulability: the joint-space inertia is not positive definite at q");
     inertia_inv_.setIdentity();
     inertia_llt_.solveInPlace(inertia_inv_);
     a_.noalias() = a0 * inertia_inv_;
     if (derivative) {
-      nn_.noalias() = data_.inertia_dot * inertia_inv_;
+      nn_.noalias() = data.inertia_dot * inertia_inv_;
       inertia_inv_dot_.noalias() = -inertia_inv_ * nn_;
       a_dot_.noalias() = a0_dot * inertia_inv_;
       a_dot_.noalias() += a0 * inertia_inv_dot_;
     }
     for (Eigen::Index k = 0; k < n; ++k) {
-      const auto dlambda = data_.inertia_derivative.middleCols(k * n, n);
+      const auto dlambda = data.inertia_derivative.middleCols(k * n, n);
       nn_.noalias() = dlambda * inertia_inv_;  // dLambda_k Lambda^-1
       auto da_k = da_.middleCols(k * n, n);
       da_k.noalias() = da0.middleCols(k * n, n) * inertia_inv_;
       da_k.noalias() -= a_ * nn_;
       if (derivative) {
         auto da_dot_k = da_dot_.middleCols(k * n, n);
-        nn2_.noalias() = data_.inertia_derivative_dot.middleCols(k * n, n) * inertia_inv_;
+        nn2_.noalias() = data.inertia_derivative_dot.middleCols(k * n, n) * inertia_inv_;
         nn2_.noalias() += dlambda * inertia_inv_dot_;
         da_dot_k.noalias() = da0_dot.middleCols(k * n, n) * inertia_inv_;
         da_dot_k.noalias() += da0.middleCols(k * n, n) * inertia_inv_dot_;
@@ -262,8 +260,20 @@ void ManipulabilityWorkspace::to_mandel(const Eigen::MatrixXd& tensor, Eigen::Ma
 }
 
 void ManipulabilityWorkspace::compute(const Eigen::Ref<const Eigen::VectorXd>& q) {
-  task_terms(q, nullptr);
-  ellipsoid_terms(false);
+  forward_kinematics(*robot_, data_, q);
+  kinematics_ = nullptr;
+  task_terms(data_, nullptr);
+  ellipsoid_terms(data_, false);
+}
+
+void ManipulabilityWorkspace::compute(Data& kinematics) {
+  if (kinematics.pose.size() != static_cast<std::size_t>(robot_->num_bodies()))
+    throw InvalidInput("manipulability: the kinematic workspace is of another robot (" +
+                       std::to_string(kinematics.pose.size()) + " bodies, expected " +
+                       std::to_string(robot_->num_bodies()) + ")");
+  kinematics_ = &kinematics;
+  task_terms(kinematics, nullptr);
+  ellipsoid_terms(kinematics, false);
 }
 
 void ManipulabilityWorkspace::compute_derivative(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -271,8 +281,10 @@ void ManipulabilityWorkspace::compute_derivative(const Eigen::Ref<const Eigen::V
   if (qdot.size() != n_ || !qdot.allFinite())
     throw InvalidInput("compute_derivative: qdot must have " + std::to_string(n_) + " finite entries");
   qdot_ = qdot;
-  task_terms(q, &qdot_);
-  ellipsoid_terms(true);
+  forward_kinematics(*robot_, data_, q);
+  kinematics_ = nullptr;
+  task_terms(data_, &qdot_);
+  ellipsoid_terms(data_, true);
 }
 
 SymMatrix manipulability(const Robot& robot, const ManipulabilitySpec& spec,

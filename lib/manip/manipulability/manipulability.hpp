@@ -68,6 +68,11 @@ class ManipulabilityWorkspace {
 
   /// M(q), the task Jacobian, dM/dq and J_m at q. ComputationError if M or Lambda is singular at q.
   void compute(const Eigen::Ref<const Eigen::VectorXd>& q);
+  /// compute at the q of `kinematics`, whose forward kinematics the caller has done (a workspace of the
+  /// same robot, e.g. the one a stack's tasks share): extends it (Jacobian, inertia or CoM derivatives)
+  /// instead of repeating the forward kinematics in its own. data() is then `kinematics`, which must
+  /// outlive its use. InvalidInput for a workspace of another robot.
+  void compute(Data& kinematics);
   /// compute(q) plus dM/dt, d/dt(dM/dq) and d/dt J_m along the joint velocity qdot (Appendix D).
   void compute_derivative(const Eigen::Ref<const Eigen::VectorXd>& q,
                           const Eigen::Ref<const Eigen::VectorXd>& qdot);
@@ -90,11 +95,11 @@ class ManipulabilityWorkspace {
   const Eigen::MatrixXd& tensor_dot() const { return tensor_dot_; }       ///< d/dt dM/dq, D x D*n
   const Eigen::MatrixXd& manipulability_jacobian_dot() const { return jm_dot_; }  ///< d/dt J_m, D~ x n
   /// Kinematic workspace (poses, inertia...) as left by the last compute.
-  const Data& data() const { return data_; }
+  const Data& data() const { return kinematics_ != nullptr ? *kinematics_ : data_; }
 
  private:
-  void task_terms(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::VectorXd* qdot);
-  void ellipsoid_terms(bool derivative);
+  void task_terms(Data& data, const Eigen::VectorXd* qdot);
+  void ellipsoid_terms(const Data& data, bool derivative);
   void stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const;
   void to_mandel(const Eigen::MatrixXd& tensor, Eigen::MatrixXd& out) const;
 
@@ -108,6 +113,7 @@ class ManipulabilityWorkspace {
   Eigen::VectorXd qdot_;
 
   Data data_;
+  const Data* kinematics_ = nullptr;  // the caller's workspace of the last compute(Data&), else data_
   Jacobian jac_, jac_dot_;
   Eigen::MatrixXd djac_, djac_dot_;
   Eigen::MatrixXd jt_, djt_, jt_dot_, djt_dot_;  // stacked task rows
