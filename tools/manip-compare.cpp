@@ -3,9 +3,11 @@
 // running several controllers on one tracking task (the options and --config of manip-track).
 //   manip-compare geometric=geo.h5 euclidean=eucl.h5 --reference ref.h5 --tolerance 0.1 -o table.md
 //   manip-compare --controllers geometric,euclidean:gain-M=0.5 --config task.json --trajectories all.h5
+//   manip-compare --task dual_panda.task.json --controllers geometric,euclidean -o table.md
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -13,9 +15,11 @@
 #include <vector>
 
 #include "common/comparison.hpp"
+#include "common/stack_run.hpp"
 #include "common/tool.hpp"
 #include "common/track_config.hpp"
 #include "manip/error.hpp"
+#include "manip/formats/task_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
 
 namespace {
@@ -86,6 +90,18 @@ std::string case_label(const std::string& label, std::size_t i, std::size_t coun
   return count == 1 ? label : label + "#" + std::to_string(i);
 }
 
+/// With --task, a controller is a formulation of the task file's manipulability tasks.
+manip::control::Formulation task_formulation(const ControllerSpec& spec) {
+  using F = manip::control::Formulation;
+  if (spec.name == "geometric") return F::Geometric;
+  if (spec.name == "euclidean") return F::Euclidean;
+  if (spec.name == "cholesky") return F::Cholesky;
+  if (spec.name == "cholesky-jacobian") return F::CholeskyJacobian;
+  throw InvalidInput("--controllers '" + spec.label +
+                     "': with --task, a controller is the formulation of the task file's manipulability "
+                     "tasks: geometric, euclidean, cholesky or cholesky-jacobian");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -110,9 +126,17 @@ int main(int argc, char** argv) {
                  "--controller; the row label is the entry's text")
       ->delimiter(',')
       ->type_name("LIST");
+  std::string task_path;
+  app.add_option("--task", task_path,
+                 "Scenario mode with a task file (formats/README.md \"Task file\", as manip-track --task): a "
+                 "row per case; with --controllers, each controller (a formulation geometric, euclidean, "
+                 "cholesky or cholesky-jacobian; gain-M and gain-x as scalar gains) applied to every "
+                 "manipulability task (and position task) of the file")
+      ->type_name("FILE");
   app.add_option("--trajectories", trajectories,
-                 "With --controllers: also write every run (one per controller x case, in table order, each "
-                 "with the manip-track command reproducing it) to this trajectory file (HDF5)")
+                 "With --controllers or --task: also write every run (one per controller x case, in table "
+                 "order, each with the command reproducing it: manip-track's, or manip-compare's with "
+                 "--task) to this trajectory file (HDF5)")
       ->type_name("FILE");
   app.add_option("--tolerance", tolerance,
                  "Distance (affine-invariant, dimensionless) counted as reached (default 0.1)")
@@ -139,20 +163,28 @@ int main(int argc, char** argv) {
           "runs tracked as in manip-track (default all)");
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
+    if (!task_path.empty()) {
+      if (!args.empty()) throw InvalidInput("give result files or --task, not both");
+      for (const CLI::Option* option : task_group->get_options()) {
+        if (option->count() > 0 && !option->check_name("--threads"))
+          throw InvalidInput("--task: the task file describes the whole scenario; " + option->get_name() +
+                             " cannot be combined with it");
+      }
+    }
     if (!task.config.empty()) {
       ctx.add_input(task.config);
       manip::tool::apply_config(app, task.config, {"controller", "output"});
     }
     if (!args.empty() && !controllers.empty())
       throw InvalidInput("give result files or --controllers, not both");
-    if (args.empty() && controllers.empty())
-      throw InvalidInput("expected result files ([LABEL=]FILE ...) or --controllers LIST");
+    if (args.empty() && controllers.empty() && task_path.empty())
+      throw InvalidInput("expected result files ([LABEL=]FILE ...) or --controllers LIST (or --task FILE)");
     const auto table_format = format == "csv"    ? manip::tool::TableFormat::Csv
                               : format == "json" ? manip::tool::TableFormat::Json
                                                  : manip::tool::TableFormat::Markdown;
     std::vector<manip::tool::RunMeasures> rows;
 
-    if (controllers.empty()) {
+    if (controllers.empty() && task_path.empty()) {
       for (const CLI::Option* option : task_group->get_options()) {
         if (option->count() > 0 && !option->check_name("--reference") &&
             !option->check_name("--reference-run"))
@@ -203,13 +235,48 @@ int main(int argc, char** argv) {
       if (!labels.insert(specs.back().label).second)
         throw InvalidInput("--controllers: '" + specs.back().label + "' is given twice");
     }
+    // Each source (a controller on the flags' task, or on the task file, or the task file itself) gives
+    // the runs of one trajectory file.
+    std::vector<std::string> source_labels;
+    std::vector<std::function<manip::formats::Trajectory()>> sources;
     std::vector<manip::tool::TrackProblem> problems;
-    for (const auto& spec : specs) {
-      manip::tool::TrackOptions o = task;
-      o.controller = spec.name;
-      if (spec.gain_M) o.gain_M = *spec.gain_M;
-      if (spec.gain_x) o.gain_x = *spec.gain_x;
-      problems.push_back(manip::tool::resolve(o, ctx));
+    std::optional<manip::formats::TaskFile> file;
+    std::vector<manip::control::Scenario> scenarios;
+    if (!task_path.empty()) {
+      ctx.add_input(task_path);
+      file = manip::formats::read_task_file(task_path);
+      for (const auto& input : file->inputs) ctx.add_input(input.string());
+      if (specs.empty()) {
+        source_labels.push_back(task_path);
+        scenarios.push_back(file->scenario);
+      }
+      for (const auto& spec : specs) {
+        source_labels.push_back(spec.label);
+        scenarios.push_back(
+            manip::tool::with_controller(file->scenario, task_formulation(spec), spec.gain_M, spec.gain_x));
+      }
+      for (const auto& scenario : scenarios) {
+        sources.emplace_back([&] {
+          const auto results = manip::tool::simulate_cases(scenario, task.threads, ctx);
+          return manip::tool::stack_trajectory(scenario, results, file->robot_name, ctx.command_line());
+        });
+      }
+    } else {
+      for (const auto& spec : specs) {
+        manip::tool::TrackOptions o = task;
+        o.controller = spec.name;
+        if (spec.gain_M) o.gain_M = *spec.gain_M;
+        if (spec.gain_x) o.gain_x = *spec.gain_x;
+        problems.push_back(manip::tool::resolve(o, ctx));
+        source_labels.push_back(spec.label);
+      }
+      for (const auto& problem : problems) {
+        sources.emplace_back([&] {
+          const auto results = manip::tool::simulate_all(problem, task.threads);
+          return manip::tool::to_trajectory(problem, results, ctx.command_line(),
+                                            trajectories.empty() ? "out.h5" : trajectories);
+        });
+      }
     }
     auto out = ctx.output(output, manip::tool::OutputKind::Json);
     std::optional<manip::tool::OutputFile> runs_out;
@@ -217,19 +284,17 @@ int main(int argc, char** argv) {
 
     manip::formats::Trajectory all;
     nlohmann::json row_runs = nlohmann::json::array();
-    for (std::size_t k = 0; k < specs.size(); ++k) {
-      const auto results = manip::tool::simulate_all(problems[k], task.threads);
-      manip::formats::Trajectory file = manip::tool::to_trajectory(
-          problems[k], results, ctx.command_line(), trajectories.empty() ? "out.h5" : trajectories);
-      for (std::size_t i = 0; i < file.runs.size(); ++i) {
-        const std::string label = case_label(specs[k].label, i, file.runs.size());
-        rows.push_back(manip::tool::measure(file.runs[i], nullptr, tolerance, label));
+    for (std::size_t k = 0; k < sources.size(); ++k) {
+      manip::formats::Trajectory runs = sources[k]();
+      for (std::size_t i = 0; i < runs.runs.size(); ++i) {
+        const std::string label = case_label(source_labels[k], i, runs.runs.size());
+        rows.push_back(manip::tool::measure(runs.runs[i], nullptr, tolerance, label));
         rows.back().label = label;
         row_runs.push_back(label);
       }
-      if (all.runs.empty()) all.meta = file.meta;
-      for (auto& run : file.runs) all.runs.push_back(std::move(run));
-      ctx.progress("controllers", k + 1, specs.size());
+      if (all.runs.empty()) all.meta = runs.meta;
+      for (auto& run : runs.runs) all.runs.push_back(std::move(run));
+      ctx.progress("controllers", k + 1, sources.size());
     }
     out.write(manip::tool::format_table(rows, table_format, tolerance));
     if (runs_out) manip::formats::write_trajectory(runs_out->file(), all);

@@ -1,6 +1,7 @@
 // manip-fit: demonstrations (trajectory files) -> Gaussian mixture model(s) of a channel against time.
 //   manip-fit demos.h5 -o model.json --channel M -K 5
 //   manip-fit demos.h5 more.h5 -o model.json --channel x,M --K-range 2:8   (model-x.json, model-M.json)
+//   manip-fit runs.h5 -o model.json --channel tasks/dx/value,tasks/system/M   (a stack's task channels)
 
 #include <algorithm>
 #include <cstdint>
@@ -14,6 +15,7 @@
 
 #include "common/tool.hpp"
 #include "manip/error.hpp"
+#include "manip/formats/channel.hpp"
 #include "manip/formats/gmm_model.hpp"
 #include "manip/formats/model_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
@@ -27,6 +29,7 @@ using nlohmann::json;
 namespace formats = manip::formats;
 namespace learning = manip::learning;
 namespace spd = manip::spd;
+using manip::SymMatrix;
 
 struct Demo {
   std::string path;
@@ -40,7 +43,7 @@ std::string run_path(std::size_t i) {
 }
 
 // The points (t; channel) of every run of every demonstration file, one column per time step, on the
-// manifold time x R^d (channel x) or time x SPD(D) (channel M).
+// manifold time x R^d (a Euclidean channel) or time x SPD(D) (an SPD channel).
 struct Data {
   spd::ProductManifold manifold;
   Eigen::MatrixXd points;
@@ -48,7 +51,8 @@ struct Data {
   double t_min = 0, t_max = 0;
 };
 
-Data collect(const std::vector<Demo>& demos, const std::string& channel) {
+Data collect(const std::vector<Demo>& demos, const formats::ChannelName& channel) {
+  const bool euclidean = channel.kind == formats::ChannelName::Kind::Euclidean;
   std::optional<int> dim;
   std::string first;  // where dim was seen first
   std::vector<Eigen::VectorXd> columns;
@@ -56,11 +60,13 @@ Data collect(const std::vector<Demo>& demos, const std::string& channel) {
   for (const auto& demo : demos) {
     for (std::size_t r = 0; r < demo.trajectory.runs.size(); ++r) {
       const formats::Run& run = demo.trajectory.runs[r];
-      const std::string where = demo.path + ": " + run_path(r) + "/" + channel;
-      const bool has = channel == "x" ? run.x.has_value() : run.M.has_value();
-      if (!has)
-        throw InvalidInput(where + ": missing channel (--channel " + channel + " needs it in every run)");
-      const int d = static_cast<int>(channel == "x" ? run.x->cols() : run.M->front().rows());
+      const std::string where = demo.path + ": " + run_path(r) + "/" + channel.name;
+      const Eigen::MatrixXd* values = formats::euclidean_channel(run, channel);
+      const std::vector<SymMatrix>* ellipsoids = formats::spd_channel(run, channel);
+      if (values == nullptr && ellipsoids == nullptr)
+        throw InvalidInput(where + ": missing channel (--channel " + channel.name + " needs it in every run" +
+                           (channel.task.empty() ? "" : "; the run has " + formats::channels_of(run)) + ")");
+      const int d = static_cast<int>(euclidean ? values->cols() : ellipsoids->front().rows());
       if (!dim) {
         dim = d;
         first = demo.path + ": " + run_path(r);
@@ -69,19 +75,19 @@ Data collect(const std::vector<Demo>& demos, const std::string& channel) {
                            std::to_string(*dim));
       }
       for (Eigen::Index i = 0; i < run.t.size(); ++i) {
-        Eigen::VectorXd p(1 + (channel == "x" ? d : d * d));
+        Eigen::VectorXd p(1 + (euclidean ? d : d * d));
         p(0) = run.t(i);
-        if (channel == "x") {
-          p.tail(d) = run.x->row(i).transpose();
+        if (euclidean) {
+          p.tail(d) = values->row(i).transpose();
         } else {
-          p.tail(d * d) = (*run.M)[static_cast<std::size_t>(i)].reshaped();
+          p.tail(d * d) = (*ellipsoids)[static_cast<std::size_t>(i)].reshaped();
         }
         columns.push_back(std::move(p));
       }
       ++runs;
     }
   }
-  const spd::Factor factor = channel == "x" ? spd::Factor::euclidean(*dim) : spd::Factor::spd(*dim);
+  const spd::Factor factor = euclidean ? spd::Factor::euclidean(*dim) : spd::Factor::spd(*dim);
   Data data{spd::ProductManifold({spd::Factor::euclidean(1), factor}), {}, runs, 0, 0};
   data.points.resize(columns.front().size(), static_cast<Eigen::Index>(columns.size()));
   for (std::size_t i = 0; i < columns.size(); ++i) data.points.col(static_cast<Eigen::Index>(i)) = columns[i];
@@ -149,16 +155,17 @@ std::pair<int, int> parse_range(const std::string& text) {
 }
 
 // Fits one channel and returns the model file and its entry of the summary.
-std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, const std::string& channel,
-                                               const Settings& s, const manip::tool::ToolContext& ctx) {
+std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos,
+                                               const formats::ChannelName& channel, const Settings& s,
+                                               const manip::tool::ToolContext& ctx) {
   const Data data = collect(demos, channel);
-  const bool cholesky = channel == "M" && s.baseline == "cholesky";
+  const bool cholesky = channel.kind == formats::ChannelName::Kind::Spd && s.baseline == "cholesky";
   const int n = static_cast<int>(data.points.cols());
   const int k_max = s.range ? s.range->second : s.components;
   if (n < k_max) {
     throw InvalidInput(demos.front().path + (demos.size() > 1 ? " and the other demonstrations" : "") + ": " +
-                       std::to_string(n) + " points (t, " + channel + ") in " + std::to_string(data.runs) +
-                       " run(s), fewer than the " + std::to_string(k_max) +
+                       std::to_string(n) + " points (t, " + channel.name + ") in " +
+                       std::to_string(data.runs) + " run(s), fewer than the " + std::to_string(k_max) +
                        " components asked for; need at least one point per component");
   }
   const spd::ProductManifold manifold = cholesky ? learning::cholesky_manifold(data.manifold) : data.manifold;
@@ -191,7 +198,7 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
   }
   drop_empty_components(fit.model, warnings);
 
-  const std::string output_name = cholesky ? "M_cholesky" : channel;
+  const std::string output_name = cholesky ? channel.name + "_cholesky" : channel.name;
   std::vector<std::string> demonstrations;
   for (const auto& demo : demos) demonstrations.push_back(demo.path);
   json training = {
@@ -199,7 +206,7 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
       {"version", MANIP_VERSION},
       {"command", ctx.command_line()},
       {"method", cholesky ? "cholesky" : "gmm"},
-      {"channel", channel},
+      {"channel", channel.name},
       {"demonstrations", demonstrations},
       {"runs", data.runs},
       {"points", n},
@@ -221,7 +228,7 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
   };
   formats::GmmModel file =
       formats::to_model_file(fit.model, {"t", output_name}, {"t"}, {output_name}, training, ll);
-  json summary = {{"channel", channel},
+  json summary = {{"channel", channel.name},
                   {"method", cholesky ? "cholesky" : "gmm"},
                   {"runs", data.runs},
                   {"points", n},
@@ -237,12 +244,15 @@ std::pair<formats::GmmModel, json> fit_channel(const std::vector<Demo>& demos, c
   return {std::move(file), std::move(summary)};
 }
 
-// -o FILE for one channel; for several, FILE without a trailing ".json" is a prefix: PREFIX-x.json, ...
+// -o FILE for one channel; for several, FILE without a trailing ".json" is a prefix: PREFIX-x.json, ...,
+// a channel's '/' written '-' (PREFIX-tasks-dx-value.json).
 std::string output_path(const std::string& output, const std::string& channel, std::size_t channels) {
   if (channels == 1) return output;
   if (output == "-") throw InvalidInput("-o -: several channels write several files; give a file name");
   const std::string prefix = output.ends_with(".json") ? output.substr(0, output.size() - 5) : output;
-  return prefix + "-" + channel + ".json";
+  std::string suffix = channel;
+  std::replace(suffix.begin(), suffix.end(), '/', '-');
+  return prefix + "-" + suffix + ".json";
 }
 
 }  // namespace
@@ -250,8 +260,9 @@ std::string output_path(const std::string& output, const std::string& channel, s
 int main(int argc, char** argv) {
   CLI::App app{
       "Fits a Gaussian mixture model to demonstrations against time (paper, 'Learning Manipulability "
-      "Ellipsoids'): channel x as a Euclidean GMM on (t, x), channel M as a GMM on time x SPD manifold. "
-      "Every run of every file is one demonstration."};
+      "Ellipsoids'): a Euclidean channel (x, tasks/NAME/value) as a Euclidean GMM on (t, x), an SPD "
+      "channel (M, tasks/NAME/M) as a GMM on time x SPD manifold. Every run of every file is one "
+      "demonstration."};
   std::vector<std::string> inputs;
   std::string output, k_range;
   std::vector<std::string> channels{"M"};
@@ -267,9 +278,10 @@ int main(int argc, char** argv) {
       ->required()
       ->type_name("FILE");
   app.add_option("--channel", channels,
-                 "Channel(s) to model against time: x, M, or x,M (one model file each)")
+                 "Channel(s) to model against time, comma-separated, one model file each: x or "
+                 "tasks/NAME/value (Euclidean GMM), M or tasks/NAME/M (SPD GMM)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"x", "M"}))
+      ->type_name("LIST")
       ->capture_default_str();
   auto* k_option = app.add_option("-K,--components", s.components, "Number of Gaussian components")
                        ->check(manip::tool::positive_number())
@@ -307,8 +319,9 @@ int main(int argc, char** argv) {
       "paper's EM's result, overrelaxed EM that never lowers the log-likelihood)");
   app.add_option("--seed", s.options.seed, "Seed of the k-means++ initialisation")->capture_default_str();
   app.add_option("--baseline", s.baseline,
-                 "Fit channel M with the Euclidean Cholesky-factor baseline instead of the SPD GMM (marked "
-                 "training.method = \"cholesky\", output factor M_cholesky); default: none")
+                 "Fit the SPD channels (M, tasks/NAME/M) with the Euclidean Cholesky-factor baseline instead "
+                 "of the SPD GMM (marked training.method = \"cholesky\", output factor CHANNEL_cholesky, "
+                 "e.g. M_cholesky); default: none")
       ->check(CLI::IsMember({"cholesky"}));
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
@@ -320,7 +333,11 @@ int main(int argc, char** argv) {
         throw InvalidInput("--channel: " + channels[i] + " given twice");
       }
     }
-    if (!s.baseline.empty() && std::find(channels.begin(), channels.end(), "M") == channels.end()) {
+    std::vector<formats::ChannelName> names;
+    for (const auto& channel : channels) names.push_back(formats::parse_channel(channel, "--channel"));
+    if (!s.baseline.empty() && std::none_of(names.begin(), names.end(), [](const formats::ChannelName& c) {
+          return c.kind == formats::ChannelName::Kind::Spd;
+        })) {
       throw InvalidInput("--baseline cholesky: models channel M, which --channel does not include");
     }
     if (!k_range.empty()) s.range = parse_range(k_range);
@@ -338,7 +355,7 @@ int main(int argc, char** argv) {
     }
     json models = json::array(), warnings = json::array();
     for (std::size_t c = 0; c < channels.size(); ++c) {
-      auto [file, summary] = fit_channel(demos, channels[c], s, ctx);
+      auto [file, summary] = fit_channel(demos, names[c], s, ctx);
       outputs[c].write(formats::format_model(file));
       summary["output"] = outputs[c].path();
       for (const auto& w : summary["warnings"]) {

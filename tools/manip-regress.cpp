@@ -2,6 +2,7 @@
 //   manip-regress model-M.json -o reference.h5 --count 200
 //   manip-regress model-x.json model-M.json -o reference.h5 --start 0 --stop 12 --step 0.01
 //   manip-regress model-M.json -o reference.h5 --inputs student.h5
+//   manip-regress model-tasks-dx-value.json model-tasks-system-M.json -o reference.h5 --step 0.01
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +16,7 @@
 
 #include "common/tool.hpp"
 #include "manip/error.hpp"
+#include "manip/formats/channel.hpp"
 #include "manip/formats/gmm_model.hpp"
 #include "manip/formats/model_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
@@ -41,14 +43,25 @@ std::string run_path(std::size_t i) {
 // Shortest text that reads back as x.
 std::string text_of(double x) { return json(x).dump(); }
 
-// Where a factor's values come from (inputs) or go to (outputs) in a trajectory run.
-enum class Channel { T, X, M };
-
+// Where a factor's values come from (inputs) or go to (outputs) in a trajectory run: t, or the channel
+// the factor names (formats/channel.hpp).
 struct Factor {
   std::string name;
-  Channel channel;
-  int dim;  // Euclidean dimension or D of D x D matrices
+  std::optional<formats::ChannelName> channel;  // empty for t
+  int dim;                                      // Euclidean dimension or D of D x D matrices
+  bool spd() const { return channel && channel->kind == formats::ChannelName::Kind::Spd; }
+  int point_size() const { return spd() ? dim * dim : dim; }
+  int tangent_size() const { return spd() ? dim * (dim + 1) / 2 : dim; }
 };
+
+// The channel a factor name denotes, if any.
+std::optional<formats::ChannelName> channel_named(const std::string& name) {
+  try {
+    return formats::parse_channel(name, name);
+  } catch (const InvalidInput&) {
+    return std::nullopt;
+  }
+}
 
 // The demonstrated range of one Euclidean input factor (training.input_range), for extrapolation.
 struct Range {
@@ -105,25 +118,31 @@ Model load_model(const std::string& path) {
       throw InvalidInput(path + ": /output: factor '" + name + "' is neither an input nor an output");
     }
     std::optional<Factor> mapped;
-    if (name == "t" && euclidean && factor.dim == 1 && is_input) mapped = Factor{name, Channel::T, 1};
-    if (name == "x" && euclidean) mapped = Factor{name, Channel::X, factor.dim};
-    if (name == "M" && !euclidean && !m.cholesky) mapped = Factor{name, Channel::M, factor.dim};
-    if (name == "M_cholesky" && euclidean && m.cholesky && !is_input) {
+    constexpr std::string_view suffix = "_cholesky";
+    const auto channel = channel_named(name);
+    const auto factor_of = channel_named(name.substr(0, name.size() - std::min(name.size(), suffix.size())));
+    using Kind = formats::ChannelName::Kind;
+    if (name == "t" && euclidean && factor.dim == 1 && is_input) mapped = Factor{name, std::nullopt, 1};
+    if (channel && channel->kind == Kind::Euclidean && euclidean) mapped = Factor{name, channel, factor.dim};
+    if (channel && channel->kind == Kind::Spd && !euclidean && !m.cholesky)
+      mapped = Factor{name, channel, factor.dim};
+    if (name.ends_with(suffix) && factor_of && factor_of->kind == Kind::Spd && euclidean && m.cholesky &&
+        !is_input) {
       const int d = static_cast<int>(std::lround((std::sqrt(8.0 * factor.dim + 1.0) - 1.0) / 2.0));
       if (d * (d + 1) / 2 != factor.dim || d > manip::kMaxSpdDim) {
-        throw InvalidInput(path + ": /factors/" + std::to_string(i) +
-                           "/dim: M_cholesky needs D(D+1)/2 entries for some D <= 6, got " +
-                           std::to_string(factor.dim));
+        throw InvalidInput(path + ": /factors/" + std::to_string(i) + "/dim: " + name +
+                           " needs D(D+1)/2 entries for some D <= 6, got " + std::to_string(factor.dim));
       }
-      mapped = Factor{"M", Channel::M, d};
+      mapped = Factor{factor_of->name, factor_of, d};
       original[i] = spd::Factor::spd(d);
     }
     if (!mapped) {
-      throw InvalidInput(path + ": /factors/" + std::to_string(i) + ": cannot map factor '" + name + "' (" +
-                         (euclidean ? "euclidean" : "spd") + ", dim " + std::to_string(factor.dim) + ") to " +
-                         (is_input ? "an input channel: expected t (dim 1), x or M"
-                                   : "an output channel: expected x (euclidean) or M (spd)") +
-                         (m.cholesky ? ", or M_cholesky for the Cholesky baseline" : ""));
+      throw InvalidInput(
+          path + ": /factors/" + std::to_string(i) + ": cannot map factor '" + name + "' (" +
+          (euclidean ? "euclidean" : "spd") + ", dim " + std::to_string(factor.dim) + ") to " +
+          (is_input ? "an input channel: expected t (dim 1), " : "an output channel: expected ") +
+          "x or tasks/NAME/value (euclidean), M or tasks/NAME/M (spd)" +
+          (m.cholesky ? ", or CHANNEL_cholesky for the Cholesky baseline" : ""));
     }
     if (!is_input) {
       m.outputs.push_back(*mapped);
@@ -168,33 +187,35 @@ std::string names_of(const std::vector<Factor>& factors) {
 // The input points (one column per step) of a run for the model's input factors, in factor order.
 Eigen::MatrixXd inputs_of(const formats::Run& run, const Model& model, const std::string& where) {
   int size = 0;
-  for (const auto& f : model.inputs) size += f.channel == Channel::M ? f.dim * f.dim : f.dim;
+  for (const auto& f : model.inputs) size += f.point_size();
   const Eigen::Index n = run.t.size();
   Eigen::MatrixXd points(size, n);
   int offset = 0;
   for (const auto& f : model.inputs) {
     const std::string channel = where + "/" + f.name;
     const std::string expected = "model " + model.path + " conditions on '" + f.name + "'";
-    if (f.channel == Channel::T) {
+    if (!f.channel) {
       points.row(offset) = run.t.transpose();
-    } else if (f.channel == Channel::X) {
-      if (!run.x) throw InvalidInput(channel + ": missing channel (" + expected + ")");
-      if (run.x->cols() != f.dim) {
-        throw InvalidInput(channel + ": " + std::to_string(run.x->cols()) + " columns, but " + expected +
+    } else if (!f.spd()) {
+      const Eigen::MatrixXd* values = formats::euclidean_channel(run, *f.channel);
+      if (!values) throw InvalidInput(channel + ": missing channel (" + expected + ")");
+      if (values->cols() != f.dim) {
+        throw InvalidInput(channel + ": " + std::to_string(values->cols()) + " columns, but " + expected +
                            " of dimension " + std::to_string(f.dim));
       }
-      points.middleRows(offset, f.dim) = run.x->transpose();
+      points.middleRows(offset, f.dim) = values->transpose();
     } else {
-      if (!run.M) throw InvalidInput(channel + ": missing channel (" + expected + ")");
-      if (run.M->front().rows() != f.dim) {
-        throw InvalidInput(channel + ": " + std::to_string(run.M->front().rows()) + " x " +
-                           std::to_string(run.M->front().rows()) + " matrices, but " + expected + " of " +
+      const std::vector<manip::SymMatrix>* ellipsoids = formats::spd_channel(run, *f.channel);
+      if (!ellipsoids) throw InvalidInput(channel + ": missing channel (" + expected + ")");
+      const auto d = std::to_string(ellipsoids->front().rows());
+      if (ellipsoids->front().rows() != f.dim) {
+        throw InvalidInput(channel + ": " + d + " x " + d + " matrices, but " + expected + " of " +
                            std::to_string(f.dim) + " x " + std::to_string(f.dim));
       }
       for (Eigen::Index i = 0; i < n; ++i)
-        points.col(i).segment(offset, f.dim * f.dim) = (*run.M)[static_cast<std::size_t>(i)].reshaped();
+        points.col(i).segment(offset, f.dim * f.dim) = (*ellipsoids)[static_cast<std::size_t>(i)].reshaped();
     }
-    offset += f.channel == Channel::M ? f.dim * f.dim : f.dim;
+    offset += f.point_size();
   }
   return points;
 }
@@ -215,43 +236,40 @@ Eigen::VectorXd extrapolated(const Eigen::MatrixXd& points, const Model& model) 
         }
       }
     }
-    offset += f.channel == Channel::M ? f.dim * f.dim : f.dim;
+    offset += f.point_size();
   }
   return out;
 }
 
-// GMR of every step into the run's output channels (x, x_cov; M, M_cov except for the Cholesky baseline,
-// whose covariance lives in Cholesky coordinates).
 // Throws ComputationError (a failed computation, not bad input or output) when the regression at step s
 // of `where` gave a mean or covariance the trajectory format cannot hold: not finite, M not SPD, a
 // covariance not PSD, as from a model whose ellipsoids are too ill-conditioned for double precision.
-void check_prediction(const formats::Run& run, Eigen::Index s, const Model& model, const std::string& where) {
-  const auto i = static_cast<std::size_t>(s);
-  const char* what = nullptr;
-  if (run.x && (!run.x->row(s).allFinite() || !formats::is_covariance((*run.x_cov)[i]))) what = "x";
-  if (run.M && !spd::is_spd((*run.M)[i])) what = "M";
-  if (run.M_cov && !formats::is_covariance((*run.M_cov)[i])) what = "M_cov";
-  if (what == nullptr) return;
+void check_prediction(bool ok, const std::string& what, const formats::Run& run, Eigen::Index s,
+                      const Model& model, const std::string& where) {
+  if (ok) return;
   throw manip::ComputationError("GMR of " + model.path + " at " + where + " step " + std::to_string(s) +
                                 " (t = " + text_of(run.t(s)) + " s): the conditional " + what +
                                 " is not finite and symmetric positive (semi-)definite; the model's "
                                 "ellipsoids may be too ill-conditioned for double precision");
 }
 
+// The regressed values of one output channel over the steps.
+struct Regressed {
+  Eigen::MatrixXd values;                   // Euclidean: N x d
+  std::vector<Eigen::MatrixXd> covariance;  // Euclidean: d x d each
+  std::vector<manip::SymMatrix> ellipsoids;
+  std::vector<manip::MandelMatrix> ellipsoid_covariance;
+};
+
+// GMR of every step into the run's output channels (x, x_cov; M, M_cov; a task's value, value_cov or M,
+// M_cov), except the Cholesky baseline's covariance, which lives in Cholesky coordinates.
 void regress(Model& model, const Eigen::MatrixXd& points, formats::Run& run, Eigen::Index& unconverged,
              const std::string& where, manip::tool::Progress& progress) {
   const Eigen::Index n = points.cols();
-  for (const auto& f : model.outputs) {
-    if (f.channel == Channel::X) {
-      run.x.emplace(n, f.dim);
-      run.x_cov.emplace(static_cast<std::size_t>(n));
-    } else {
-      run.M.emplace(static_cast<std::size_t>(n));
-      if (!model.cholesky) run.M_cov.emplace(static_cast<std::size_t>(n));
-    }
-  }
+  std::vector<Regressed> out(model.outputs.size());
+  for (std::size_t o = 0; o < out.size(); ++o)
+    if (!model.outputs[o].spd()) out[o].values.resize(n, model.outputs[o].dim);
   for (Eigen::Index s = 0; s < n; ++s) {
-    const auto i = static_cast<std::size_t>(s);
     Eigen::VectorXd mean;
     const learning::GmrPrediction* p = nullptr;
     if (model.cholesky) {
@@ -263,25 +281,39 @@ void regress(Model& model, const Eigen::MatrixXd& points, formats::Run& run, Eig
     }
     if (!p->converged) ++unconverged;
     int point = 0, tangent = 0;
-    for (const auto& f : model.outputs) {
+    for (std::size_t o = 0; o < out.size(); ++o) {
       // The baseline's mean is on the original manifold (D x D), its covariance in Cholesky coordinates.
-      const int point_size = f.channel == Channel::M ? f.dim * f.dim : f.dim;
-      const int tangent_size = f.channel == Channel::M ? f.dim * (f.dim + 1) / 2 : f.dim;
-      const Eigen::MatrixXd cov = p->covariance.block(tangent, tangent, tangent_size, tangent_size);
+      const Factor& f = model.outputs[o];
+      const Eigen::MatrixXd cov = p->covariance.block(tangent, tangent, f.tangent_size(), f.tangent_size());
       const Eigen::MatrixXd symmetric = 0.5 * (cov + cov.transpose());
-      if (f.channel == Channel::X) {
-        run.x->row(s) = mean.segment(point, f.dim).transpose();
-        (*run.x_cov)[i] = symmetric;
+      if (!f.spd()) {
+        out[o].values.row(s) = mean.segment(point, f.dim).transpose();
+        out[o].covariance.push_back(symmetric);
+        check_prediction(out[o].values.row(s).allFinite() && formats::is_covariance(symmetric), f.name, run,
+                         s, model, where);
       } else {
-        const Eigen::MatrixXd m = mean.segment(point, point_size).reshaped(f.dim, f.dim);
-        (*run.M)[i] = 0.5 * (m + m.transpose());
-        if (run.M_cov) (*run.M_cov)[i] = symmetric;
+        const Eigen::MatrixXd m = mean.segment(point, f.point_size()).reshaped(f.dim, f.dim);
+        if (!model.cholesky) {
+          out[o].ellipsoid_covariance.emplace_back(symmetric);
+          check_prediction(formats::is_covariance(symmetric), f.name + "_cov", run, s, model, where);
+        }
+        out[o].ellipsoids.emplace_back(0.5 * (m + m.transpose()));
+        check_prediction(spd::is_spd(out[o].ellipsoids.back()), f.name, run, s, model, where);
       }
-      point += point_size;
-      tangent += tangent_size;
+      point += f.point_size();
+      tangent += f.tangent_size();
     }
-    check_prediction(run, s, model, where);
     progress.advance();
+  }
+  for (std::size_t o = 0; o < out.size(); ++o) {
+    const Factor& f = model.outputs[o];
+    if (!f.spd()) {
+      formats::set_euclidean_channel(run, *f.channel, std::move(out[o].values), std::move(out[o].covariance));
+    } else {
+      std::optional<std::vector<manip::MandelMatrix>> cov;
+      if (!model.cholesky) cov = std::move(out[o].ellipsoid_covariance);
+      formats::set_spd_channel(run, *f.channel, std::move(out[o].ellipsoids), std::move(cov));
+    }
   }
 }
 
@@ -337,9 +369,8 @@ void check_size(double times, const std::string& option, const std::vector<Model
   double per_time = 2;
   for (const auto& model : models) {
     for (const auto& f : model.outputs) {
-      const double point = f.channel == Channel::M ? f.dim * f.dim : f.dim;
-      const double tangent = f.channel == Channel::M ? f.dim * (f.dim + 1) / 2 : f.dim;
-      per_time += point + (f.channel == Channel::M && model.cholesky ? 0 : tangent * tangent);
+      const double tangent = f.tangent_size();
+      per_time += f.point_size() + (f.spd() && model.cholesky ? 0 : tangent * tangent);
     }
   }
   char text[96];
@@ -350,7 +381,7 @@ void check_size(double times, const std::string& option, const std::vector<Model
 
 Eigen::VectorXd time_grid(const Grid& g, const std::vector<Model>& models) {
   const Model& first = models.front();
-  if (first.inputs.size() != 1 || first.inputs.front().channel != Channel::T) {
+  if (first.inputs.size() != 1 || first.inputs.front().channel) {
     throw InvalidInput(first.path + ": the model conditions on '" + names_of(first.inputs) +
                        "'; a time grid needs a model with input 't' (use --inputs FILE)");
   }
@@ -385,9 +416,11 @@ Eigen::VectorXd time_grid(const Grid& g, const std::vector<Model>& models) {
 int main(int argc, char** argv) {
   CLI::App app{
       "Regresses a reference profile from model files by Gaussian mixture regression (paper, 'Gaussian "
-      "Mixture Regression on SPD manifolds'): for each input step, the conditional mean and covariance of x "
-      "(x, x_cov) and/or M (M, M_cov in Mandel coordinates). Two models (e.g. of x and of M) with the same "
-      "inputs fill one run. Inputs outside the demonstrated range are extrapolated and reported."};
+      "Mixture Regression on SPD manifolds'): for each input step, the conditional mean and covariance of "
+      "the channel each model's output names: x (x, x_cov), M (M, M_cov in Mandel coordinates), "
+      "tasks/NAME/value (value, value_cov) or tasks/NAME/M (M, M_cov, and value = vec(M)). Two models "
+      "(e.g. of x and of M) with the same inputs fill one run. Inputs outside the demonstrated range are "
+      "extrapolated and reported."};
   std::vector<std::string> model_paths;
   std::string output, inputs_path;
   Grid grid;
@@ -441,7 +474,11 @@ int main(int argc, char** argv) {
       }
       for (const auto& a : models[0].outputs) {
         for (const auto& b : models[1].outputs) {
-          if (a.channel == b.channel) {
+          // An SPD task channel also fills its task's value (vec(M)).
+          const bool same = a.channel->task.empty() ? a.channel->name == b.channel->name
+                                                    : a.channel->task == b.channel->task &&
+                                                          (a.spd() || b.spd() || a.name == b.name);
+          if (same) {
             throw InvalidInput(models[1].path + ": predicts " + b.name + " as " + models[0].path +
                                " does; two models must predict different channels");
           }
@@ -466,7 +503,7 @@ int main(int argc, char** argv) {
     bool checked = true;
     for (const auto& model : models) {
       for (std::size_t i = 0; i < model.inputs.size(); ++i)
-        checked = checked && (model.ranges[i] || model.inputs[i].channel == Channel::M);
+        checked = checked && (model.ranges[i] || model.inputs[i].spd());
     }
     Eigen::Index steps = 0, extrapolated_steps = 0, unconverged = 0;
     std::size_t queries = 0;
@@ -513,7 +550,7 @@ int main(int argc, char** argv) {
       for (const auto& f : model.outputs) channels.push_back(f.name);
     }
     json input_range = nullptr;
-    if (models.front().inputs.front().channel == Channel::T) {
+    if (!models.front().inputs.front().channel) {
       if (const auto range = time_range(models)) input_range = {{"t", {range->first, range->second}}};
     }
     json input_names = json::array();

@@ -308,4 +308,53 @@ TEST_F(ManipCompare, BadScenarioInputIsRefused) {
   }
 }
 
+// Scenario mode with a manip-track task file (issue 15): a row per case, measured from the runs
+// manip-track --task writes; with --controllers, each formulation applied to the manipulability task.
+TEST_F(ManipCompare, TaskFileScenarioMode) {
+  write("stack.json", R"({"format": "manip-task", "version": 1, "robot": "planar:n=4;length=4",
+    "tasks": [{"name": "tip", "type": "position", "link": "ee", "rows": [0, 1], "hold": true},
+              {"name": "ellipsoid", "type": "manipulability", "priority": 1, "links": ["ee"], "rows": [0, 1],
+               "gain": 2, "target": [[3, 0.5], [0.5, 1.5]]}],
+    "q0": [[0.5, 0.6, -0.3, 0.8], [0.2, 0.9, 0.4, -0.6]], "simulation": {"dt": 0.01, "steps": 30}})");
+  ASSERT_EQ(run("manip-track", "--task stack.json -o stack.h5 --quiet").code, 0);
+  const auto tracked = formats::read_trajectory(work("stack.h5"));
+  const auto table = json_table("--task stack.json");
+  ASSERT_EQ(table.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& run = tracked.runs[i];
+    const Eigen::VectorXd& d = run.diagnostics.at("error.ellipsoid");
+    const Eigen::VectorXd& p = run.diagnostics.at("error.tip");
+    EXPECT_EQ(table[i]["run"], "stack.json#" + std::to_string(i));
+    EXPECT_EQ(table[i]["steps"], 30);
+    EXPECT_DOUBLE_EQ(table[i]["initial_distance"].get<double>(), d(0));
+    EXPECT_DOUBLE_EQ(table[i]["final_distance"].get<double>(), d(30));
+    EXPECT_DOUBLE_EQ(table[i]["max_position_error"].get<double>(), p.maxCoeff());
+  }
+
+  const auto both = json_table(
+      "--task stack.json --controllers geometric,euclidean:gain-M=4 "
+      "--trajectories all.h5");
+  ASSERT_EQ(both.size(), 4u);
+  EXPECT_EQ(both[2]["run"], "euclidean:gain-M=4#0");
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(both[i]["final_distance"], table[i]["final_distance"]) << "geometric is the file's own";
+    EXPECT_NE(both[2 + i]["final_distance"], table[i]["final_distance"]);
+  }
+  const auto all = formats::read_trajectory(work("all.h5"));
+  ASSERT_EQ(all.runs.size(), 4u);
+  EXPECT_EQ(all.runs[3].tasks.at("ellipsoid").M->size(), 31u);
+
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--task stack.json --controllers stein",
+            "--controllers 'stein': with --task, a controller is the formulation of the task file's "
+            "manipulability tasks: geometric, euclidean, cholesky or cholesky-jacobian"},
+           {"--task stack.json --robot 'planar:n=4;length=4'",
+            "--task: the task file describes the whole scenario; --robot cannot be combined with it"},
+           {"fast.h5 --task stack.json", "give result files or --task, not both"},
+           {"--task missing.json", "missing.json"}}) {
+    const auto r = refused("manip-compare", args + " -o t.md");
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+  }
+}
+
 }  // namespace

@@ -38,6 +38,25 @@ std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& sc
   return results;
 }
 
+control::Scenario with_controller(control::Scenario scenario, control::Formulation formulation,
+                                  std::optional<double> gain_M, std::optional<double> gain_x) {
+  using Kind = control::TaskSpec::Kind;
+  const auto set_gain = [](control::TaskSpec& t, double k) {
+    t.gain = control::GainSpec{};
+    t.gain.scalar = k;
+    t.reference.gains.clear();  // a precision gain's per-sample matrices
+  };
+  for (control::TaskSpec& t : scenario.tasks) {
+    if (t.kind == Kind::Manipulability) {
+      t.formulation = formulation;
+      if (gain_M) set_gain(t, *gain_M);
+    }
+    if (gain_x && (t.kind == Kind::Position || t.kind == Kind::RelativePosition)) set_gain(t, *gain_x);
+  }
+  scenario.validate();
+  return scenario;
+}
+
 formats::Trajectory stack_trajectory(const control::Scenario& scenario,
                                      const std::vector<control::StackTrajectory>& results,
                                      const std::string& robot_name, const std::string& command) {
@@ -67,8 +86,10 @@ formats::Trajectory stack_trajectory(const control::Scenario& scenario,
       if (!r.M[i].empty()) channels.M.emplace(r.M[i]);
       run.diagnostics["error." + name] = r.error[i];
     }
-    if (first_position >= 0)
+    if (first_position >= 0) {
       run.x = run.tasks[scenario.tasks[static_cast<std::size_t>(first_position)].name].value;
+      run.diagnostics["position_error"] = r.error[static_cast<std::size_t>(first_position)];
+    }
     if (first_manipulability >= 0) {
       run.M = r.M[static_cast<std::size_t>(first_manipulability)];
       run.diagnostics["distance"] = r.error[static_cast<std::size_t>(first_manipulability)];

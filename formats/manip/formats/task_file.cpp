@@ -8,6 +8,7 @@
 #include <set>
 
 #include "manip/error.hpp"
+#include "manip/formats/channel.hpp"
 #include "manip/formats/text_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
 #include "manip/formats/validation.hpp"
@@ -188,23 +189,24 @@ void read_reference(Reader& r, const json& j, const std::string& at, TaskSpec& t
                       " s, but the scenario runs at dt = " + number_text(dt) + " s");
     }
   }
-  const auto ellipsoid = [&] {
-    if (!run.M) r.fail(at + "/channel", task.source + ": no such channel");
-    for (const auto& m : *run.M)
+  const auto ellipsoid = [&](const std::vector<SymMatrix>* ellipsoids,
+                             const std::vector<MandelMatrix>* covariances) {
+    if (!ellipsoids) r.fail(at + "/channel", task.source + ": no such channel in " + channels_of(run));
+    for (const auto& m : *ellipsoids)
       task.reference.samples.push_back(control::TaskTarget{{}, {}, m, {}, nullptr});
     if (task.gain.kind != control::GainSpec::Kind::Precision) return;
-    if (!run.M_cov) r.fail(at, task.source + "_cov: missing, needed by the precision gain");
-    for (std::size_t k = 0; k < run.M_cov->size(); ++k) {
+    if (!covariances) r.fail(at, task.source + "_cov: missing, needed by the precision gain");
+    for (std::size_t k = 0; k < covariances->size(); ++k) {
       try {
         task.reference.gains.push_back(
-            control::Gain::precision((*run.M_cov)[k], task.gain.scalar, task.gain.precision_diagonal));
+            control::Gain::precision((*covariances)[k], task.gain.scalar, task.gain.precision_diagonal));
       } catch (const InvalidInput& e) {
         throw FileError(task.source + "_cov[" + std::to_string(k) + "]: " + e.what());
       }
     }
   };
-  const auto rows = [&](const std::optional<Eigen::MatrixXd>& values, bool velocity) {
-    if (!values) r.fail(at + "/channel", task.source + ": no such channel");
+  const auto rows = [&](const Eigen::MatrixXd* values, bool velocity) {
+    if (!values) r.fail(at + "/channel", task.source + ": no such channel in " + channels_of(run));
     for (Eigen::Index k = 0; k < values->rows(); ++k) {
       control::TaskTarget target;
       target.value = values->row(k).transpose();
@@ -216,14 +218,24 @@ void read_reference(Reader& r, const json& j, const std::string& at, TaskSpec& t
       task.reference.samples.push_back(std::move(target));
     }
   };
-  if (channel == "M")
-    ellipsoid();
-  else if (channel == "x")
-    rows(run.x, true);
-  else if (channel == "q")
-    rows(run.q, false);
+  if (channel == "q") {
+    rows(run.q ? &*run.q : nullptr, false);
+    return;
+  }
+  ChannelName name;
+  try {
+    name = parse_channel(channel, at);
+  } catch (const InvalidInput&) {
+    r.fail(at + "/channel", "expected x, M, q, tasks/NAME/value or tasks/NAME/M, got '" + channel + "'");
+  }
+  // A position's feed-forward is the finite difference of its reference (x; a task's value read by a
+  // position or relative-position task); a quaternion's or a posture's has none.
+  using K = TaskSpec::Kind;
+  if (name.kind == ChannelName::Kind::Spd)
+    ellipsoid(spd_channel(run, name), spd_covariance(run, name));
   else
-    r.fail(at + "/channel", "expected x, M or q, got '" + channel + "'");
+    rows(euclidean_channel(run, name),
+         name.task.empty() || task.kind == K::Position || task.kind == K::RelativePosition);
 }
 
 control::GainSpec read_gain(const Reader& r, const json& j, const std::string& at) {

@@ -21,6 +21,7 @@ using Problem = std::optional<std::string>;
 
 const std::set<std::string> kChannels = {"t",     "q",        "x",        "M",           "x_cov",
                                          "M_cov", "M_target", "x_target", "diagnostics", "tasks"};
+const std::set<std::string> kTaskChannels = {"value", "M", "value_cov", "M_cov"};
 
 // The `units` attribute of each dataset the format defines (README), the one home of these strings.
 const std::map<std::string, std::string> kUnits = {
@@ -183,6 +184,18 @@ Problem run_problem(const std::string& path, const Run& run, const Metadata& fil
       if (auto p = matrices_problem(where + "/M", *task.M, n, dim, spd, "not symmetric positive definite"))
         return p;
     }
+    if (task.value_cov) {
+      if (auto p = matrices_problem(where + "/value_cov", *task.value_cov, n, task.value.cols(), covariance,
+                                    not_covariance))
+        return p;
+    }
+    if (task.M_cov) {
+      if (!task.M) return where + "/M: missing required channel (M_cov needs M)";
+      const Eigen::Index dim = task.M->front().rows();
+      if (auto p = matrices_problem(where + "/M_cov", *task.M_cov, n, dim * (dim + 1) / 2, covariance,
+                                    not_covariance))
+        return p;
+    }
   }
   return std::nullopt;
 }
@@ -269,6 +282,8 @@ void write_run(hid_t runs, std::size_t index, const Run& run, const std::string&
       check(group_t.valid(), file, where);
       write_table(group_t.get(), "value", task.value, file, where);
       if (task.M) write_matrices(group_t.get(), "M", *task.M, file, where);
+      if (task.value_cov) write_matrices(group_t.get(), "value_cov", *task.value_cov, file, where);
+      if (task.M_cov) write_matrices(group_t.get(), "M_cov", *task.M_cov, file, where);
     }
   }
   if (run.diagnostics.empty()) return;
@@ -418,13 +433,21 @@ class Reader {
         const std::string where_t = path + "/tasks/" + name;
         const Handle task_group = open_group(tasks.get(), name.c_str(), where_t);
         TaskChannels task;
-        for (const auto& member : members(task_group.get(), where_t))
-          if (member != "value" && member != "M")
-            fail(where_t + "/" + member, "unknown task channel (value, M)");
-        task.value = table(task_group.get(), "value", where_t + "/value");
         const auto channels = members(task_group.get(), where_t);
-        if (std::find(channels.begin(), channels.end(), "M") != channels.end())
-          task.M = matrices<SymMatrix>(task_group.get(), "M", where_t + "/M", kMaxSpdDim);
+        for (const auto& member : channels)
+          if (!kTaskChannels.contains(member))
+            fail(where_t + "/" + member, "unknown task channel (value, M, value_cov, M_cov)");
+        const auto has_t = [&](const char* member) {
+          return std::find(channels.begin(), channels.end(), member) != channels.end();
+        };
+        if (!has_t("value")) fail(where_t + "/value", "missing required channel");
+        task.value = table(task_group.get(), "value", where_t + "/value");
+        if (has_t("M")) task.M = matrices<SymMatrix>(task_group.get(), "M", where_t + "/M", kMaxSpdDim);
+        if (has_t("value_cov"))
+          task.value_cov =
+              matrices<Eigen::MatrixXd>(task_group.get(), "value_cov", where_t + "/value_cov", 1 << 12);
+        if (has_t("M_cov"))
+          task.M_cov = matrices<MandelMatrix>(task_group.get(), "M_cov", where_t + "/M_cov", kMaxMandelDim);
         run.tasks[name] = std::move(task);
       }
     }

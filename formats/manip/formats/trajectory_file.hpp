@@ -34,10 +34,13 @@ struct Metadata {
 
 /// The named channels of one task of a stack (manip-track --task): its value over time (N x m: positions,
 /// a quaternion w, x, y, z, vec(M) in Mandel coordinates, q_S) and, for a manipulability task, its
-/// ellipsoids. The task's error over time is the diagnostic "error.<name>".
+/// ellipsoids. The task's error over time is the diagnostic "error.<name>". A reference profile
+/// (manip-regress) adds the covariances of the regressed channel.
 struct TaskChannels {
-  Eigen::MatrixXd value;                    ///< N x m
-  std::optional<std::vector<SymMatrix>> M;  ///< N matrices D x D, SPD
+  Eigen::MatrixXd value;                                  ///< N x m
+  std::optional<std::vector<SymMatrix>> M;                ///< N matrices D x D, SPD
+  std::optional<std::vector<Eigen::MatrixXd>> value_cov;  ///< N covariances m x m of value
+  std::optional<std::vector<MandelMatrix>> M_cov;         ///< N covariances D~ x D~ of M, Mandel (needs M)
   bool operator==(const TaskChannels&) const = default;
 };
 
