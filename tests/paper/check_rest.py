@@ -60,7 +60,23 @@ def comparison_volume(r):
         ours(r, t + "fraction of motion with the major axis > 45 deg off"))
 
 
-CHECKS = {f.__name__: f for f in (weighted_manipulability, nullspace_manip, learning_comp, comparison_volume)}
+def bimanual_transfer(r):
+    baxter, pandas = "Baxter: ", "two Pandas: "
+    yield "the learned ellipsoid's main axis lies along the extraction", values(
+        r, "angle of M_hat's main axis to the extraction, start / end [deg]")[1] < 15
+    held = "|dx - dx_hat| max after 0.5 s / final [m]"
+    yield "Baxter keeps the relative position", values(r, baxter + held)[0] < 0.01
+    yield "the Pandas keep it within 3 cm", values(r, pandas + held)[0] < 0.03
+    yield "Baxter's ellipsoid keeps its main axis along the extraction", ours(
+        r, baxter + "main axis of M to the extraction at the end [deg]") < 15
+    initial, final = values(r, pandas + "d(M, M_hat) initial / final")
+    yield "the Pandas approach the learned ellipsoids", final < 0.5 * initial
+    yield "the Pandas match them only approximately: farther than Baxter", (
+        ours(r, pandas + "d(M, M_hat) mean / max over time") > ours(r, baxter + "d(M, M_hat) mean / max over time"))
+
+
+CHECKS = {f.__name__: f for f in (weighted_manipulability, nullspace_manip, learning_comp, comparison_volume,
+                                  bimanual_transfer)}
 
 def main(checks):
     """Checks the claims of sys.argv[1]'s experiment with checks[experiment]; exits 1 naming each failure."""
