@@ -100,9 +100,10 @@ int main(int argc, char** argv) {
     manip::ManipulabilitySpec spec;
     if (!ellipsoid.empty()) {
       if (robot_spec.empty()) throw manip::InvalidInput("--ellipsoid: needs --robot");
-      if (!manip::formats::is_planar_spec(robot_spec)) ctx.add_input(robot_spec);
+      const bool planar = manip::formats::is_planar_spec(robot_spec);
+      if (!planar) ctx.add_input(robot_spec);
       robot.emplace(manip::formats::load_robot(robot_spec));
-      if (tip.empty()) tip = robot->body(robot->num_bodies() - 1).name;
+      tip = manip::formats::tip_or_only_leaf(*robot, robot_spec, tip);
       robot->body_index(tip);
       if (ellipsoid == "velocity") {
         spec.type = manip::ManipulabilityType::Velocity;

@@ -136,6 +136,14 @@ TEST_F(ManipImport, BadKinematicsOptionsAreRefused) {
   expect_refused("demo1.csv -o demos.h5 --robot 'planar:n=3;length=5' --ellipsoid velocity --task-rows 0,7",
                  "--task-rows: expected row indices in 0..5, got '0,7'");
   expect_refused("demo1.csv -o demos.h5 --task-rows 0,1", "--task-rows: only with --ellipsoid");
+  // A tree has no default tip (Baxter's last link, sonar_ring, is moved by no joint).
+  const std::string baxter = (fs::path(MANIP_SOURCE_DIR) / "data" / "robots" / "baxter.urdf").string();
+  const Result tree =
+      refused("manip-import", "demo1.csv -o demos.h5 --robot " + baxter + " --ellipsoid velocity");
+  EXPECT_EQ(tree.err.rfind("manip-import: --tip is required: " + baxter + " has several leaves (left_", 0),
+            0u)
+      << tree.err;
+  EXPECT_NE(tree.err.find("sonar_ring)"), std::string::npos) << tree.err;
 }
 
 TEST_F(ManipImport, BadNumberIsRefusedWithLineAndColumn) {

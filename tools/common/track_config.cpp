@@ -400,12 +400,7 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   const int n = robot.num_joints();
   for (int j = 0; j < n; ++j) p.joint_names.push_back(robot.body(robot.joint_body(j)).joint_name);
 
-  if (o.tip.empty() && robot.leaves().size() > 1) {
-    std::string leaves;
-    for (const int b : robot.leaves()) leaves += (leaves.empty() ? "" : ", ") + robot.body(b).name;
-    throw InvalidInput("--tip is required: " + o.robot + " has several leaves (" + leaves + ")");
-  }
-  const std::string tip = o.tip.empty() ? robot.body(robot.leaves().front()).name : o.tip;
+  const std::string tip = formats::tip_or_only_leaf(robot, o.robot, o.tip);
   robot.body_index(tip);
   p.spec.type = pick<ManipulabilityType>(o.manipulability, "--manipulability",
                                          {{"velocity", ManipulabilityType::Velocity},

@@ -12,4 +12,13 @@ Robot load_robot(const std::string& spec, bool floating_base) {
   return parse_planar_chain(spec.substr(std::string(kPlanarPrefix).size()));
 }
 
+std::string tip_or_only_leaf(const Robot& robot, const std::string& spec, const std::string& tip) {
+  if (!tip.empty()) return tip;
+  const std::vector<int>& leaves = robot.leaves();
+  if (leaves.size() == 1) return robot.body(leaves.front()).name;
+  std::string names;
+  for (const int b : leaves) names += (names.empty() ? "" : ", ") + robot.body(b).name;
+  throw InvalidInput("--tip is required: " + spec + " has several leaves (" + names + ")");
+}
+
 }  // namespace manip::formats
