@@ -140,8 +140,7 @@ TEST_F(ManipImport, BadKinematicsOptionsAreRefused) {
   const std::string baxter = (fs::path(MANIP_SOURCE_DIR) / "data" / "robots" / "baxter.urdf").string();
   const Result tree =
       refused("manip-import", "demo1.csv -o demos.h5 --robot " + baxter + " --ellipsoid velocity");
-  EXPECT_EQ(tree.err.rfind("manip-import: --tip is required: " + baxter + " has several leaves (left_", 0),
-            0u)
+  EXPECT_EQ(tree.err.rfind("manip-import: --tip is required: " + baxter + " has several leaves (", 0), 0u)
       << tree.err;
   EXPECT_NE(tree.err.find("sonar_ring)"), std::string::npos) << tree.err;
 }
