@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "manip/control/gain.hpp"
@@ -160,6 +163,78 @@ TEST(PseudoInverse, StructuralZerosGiveZerosAndTheDampedInverseOfTheRest) {
   EXPECT_NEAR(small.damping(), 0.1, 1e-9);
   EXPECT_LT((small.matrix() - damped(j, small.damping())).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_GT(small.matrix().row(3).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// A matrix with the given singular values and random singular vectors (m x n, values.size() = min(m, n)).
+Eigen::MatrixXd with_singular_values(int m, int n, const Eigen::VectorXd& values, std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  const auto orthonormal = [&](int size) {
+    const Eigen::MatrixXd a = Eigen::MatrixXd::NullaryExpr(size, size, [&] { return g(rng); });
+    return Eigen::HouseholderQR<Eigen::MatrixXd>(a).householderQ() * Eigen::MatrixXd::Identity(size, size);
+  };
+  const Eigen::Index k = values.size();
+  return orthonormal(m).leftCols(k) * values.asDiagonal() * orthonormal(n).leftCols(k).transpose();
+}
+
+// Relative: scaling J by c changes nothing in the decision and scales lambda by c, so (c J)^+ = J^+ / c;
+// the Adaptive rule's decision depends on c. lambda follows the law of the file comment.
+TEST(PseudoInverse, RelativeDampingIsScaleInvariant) {
+  std::mt19937 rng(3);
+  const Damping rule = Damping::relative();
+  for (auto [m, n] : {std::pair{3, 5}, std::pair{6, 7}, std::pair{21, 7}}) {
+    const int k = std::min(m, n);
+    for (const double r : {0.002, 0.02}) {  // sigma_min / sigma_max below and above the threshold 0.01
+      Eigen::VectorXd values = Eigen::VectorXd::LinSpaced(k, 2.0, 0.5);
+      values(k - 1) = 2.0 * r;
+      const Eigen::MatrixXd j = with_singular_values(m, n, values, rng);
+      PseudoInverse unit(m, n);
+      unit.compute(j, rule);
+      const double expected =
+          r < rule.threshold ? rule.lambda * 2.0 * std::sqrt(1.0 - std::pow(r / rule.threshold, 2)) : 0.0;
+      EXPECT_NEAR(unit.damping(), expected, 1e-9) << m << "x" << n << " r " << r;
+      for (const double c : {1e-4, 1e-2, 1e3}) {
+        PseudoInverse scaled(m, n), absolute(m, n);
+        scaled.compute(c * j, rule);
+        EXPECT_NEAR(scaled.damping(), c * unit.damping(), 1e-9 * c) << m << "x" << n << " c " << c;
+        EXPECT_LT((c * scaled.matrix() - unit.matrix()).norm(), 1e-8 * unit.matrix().norm()) << c;
+        // The absolute rule damps the same matrix at c = 1e-2 (sigma_min < 0.05) but not at c = 1e3.
+        absolute.compute(c * j, {Damping::Rule::Adaptive, 0.05, 0.05});
+        EXPECT_EQ(absolute.damping() > 0.0, c * 2.0 * r < 0.05) << c;
+      }
+    }
+  }
+}
+
+// Relative excludes structural zeros from its decision: a zero column (tall) or row (wide), as the Panda's
+// last joint for an ellipsoid on its axis, and the zeros beyond a rank bound. A well-conditioned rest is
+// not damped, where Adaptive takes sigma_min = 0 and damps fully.
+TEST(PseudoInverse, RelativeDampingExcludesStructuralZeros) {
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Random(21, 6);
+  Eigen::MatrixXd j(21, 7);
+  j << a.leftCols(3), Eigen::VectorXd::Zero(21), a.rightCols(3);
+  PseudoInverse relative(21, 7), adaptive(21, 7);
+  relative.compute(j, Damping::relative());
+  adaptive.compute(j, {Damping::Rule::Adaptive, 0.1, 0.05});
+  EXPECT_EQ(relative.damping(), 0.0);
+  EXPECT_EQ(adaptive.damping(), 0.1);
+  EXPECT_LT((relative.matrix() - test::reference_pinv(j)).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_EQ(relative.matrix().row(3).cwiseAbs().maxCoeff(), 0.0);
+  const Eigen::MatrixXd wide = j.transpose();
+  PseudoInverse relative_wide(7, 21);
+  relative_wide.compute(wide, Damping::relative());
+  EXPECT_EQ(relative_wide.damping(), 0.0);
+  EXPECT_LT((relative_wide.matrix() - test::reference_pinv(wide)).cwiseAbs().maxCoeff(), 1e-10);
+  // A 6 x 16 matrix moving 4 joints (a thumb's ellipsoid): rank 4, two zeros beyond the bound.
+  Eigen::MatrixXd thumb = Eigen::MatrixXd::Zero(6, 16);
+  thumb.middleCols(4, 4) = Eigen::MatrixXd::Random(6, 4);
+  PseudoInverse bounded(6, 16, 4);
+  bounded.compute(thumb, Damping::relative());
+  EXPECT_EQ(bounded.damping(), 0.0);
+  EXPECT_LT((bounded.matrix() - test::reference_pinv(thumb, 4)).cwiseAbs().maxCoeff(), 1e-8);
+  // A small singular value of the rest is still judged.
+  j.col(0) = j.col(1) + 1e-4 * j.col(2);
+  relative.compute(j, Damping::relative());
+  EXPECT_GT(relative.damping(), 0.0);
 }
 
 TEST(PseudoInverse, RejectsBadInput) {

@@ -390,7 +390,9 @@ TaskFile parse_task_file(std::string_view text, const std::string& source,
       s.damping.rule = r.choice<control::Damping::Rule>(sol["damping"], "/solver/damping",
                                                         {{"none", control::Damping::Rule::None},
                                                          {"constant", control::Damping::Rule::Constant},
-                                                         {"adaptive", control::Damping::Rule::Adaptive}});
+                                                         {"adaptive", control::Damping::Rule::Adaptive},
+                                                         {"relative", control::Damping::Rule::Relative}});
+    if (s.damping.rule == control::Damping::Rule::Relative) s.damping = control::Damping::relative();
     if (sol.contains("damping_lambda"))
       s.damping.lambda = r.number(sol["damping_lambda"], "/solver/damping_lambda");
     if (sol.contains("damping_threshold"))

@@ -8,15 +8,11 @@
 
 namespace manip::control {
 
-void validate(const Damping& damping) {
-  const bool finite = std::isfinite(damping.lambda) && std::isfinite(damping.threshold) &&
-                      std::isfinite(damping.rank_tolerance);
-  if (!finite || damping.lambda < 0.0 || damping.rank_tolerance < 0.0 ||
-      (damping.rule == Damping::Rule::Adaptive && !(damping.threshold > 0.0)))
-    throw InvalidInput("damping: expected finite lambda >= 0, rank_tolerance >= 0 and threshold > 0");
-}
-
 namespace {
+
+bool adaptive(Damping::Rule rule) {
+  return rule == Damping::Rule::Adaptive || rule == Damping::Rule::Relative;
+}
 
 // The Gram matrix size min(rows, cols), validated.
 int gram_size(int rows, int cols) {
@@ -29,8 +25,10 @@ int gram_size(int rows, int cols) {
 // Relative norm below which a column (tall) or row (wide) is a structural zero (file comment).
 constexpr double kStructuralZero = 1e-14;
 
-// lambda of the damping rule for the smallest judged singular value sigma_min (file comment).
-double rule_lambda(const Damping& damping, double sigma_min) {
+// lambda of the damping rule for the smallest judged singular value sigma_min and the largest sigma_max
+// (file comment).
+double rule_lambda(const Damping& damping, double sigma_min, double sigma_max) {
+  double scale = 1.0;
   switch (damping.rule) {
     case Damping::Rule::None:
       return 0.0;
@@ -38,12 +36,24 @@ double rule_lambda(const Damping& damping, double sigma_min) {
       return damping.lambda;
     case Damping::Rule::Adaptive:
       break;
+    case Damping::Rule::Relative:
+      if (!(sigma_max > 0.0)) return 0.0;
+      scale = sigma_max;
+      break;
   }
-  const double ratio = sigma_min / damping.threshold;
-  return ratio < 1.0 ? damping.lambda * std::sqrt(1.0 - ratio * ratio) : 0.0;
+  const double ratio = sigma_min / (damping.threshold * scale);
+  return ratio < 1.0 ? damping.lambda * scale * std::sqrt(1.0 - ratio * ratio) : 0.0;
 }
 
 }  // namespace
+
+void validate(const Damping& damping) {
+  const bool finite = std::isfinite(damping.lambda) && std::isfinite(damping.threshold) &&
+                      std::isfinite(damping.rank_tolerance);
+  if (!finite || damping.lambda < 0.0 || damping.rank_tolerance < 0.0 ||
+      (adaptive(damping.rule) && !(damping.threshold > 0.0)))
+    throw InvalidInput("damping: expected finite lambda >= 0, rank_tolerance >= 0 and threshold > 0");
+}
 
 PseudoInverse::PseudoInverse(int rows, int cols, int rank)
     : rows_(rows),
@@ -89,25 +99,28 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     full_ = gram_;
     gram_ = full_(kept_, kept_);
   }
-  const bool zero_judged = rank_ > g;  // an exact zero is among the rank_ largest singular values
+  const bool relative = damping.rule == Damping::Rule::Relative;
+  // An exact zero is among the rank_ largest singular values (Relative judges A's own: file comment).
+  const bool zero_judged = rank_ > g && !relative;
   const Eigen::Index rank = std::min<Eigen::Index>(rank_, g);
   if (g == 0) {
-    lambda_ = rule_lambda(damping, 0.0);
+    lambda_ = rule_lambda(damping, 0.0, 0.0);
     return false;
   }
   fast_ = false;
   if (rank == g) {
     // sigma_max^2 <= trace: sigma_min > rank_tolerance sqrt(trace) rules out a dropped direction; the
-    // Adaptive rule leaves lambda = 0 if sigma_min > threshold too, and lambda is its largest if a zero is
-    // judged.
-    const bool undamped_if_definite = damping.rule == Damping::Rule::Adaptive && !zero_judged;
-    double floor = damping.rank_tolerance * std::sqrt(gram_.trace());
-    if (undamped_if_definite) floor = std::max(floor, damping.threshold);
+    // Adaptive rule leaves lambda = 0 if sigma_min > threshold too (Relative: threshold sqrt(trace)), and
+    // lambda is its largest if a zero is judged.
+    const bool undamped_if_definite = adaptive(damping.rule) && !zero_judged;
+    const double root_trace = std::sqrt(gram_.trace());
+    double floor = damping.rank_tolerance * root_trace;
+    if (undamped_if_definite) floor = std::max(floor, damping.threshold * (relative ? root_trace : 1.0));
     shifted_ = gram_;
     shifted_.diagonal().array() -= floor * floor;
     llt_.compute(shifted_);
     if (llt_.info() == Eigen::Success) {
-      lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0);
+      lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
       shifted_ = gram_;
       shifted_.diagonal().array() += lambda_ * lambda_;
       llt_.compute(shifted_);
@@ -120,8 +133,11 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   const auto& values = eigen_.eigenvalues();  // ascending: sigma_i^2
   const Eigen::Index dropped = g - rank;      // structural zeros of a rank-bounded matrix
   const double sigma_max = std::sqrt(std::max(values(g - 1), 0.0));
-  lambda_ = rule_lambda(damping, zero_judged ? 0.0 : std::sqrt(std::max(values(dropped), 0.0)));
   const double cutoff = damping.rank_tolerance * sigma_max;
+  // Relative judges the smallest singular value above the cutoff (the numerically absent are dropped).
+  Eigen::Index judged = dropped;
+  while (relative && judged + 1 < g && std::sqrt(std::max(values(judged), 0.0)) <= cutoff) ++judged;
+  lambda_ = rule_lambda(damping, zero_judged ? 0.0 : std::sqrt(std::max(values(judged), 0.0)), sigma_max);
   const double lambda2 = lambda_ * lambda_;
   factor_.resize(g);
   for (Eigen::Index i = 0; i < g; ++i) {

@@ -9,7 +9,18 @@
 //   Constant  lambda = Damping::lambda: damped least squares, min |J qdot - v|^2 + lambda^2 |qdot|^2.
 //   Adaptive  lambda^2 = Damping::lambda^2 (1 - (sigma_min / threshold)^2) if sigma_min < threshold, else
 //             0 (Nakamura-Hanafusa / Maciejewski-Klein): exact away from singularities, damped near them;
-//             sigma_min is the smallest of the min(m, n) singular values.
+//             sigma_min is the smallest of the min(m, n) singular values. threshold and lambda are
+//             absolute, in the units of J.
+//   Relative  the same law in the scale of J (Damping::relative(): threshold 0.01, lambda 0.1): with
+//             r = sigma_min / sigma_max, lambda^2 = (lambda sigma_max)^2 (1 - (r / threshold)^2) if
+//             r < threshold, else 0; sigma_min is the smallest singular value above the rank cutoff,
+//             structural zeros excluded (below). Scaling J by c > 0 leaves the decision unchanged and
+//             scales lambda by c, so that (c J)^+ = J^+ / c: the ellipsoid of a 1 m arm and of a 4 m arm
+//             are damped alike. Not the default: a level that stacks rows of other units (a foot's
+//             orientation in rad with the CoM's position in m) is ill-conditioned without being near a
+//             singularity, and Relative damps it (the floating-base biped of test_stack: primary errors
+//             of 0.01 to 0.06 m at thresholds 1e-3 to 0.05, instead of < 1e-5). On the Panda's tip
+//             ellipsoid it converges further than Adaptive at a lower joint speed (test_spatial_tracking).
 // The singular values come from the symmetric eigendecomposition of the smaller Gram matrix (J J^T or
 // J^T J), so singular values below ~1e-8 sigma_max are not resolved; min(m, n) must be <= 21.
 // A workspace may be told that its matrices have rank at most k (e.g. J N with a nullspace projector N
@@ -18,13 +29,15 @@
 // Structural zeros: a column (tall J) or row (wide J) with norm <= 1e-14 ||J||_F, zero up to rounding
 // (e.g. a joint turning about the axis through the tip point), is set to zero exactly. Up to a permutation
 // J = [A 0] (or [A; 0]), whose singular values are those of A plus exact zeros, so that
-// J^+ = [A^+; 0] (or [A^+ 0]) with the lambda of the rule above: sigma_min = 0 when such a zero is among
-// the min(m, n) (or k) largest singular values. Only A's Gram matrix is factorised.
+// J^+ = [A^+; 0] (or [A^+ 0]) with the lambda of the rule above: for Adaptive, sigma_min = 0 when such a
+// zero is among the min(m, n) (or k) largest singular values; Relative judges A's own singular values
+// (a joint that never moves the task, such as the Panda's last joint for an ellipsoid on its axis, does
+// not make every configuration singular). Only A's Gram matrix is factorised.
 // Fast path (same result up to rounding): when the rule leaves lambda fixed and no direction can be
 // dropped, i.e. a Cholesky factorisation shows that the Gram matrix minus sigma_floor^2 I is positive
-// definite (sigma_floor = the Adaptive threshold, or rank_tolerance * sqrt(trace), which bounds the cutoff
-// from above), J^+ is J^T (J J^T + lambda^2 I)^-1 (or its tall twin) from one more Cholesky factorisation
-// instead of the eigendecomposition.
+// definite (sigma_floor = the Adaptive threshold, the Relative threshold times sqrt(trace) >= sigma_max,
+// or rank_tolerance * sqrt(trace), which bounds the cutoff from above), J^+ is J^T (J J^T + lambda^2 I)^-1
+// (or its tall twin) from one more Cholesky factorisation instead of the eigendecomposition.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -34,15 +47,21 @@ namespace manip::control {
 
 /// How the pseudo-inverse is damped near singular configurations (see the file comment).
 struct Damping {
-  enum class Rule { None, Constant, Adaptive };
+  enum class Rule { None, Constant, Adaptive, Relative };
   Rule rule = Rule::Adaptive;
-  double lambda = 0.05;          ///< Constant: the damping; Adaptive: the largest damping, at sigma_min = 0
-  double threshold = 0.05;       ///< Adaptive: damping acts when sigma_min < threshold
+  /// Constant: the damping; Adaptive: the largest damping, at sigma_min = 0; Relative: the same in units
+  /// of sigma_max
+  double lambda = 0.05;
+  /// Adaptive: damping acts when sigma_min < threshold; Relative: when sigma_min < threshold sigma_max
+  double threshold = 0.05;
   double rank_tolerance = 1e-9;  ///< relative singular value below which a direction is dropped
+
+  /// The scale-aware rule with its defaults (file comment).
+  static Damping relative() { return {Rule::Relative, 0.1, 0.01}; }
 };
 
 /// Throws InvalidInput unless the damping parameters are finite and non-negative (threshold > 0 when
-/// Adaptive).
+/// Adaptive or Relative).
 void validate(const Damping& damping);
 
 /// Preallocated workspace computing the damped pseudo-inverse of m x n matrices; compute() and solve()

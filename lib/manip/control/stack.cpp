@@ -42,15 +42,15 @@ void Stack::add(std::unique_ptr<Task> task, int priority, std::vector<int> joint
   built_ = false;
 }
 
-Stack::Level::Level(std::vector<int> members, int rows, int n, int rank)
+Stack::Level::Level(std::vector<int> members, int rows, int n, int rank, int rank_jn)
     : tasks(std::move(members)),
       full(Eigen::MatrixXd::Zero(rows, n)),
       jacobian(full),
       jn(full),
       command(Eigen::VectorXd::Zero(rows)),
       residual(command),
-      pinv(rows, n),
-      pinv_jn(rows, n, rank) {}
+      pinv(rows, n, rank),
+      pinv_jn(rows, n, rank_jn) {}
 
 void Stack::build_levels() {
   if (tasks_.empty()) throw InvalidInput("stack: no tasks");
@@ -63,14 +63,21 @@ void Stack::build_levels() {
   for (const int p : priorities) {
     std::vector<int> members;
     int rows = 0;
+    std::vector<bool> moved(static_cast<std::size_t>(n), false);
     for (std::size_t i = 0; i < tasks_.size(); ++i) {
       if (tasks_[i].priority != p) continue;
       members.push_back(static_cast<int>(i));
       rows += tasks_[i].task->rows();
+      std::vector<bool> frozen(static_cast<std::size_t>(n), false);
+      for (const int j : tasks_[i].frozen) frozen[static_cast<std::size_t>(j)] = true;
+      for (std::size_t j = 0; j < moved.size(); ++j) moved[j] = moved[j] || !frozen[j];
     }
-    // J_l N_{l-1} has rank at most n - (rows above) (structural zeros of the pseudo-inverse beyond it).
-    const int rank = std::clamp(n - rows_above, 0, std::min(rows, n));
-    levels_.emplace_back(std::move(members), rows, n, rank);
+    // J_l has rank at most the number of joints its tasks move, and J_l N_{l-1} at most n - (rows above)
+    // too (structural zeros of the pseudo-inverses beyond them: a thumb's 4 joints tracking a 3-D
+    // ellipsoid's 6 Mandel rows).
+    const int movable = static_cast<int>(std::count(moved.begin(), moved.end(), true));
+    const int rank = std::min(movable, std::min(rows, n));
+    levels_.emplace_back(std::move(members), rows, n, rank, std::clamp(n - rows_above, 0, rank));
     rows_above += rows;
   }
   null_ = Eigen::MatrixXd::Identity(n, n);

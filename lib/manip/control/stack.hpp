@@ -15,6 +15,8 @@
 // N_1 = I - J_1^+ J_1 and N_l = N_{l-1} - (J_l N_{l-1})^+ J_l N_{l-1}. A floating base (Robot with
 // virtual joints, Eq:JacobianBalancing, Eq:CoMtracking) needs nothing else: the stack solves for all q,
 // virtual joints included, and the actuated command is qdot without the six virtual entries.
+// A level's J_l has rank at most the number of joints its tasks move, and J_l N_{l-1} at most n - (rows of
+// the levels above): the pseudo-inverses treat the singular values beyond as structural zeros.
 // Pseudo-inverses are damped by StackSettings::damping (pseudo_inverse.hpp); where the damping acts, the
 // projectors are approximate and a lower level can disturb a higher one by the damping's residual.
 // Joint limits (JointLimits, state.hpp) are honoured after the levels: enforce_limits.
@@ -79,7 +81,7 @@ class Stack {
   struct Level {
     // Built in place (levels_ is reserved first): a PseudoInverse is never copied or moved, so that no
     // copy reads the unset state of its eigensolver.
-    Level(std::vector<int> members, int rows, int n, int rank);
+    Level(std::vector<int> members, int rows, int n, int rank, int rank_jn);
     std::vector<int> tasks;              // indices into tasks_
     Eigen::MatrixXd full, jacobian, jn;  // J_l, J_l with the frozen joints' columns zero, J_l N_{l-1}
     Eigen::VectorXd command, residual;

@@ -1,0 +1,61 @@
+// Spatial manipulability tracking under the scale-aware damping (issue 16, "Spatial tracking that
+// converges"): the Panda's tip ellipsoid (velocity, translation rows, in m^2) tracks the ellipsoid of
+// another configuration as the main task (Eq:ManipTrackFirstTask) under Damping::relative(), the absolute
+// Adaptive rule (0.05 / 0.05) and no damping.
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "manip/control/stack.hpp"
+#include "manip/control/stack_simulation.hpp"
+#include "manip/control/tasks.hpp"
+#include "test_support.hpp"
+
+namespace manip::control {
+namespace {
+
+struct Outcome {
+  double first, last, max_speed;  // distances d(M, M_hat) at t = 0 and 2 s, max |qdot| (rad/s)
+};
+
+// K_M = 3/s, 200 steps of 0.01 s from q0 towards the ellipsoid of q0 + 0.5 (1, ..., -1) rad.
+Outcome track_panda(const Damping& damping) {
+  const Robot robot = Robot::from_urdf_file(test::control_robot_path("panda.urdf"));
+  ManipulabilitySpec spec;
+  spec.tips = {"panda_hand_tcp"};
+  spec.rows = task_rows::translation;
+  StackSettings settings;
+  settings.damping = damping;
+  Stack stack(robot, settings);
+  stack.add(std::make_unique<ManipulabilityTask>("M", robot, spec, Formulation::Geometric, Gain::scalar(3.0)),
+            0);
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8;
+  const Eigen::VectorXd q_target = q0 + 0.5 * Eigen::VectorXd::LinSpaced(7, 1.0, -1.0);
+  ManipulabilityWorkspace probe(robot, spec);
+  probe.compute(q_target);
+  std::vector<TaskReference> references(1);
+  references[0].samples.resize(1);
+  references[0].samples[0].M = probe.manipulability();
+  const StackTrajectory r = simulate(stack, references, q0, 200);
+  const Eigen::VectorXd& d = r.error[0];
+  return {d(0), d(d.size() - 1), r.joint_speed.maxCoeff()};
+}
+
+// Measured (g++ 12, Release): relative 1.544 -> 0.0052 at <= 3.96 rad/s; absolute -> 0.031 at <= 6.6 rad/s;
+// undamped -> 0.25 at 439 rad/s.
+TEST(SpatialTracking, PandaConvergesFurtherAtALowerJointSpeedUnderTheScaleAwareRule) {
+  const Outcome relative = track_panda(Damping::relative());
+  const Outcome absolute = track_panda(Damping{Damping::Rule::Adaptive, 0.05, 0.05});
+  const Outcome none = track_panda(Damping{Damping::Rule::None});
+  EXPECT_LT(relative.last, 0.01 * relative.first);
+  EXPECT_LT(relative.last, 0.3 * absolute.last);
+  EXPECT_LT(relative.max_speed, 5.0);
+  EXPECT_LT(relative.max_speed, absolute.max_speed);
+  EXPECT_GT(none.max_speed, 100.0);  // the damping is what bounds it
+  EXPECT_GT(none.last, 10.0 * relative.last);
+}
+
+}  // namespace
+}  // namespace manip::control
