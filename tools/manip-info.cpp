@@ -1,15 +1,21 @@
 // manip-info: what a robot model is, as the other tools see it: its joints in the order of q (depth
 // first, siblings by joint name), their types, limits and mimic couplings, its links and leaves (the
 // candidate tips), degrees of freedom and total mass; as text, or one JSON object with --summary json.
+// With --q it adds the world position of every body (and the centre of mass) at that configuration, for
+// the stick figures of scripts/plotting.
 
+#include <Eigen/Core>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/robot_spec.hpp"
 #include "common/tool.hpp"
+#include "manip/error.hpp"
+#include "manip/kinematics/kinematics.hpp"
 
 namespace {
 
@@ -129,6 +135,28 @@ void print_text(const Robot& robot, const std::string& spec) {
   std::cout << out.str();
 }
 
+/// World positions of every body (and the centre of mass, if the robot has mass) at q.
+nlohmann::json positions(const Robot& robot, const std::vector<double>& q) {
+  if (static_cast<int>(q.size()) != robot.num_joints())
+    throw manip::InvalidInput("--q: expected " + std::to_string(robot.num_joints()) + " values, got " +
+                              std::to_string(q.size()));
+  const Eigen::VectorXd qv = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+  if (!qv.allFinite()) throw manip::InvalidInput("--q: expected finite values");
+  manip::Data data(robot);
+  manip::forward_kinematics(robot, data, qv);
+  nlohmann::json out = nlohmann::json::object();
+  for (int b = 0; b < robot.num_bodies(); ++b) {
+    const Eigen::Vector3d p = data.pose[static_cast<std::size_t>(b)].translation();
+    out[robot.body(b).name] = {p.x(), p.y(), p.z()};
+  }
+  nlohmann::json result = {{"q", q}, {"bodies", out}, {"com", nullptr}};
+  if (robot.total_mass() > 0.0) {
+    manip::center_of_mass(robot, data);
+    result["com"] = {data.com.x(), data.com.y(), data.com.z()};
+  }
+  return result;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -140,12 +168,20 @@ int main(int argc, char** argv) {
   app.add_option("robot", spec, "URDF file, or planar:DESCRIPTION (e.g. planar:n=4;length=4;mass=1)")
       ->required();
   app.add_flag("--floating-base", floating, "prepend the six virtual floating-base joints");
+  std::vector<double> q;
+  app.add_option("--q", q,
+                 "a configuration (comma-separated, rad or m, in the order of q): the summary adds the world "
+                 "position of every body and the centre of mass as `positions`")
+      ->delimiter(',');
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
     if (!manip::tool::is_planar_spec(spec)) ctx.add_input(spec);
     const Robot robot = manip::tool::load_robot(spec, floating);
-    if (ctx.summary_requested())
+    if (ctx.summary_requested()) {
       ctx.summary() = describe(robot, spec);
-    else
+      if (!q.empty()) ctx.summary()["positions"] = positions(robot, q);
+    } else {
+      if (!q.empty()) throw manip::InvalidInput("--q: needs --summary json");
       print_text(robot, spec);
+    }
   });
 }

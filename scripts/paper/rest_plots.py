@@ -109,12 +109,14 @@ def list_text(v):
 
 USAGE = """rest_plots.py target-M FILE     the first ellipsoid of the first run, as --target-M text
 rest_plots.py first-x FILE      the first tip position of the first run, as 'x y' (m)
+rest_plots.py first-q FILE      the first configuration of the first run, as --q0 text
 rest_plots.py last-q FILE       the last configuration of the first run, as --q0 text"""
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3 or sys.argv[1] not in ("target-M", "first-x", "last-q"):
+    if len(sys.argv) != 3 or sys.argv[1] not in ("target-M", "first-x", "first-q", "last-q"):
         raise SystemExit(USAGE)
     run = mp.read_runs(sys.argv[2])[0]
     print({"target-M": lambda: matrix_text(run["M"][0]),
            "first-x": lambda: " ".join(repr(float(v)) for v in run["x"][0]),
+           "first-q": lambda: list_text(run["q"][0]),
            "last-q": lambda: list_text(run["q"][-1])}[sys.argv[1]]())

@@ -173,3 +173,50 @@ def plot_spd_cone(ax, series):
     ax.set_zlabel("$\\sqrt{2}M_{12}$", labelpad=8)
     ax.set_box_aspect(None, zoom=0.85)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+
+
+def read_positions(path):
+    """World positions of a robot's bodies at one configuration: the JSON of
+    `manip-info ROBOT --q Q --summary json` -> ({body: xyz}, [(parent, child)], com xyz or None)."""
+    info = read_model(path)
+    bodies = {k: np.array(v) for k, v in info["positions"]["bodies"].items()}
+    edges = [(j["parent"], j["child"]) for j in info["joints"]]
+    com = info["positions"]["com"]
+    return bodies, edges, None if com is None else np.array(com)
+
+
+def draw_tree_3d(ax, positions, color, label=None, alpha=1.0, skip=()):
+    """3-D stick figure of a kinematic tree: a segment from every body's parent to it, joints as dots.
+    `positions` is read_positions' result; bodies whose name contains one of `skip` are left out."""
+    bodies, edges, _ = positions
+    first = True
+    for parent, child in edges:
+        if any(s in child for s in skip):
+            continue
+        p = np.stack([bodies[parent], bodies[child]])
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", color=color, lw=2, ms=2.5, alpha=alpha,
+                label=label if first else None)
+        first = False
+
+
+def draw_ellipsoid_3d(ax, center, m, scale, color, label=None, alpha=0.25):
+    """Wireframe of the 3x3 ellipsoid {center + scale M^(1/2) u : |u| = 1}."""
+    w, v = np.linalg.eigh(np.asarray(m)[:3, :3])
+    u, t = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+    sphere = np.stack([np.cos(u) * np.sin(t), np.sin(u) * np.sin(t), np.cos(t)])
+    e = np.einsum("ij,jkl->ikl", v @ np.diag(np.sqrt(np.maximum(w, 0))), sphere) * scale
+    c = np.asarray(center)
+    ax.plot_wireframe(e[0] + c[0], e[1] + c[1], e[2] + c[2], color=color, lw=0.5, alpha=alpha)
+    ax.plot([], [], color=color, label=label)  # legend entry of the wireframe
+
+
+def equal_axes_3d(ax, points):
+    """Equal scales on the three axes around the points (N x 3)."""
+    p = np.asarray(points)
+    mid, half = (p.max(0) + p.min(0)) / 2, (p.max(0) - p.min(0)).max() / 2 * 1.1
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(mid[2] - half, mid[2] + half)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")

@@ -90,6 +90,23 @@ TEST_F(ManipInfo, PlanarDescription) {
   EXPECT_TRUE(j["q_max"][0].is_null());
 }
 
+// --q: every body's world position and the centre of mass at that configuration (the stick figures of
+// scripts/paper): a 2-link planar arm of 1 m links, unit masses at mid-link, turned by pi/2.
+TEST_F(ManipInfo, PositionsAtAConfiguration) {
+  const nlohmann::json j = json("'planar:n=2;length=1;mass=1' --q=1.5707963267948966,0");
+  const nlohmann::json& p = j["positions"];
+  EXPECT_NEAR(p["bodies"]["ee"][0].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(p["bodies"]["ee"][1].get<double>(), 2.0, 1e-12);
+  EXPECT_NEAR(p["bodies"]["link2"][1].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(p["com"][1].get<double>(), 1.0, 1e-12);  // (0.5 + 1.5) / 2
+  EXPECT_TRUE(json(robot("allegro_right.urdf") + " --q=0,0,0,0,0.3,0,0,0,0,0,0,0,0,0,0,0")["positions"]["com"]
+                  .is_null());  // no inertia in the model
+  EXPECT_EQ(refused("manip-info", "'planar:n=2;length=1' --q=1,2,3 --summary json").err,
+            "manip-info: --q: expected 2 values, got 3\n");
+  EXPECT_EQ(refused("manip-info", "'planar:n=2;length=1' --q=1,2").err,
+            "manip-info: --q: needs --summary json\n");
+}
+
 TEST_F(ManipInfo, BadRobotsAreRefused) {
   EXPECT_EQ(refused("manip-info", "missing.urdf").err, "manip-info: missing.urdf: cannot open URDF file\n");
   const std::string dir = std::string(MANIP_SOURCE_DIR) + "/data/robots";

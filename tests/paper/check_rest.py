@@ -60,7 +60,16 @@ def comparison_volume(r):
         ours(r, t + "fraction of motion with the major axis > 45 deg off"))
 
 
-CHECKS = {f.__name__: f for f in (weighted_manipulability, nullspace_manip, learning_comp, comparison_volume)}
+def allegro_hand(r):
+    yield "the system ellipsoid approaches the desired one", (
+        ours(r, "final d(M, M_hat)") < 0.9 * ours(r, "initial d(M, M_hat)"))
+    for f in ("index", "middle", "ring"):
+        yield "the %s tip keeps its position relative to the thumb tip" % f, (
+            ours(r, "%s tip relative to the thumb tip: max drift [m]" % f) < 1e-3)
+
+
+CHECKS = {f.__name__: f for f in (weighted_manipulability, nullspace_manip, learning_comp, comparison_volume,
+                                  allegro_hand)}
 
 def main(checks):
     """Checks the claims of sys.argv[1]'s experiment with checks[experiment]; exits 1 naming each failure."""
