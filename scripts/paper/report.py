@@ -18,7 +18,8 @@ import numpy as np  # noqa: E402
 
 # The paper's order; experiments not listed here follow alphabetically.
 ORDER = ["transfer", "first_task", "tracking_comp", "cost_comp", "task_with_precision",
-         "weighted_manipulability", "nullspace_manip", "learning_comp", "comparison_volume", "allegro_hand"]
+         "weighted_manipulability", "nullspace_manip", "learning_comp", "comparison_volume", "allegro_hand",
+         "nao_com"]
 KEYS = ["experiment", "title", "paper_refs", "setup", "tables", "figures", "notes"]
 TRANSFER_RUNS = [("position", "student-position.h5", "position task only (no manipulability term)"),
                  ("scalar", "student-scalar.h5", "manipulability in the nullspace, scalar K_M"),

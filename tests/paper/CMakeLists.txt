@@ -32,6 +32,7 @@ paper_smoke(nullspace_manip 0)
 paper_smoke(learning_comp 0)
 paper_smoke(comparison_volume 0)
 paper_smoke(allegro_hand 100)
+paper_smoke(nao_com 100)
 
 add_test(NAME paper.report
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_report.sh ${PROJECT_SOURCE_DIR}/scripts/paper/report.py

@@ -68,8 +68,16 @@ def allegro_hand(r):
             ours(r, "%s tip relative to the thumb tip: max drift [m]" % f) < 1e-3)
 
 
+def nao_com(r):
+    for k in ("velocity", "force"):
+        yield "%s: the CoM ellipsoid approaches the desired one" % k, (
+            ours(r, "%s: final d(M, M_hat)" % k) < 0.7 * ours(r, "%s: initial d(M, M_hat)" % k))
+        yield "%s: feet and CoM projection hold" % k, (
+            ours(r, "%s: max error of the feet and CoM projection tasks" % k) < 1e-3)
+
+
 CHECKS = {f.__name__: f for f in (weighted_manipulability, nullspace_manip, learning_comp, comparison_volume,
-                                  allegro_hand)}
+                                  allegro_hand, nao_com)}
 
 def main(checks):
     """Checks the claims of sys.argv[1]'s experiment with checks[experiment]; exits 1 naming each failure."""
