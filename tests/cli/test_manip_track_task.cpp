@@ -66,6 +66,30 @@ TEST_F(ManipTrackTask, FloatingBaseHoldsFeetAndCentreOfMassWhileItsEllipsoidAppr
   EXPECT_GT((run.q->row(run.q->rows() - 1).head(6) - run.q->row(0).head(6)).norm(), 1e-4);
 }
 
+// "damping": "relative" (the scale-aware rule) on the Allegro hand of scripts/paper/allegro_hand.sh: the
+// thumb's ellipsoid (~1e-3 (m/s)^2) converges while the followers hold; the default absolute rule damps it
+// at every step, and the hand barely moves.
+TEST_F(ManipTrackTask, RelativeDampingMovesTheAllegroHandWhereTheAbsoluteRuleDoesNot) {
+  std::string text = manip::testing::read_text(std::string(MANIP_SOURCE_DIR) +
+                                               "/data/paper/allegro_hand/allegro_hand.task.json");
+  const std::string robot = R"("../../robots/allegro_right.urdf")";
+  text.replace(text.find(robot), robot.size(),
+               "\"" + std::string(MANIP_SOURCE_DIR) + "/data/robots/allegro_right.urdf\"");
+  write("relative.json", text);
+  const std::string relative = R"("damping": "relative")";
+  text.replace(text.find(relative), relative.size(), R"("damping": "adaptive")");
+  write("adaptive.json", text);
+  ASSERT_EQ(track("--task relative.json -o relative.h5 --quiet").code, 0);
+  ASSERT_EQ(track("--task adaptive.json -o adaptive.h5 --quiet").code, 0);
+  const auto fast = read_trajectory(work("relative.h5")).runs.front();
+  const auto slow = read_trajectory(work("adaptive.h5")).runs.front();
+  const Eigen::VectorXd& d = fast.diagnostics.at("error.system");
+  EXPECT_LT(final(fast, "system"), 0.75 * d(0));
+  for (const std::string finger : {"index", "middle", "ring"}) EXPECT_LT(max(fast, finger), 1e-4) << finger;
+  EXPECT_GT(final(slow, "system"), 0.99 * d(0));
+  EXPECT_LT(slow.diagnostics.at("joint_speed").maxCoeff(), 1e-3);
+}
+
 TEST_F(ManipTrackTask, BadTaskFilesAreRefusedNamingTheField) {
   const std::string model = std::string(MANIP_SOURCE_DIR) + "/data/robots/panda.urdf";
   const auto with = [&](const std::string& tasks, const std::string& extra = "",
