@@ -75,8 +75,24 @@ def bimanual_transfer(r):
         ours(r, pandas + "d(M, M_hat) mean / max over time") > ours(r, baxter + "d(M, M_hat) mean / max over time"))
 
 
+def allegro_hand(r):
+    yield "the system ellipsoid approaches the desired one", (
+        ours(r, "final d(M, M_hat)") < 0.9 * ours(r, "initial d(M, M_hat)"))
+    for f in ("index", "middle", "ring"):
+        yield "the %s tip keeps its position relative to the thumb tip" % f, (
+            ours(r, "%s tip relative to the thumb tip: max drift [m]" % f) < 1e-3)
+
+
+def nao_com(r):
+    for k in ("velocity", "force"):
+        yield "%s: the CoM ellipsoid approaches the desired one" % k, (
+            ours(r, "%s: final d(M, M_hat)" % k) < 0.7 * ours(r, "%s: initial d(M, M_hat)" % k))
+        yield "%s: feet and CoM projection hold" % k, (
+            ours(r, "%s: max error of the feet and CoM projection tasks" % k) < 1e-3)
+
+
 CHECKS = {f.__name__: f for f in (weighted_manipulability, nullspace_manip, learning_comp, comparison_volume,
-                                  bimanual_transfer)}
+                                   bimanual_transfer, allegro_hand, nao_com)}
 
 def main(checks):
     """Checks the claims of sys.argv[1]'s experiment with checks[experiment]; exits 1 naming each failure."""
