@@ -325,7 +325,6 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cholesky"}));
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
-    const bool quiet = app.count("--quiet") > 0;
     s.options.overrelaxation = !plain_em;
     for (std::size_t i = 0; i < channels.size(); ++i) {
       if (std::find(channels.begin(), channels.begin() + static_cast<std::ptrdiff_t>(i), channels[i]) !=
@@ -361,7 +360,7 @@ int main(int argc, char** argv) {
       for (const auto& w : summary["warnings"]) {
         const std::string line = channels[c] + " model: " + w.get<std::string>();
         warnings.push_back(line);
-        if (!quiet) std::cerr << ctx.name() << ": warning: " << line << std::endl;
+        ctx.warn(line);
       }
       models.push_back(std::move(summary));
       ctx.progress("fitting", c + 1, channels.size());

@@ -455,7 +455,6 @@ int main(int argc, char** argv) {
       ->excludes(count_option);
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
-    const bool quiet = app.count("--quiet") > 0;
     if (app.count("--start")) grid.start = start;
     if (app.count("--stop")) grid.stop = stop;
     if (app.count("--step")) grid.step = step;
@@ -541,10 +540,7 @@ int main(int argc, char** argv) {
       warnings.push_back(std::to_string(unconverged) +
                          " regressions stopped at the iteration cap before the conditional mean converged");
     }
-    if (!quiet) {
-      for (const auto& w : warnings)
-        std::cerr << ctx.name() << ": warning: " << w.get<std::string>() << std::endl;
-    }
+    for (const auto& w : warnings) ctx.warn(w.get<std::string>());
     json channels = json::array();
     for (const auto& model : models) {
       for (const auto& f : model.outputs) channels.push_back(f.name);

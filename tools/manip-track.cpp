@@ -17,7 +17,7 @@ namespace {
 // manip-track --task FILE: the scenario of a task file (formats/README.md, "Task file").
 // Reports the runs that passed the divergence bounds (stderr and the summary's "warnings").
 void warn(const std::vector<std::string>& lines, manip::tool::ToolContext& ctx) {
-  for (const auto& line : lines) std::cerr << ctx.name() << ": warning: " << line << "\n";
+  for (const auto& line : lines) ctx.warn(line);
   ctx.summary()["warnings"] = lines;
 }
 

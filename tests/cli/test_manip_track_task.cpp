@@ -203,9 +203,27 @@ TEST_F(ManipTrackChecks, DivergenceIsReportedAndStrictFails) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("manip-track: warning: run 0: joint speed"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("\"warnings\":[\"run 0: joint speed"), std::string::npos) << r.out;
+  const auto quiet = run("manip-track", task + " -o quiet.h5 --quiet --summary json");
+  ASSERT_EQ(quiet.code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err, "");  // --quiet silences the warning; the summary still has it
+  EXPECT_NE(quiet.out.find("\"warnings\":[\"run 0: joint speed"), std::string::npos) << quiet.out;
   const auto strict = run("manip-track", task + " --strict -o strict.h5");
   EXPECT_EQ(strict.code, 1) << strict.err;
   EXPECT_FALSE(std::filesystem::exists(work("strict.h5")));
+}
+
+TEST_F(ManipTrackChecks, RelativeDampingTakesItsOwnDefaults) {
+  // --damping relative without --damping-lambda/-threshold resolves to Damping::relative()'s (0.1, 0.01),
+  // not the absolute rule's 0.05: the run's command line records them.
+  const auto r =
+      run("manip-track",
+          "--robot 'planar:n=3;length=1' --target-M '2.5,0;0,0.5' --q0 0.3,0.5,0.2 --damping relative "
+          "--steps 5 -o rel.h5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string command = read_trajectory(work("rel.h5")).runs.front().meta.command;
+  EXPECT_NE(command.find("--damping relative --damping-lambda 0.1 --damping-threshold 0.01"),
+            std::string::npos)
+      << command;
 }
 
 TEST_F(ManipTrackChecks, ATreeNeedsItsTipAndTheModelsLimitsHold) {

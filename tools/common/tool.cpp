@@ -78,8 +78,13 @@ void OutputFile::commit() {
 ToolContext::ToolContext(std::string name, std::string command_line, bool quiet, bool summary_json)
     : name_(std::move(name)),
       command_line_(std::move(command_line)),
+      quiet_(quiet),
       progress_(!quiet && ::isatty(STDERR_FILENO) == 1),
       summary_json_(summary_json) {}
+
+void ToolContext::warn(std::string_view line) const {
+  if (!quiet_) std::cerr << name_ << ": warning: " << line << std::endl;
+}
 
 OutputFile ToolContext::output(const std::string& path, OutputKind kind) {
   if (path == "-" && summary_json_) {

@@ -79,6 +79,8 @@ class ToolContext {
   /// Shows "<name>: <label> done/total" in place on stderr when show_progress() (see Progress for work
   /// counted in many small steps).
   void progress(std::string_view label, std::size_t done, std::size_t total) const;
+  /// Prints "<name>: warning: <line>" on stderr unless --quiet (the summary's `warnings` are the caller's).
+  void warn(std::string_view line) const;
   /// The object printed as one JSON line on stdout after success when --summary json was given.
   nlohmann::json& summary() { return summary_; }
   const nlohmann::json& summary() const { return summary_; }
@@ -87,7 +89,7 @@ class ToolContext {
  private:
   std::string name_, command_line_;
   std::vector<std::string> inputs_, outputs_;
-  bool progress_, summary_json_;
+  bool quiet_, progress_, summary_json_;
   nlohmann::json summary_ = nlohmann::json::object();
 };
 

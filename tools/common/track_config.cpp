@@ -319,12 +319,16 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
                  "Number of control updates N; the output has N + 1 samples (default: the reference's or "
                  "path's length - 1, else 100)");
   app.add_option("--damping", o.damping,
-                 "Pseudo-inverse damping rule (lib/manip/control/pseudo_inverse.hpp) (default: adaptive)")
-      ->check(CLI::IsMember({"none", "constant", "adaptive"}));
+                 "Pseudo-inverse damping rule (lib/manip/control/pseudo_inverse.hpp): adaptive (absolute "
+                 "threshold) or relative (in the scale of the Jacobian, for small robots such as a hand) "
+                 "(default: adaptive)")
+      ->check(CLI::IsMember({"none", "constant", "adaptive", "relative"}));
   app.add_option("--damping-lambda", o.damping_lambda,
-                 "Largest damping lambda, in the units of the Jacobian's singular values (default: 0.05)");
+                 "Largest damping lambda, in the units of the Jacobian's singular values; relative: times "
+                 "sigma_max (default: 0.05; relative 0.1)");
   app.add_option("--damping-threshold", o.damping_threshold,
-                 "Adaptive: smallest singular value below which damping acts, absolute (default: 0.05)");
+                 "Smallest singular value below which damping acts: adaptive absolute, relative a ratio "
+                 "sigma_min / sigma_max (default: 0.05; relative 0.01)");
   app.add_option("--q-min", o.q_min,
                  "Lower joint limits, n entries (rad or m) (default: the model's, none for planar arms)")
       ->type_name("LIST");
@@ -598,9 +602,12 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   p.damping.rule = pick<control::Damping::Rule>(o.damping, "--damping",
                                                 {{"none", control::Damping::Rule::None},
                                                  {"constant", control::Damping::Rule::Constant},
-                                                 {"adaptive", control::Damping::Rule::Adaptive}});
-  p.damping.lambda = o.damping_lambda;
-  p.damping.threshold = o.damping_threshold;
+                                                 {"adaptive", control::Damping::Rule::Adaptive},
+                                                 {"relative", control::Damping::Rule::Relative}});
+  const control::Damping defaults =
+      p.damping.rule == control::Damping::Rule::Relative ? control::Damping::relative() : control::Damping{};
+  p.damping.lambda = o.damping_lambda.value_or(defaults.lambda);
+  p.damping.threshold = o.damping_threshold.value_or(defaults.threshold);
   control::validate(p.damping);
   if (!o.posture.empty()) {
     const bool tracking = !gradient(p.controller) && p.controller != ControllerKind::Position;
@@ -677,8 +684,8 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     base["posture-gain"] = list_text(p.posture_gain);
   }
   base["damping"] = o.damping;
-  base["damping-lambda"] = o.damping_lambda;
-  base["damping-threshold"] = o.damping_threshold;
+  base["damping-lambda"] = p.damping.lambda;
+  base["damping-threshold"] = p.damping.threshold;
   if (o.hold_position) base["hold-position"] = true;
   if (o.no_model_limits) base["no-model-limits"] = true;
 

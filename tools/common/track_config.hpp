@@ -44,7 +44,7 @@ struct TrackOptions {
   std::optional<double> dt;  ///< not given: the reference's time step
   std::optional<int> steps;  ///< not given: the reference's length - 1
   std::string damping = "adaptive";
-  double damping_lambda = 0.05, damping_threshold = 0.05;
+  std::optional<double> damping_lambda, damping_threshold;  ///< not given: the rule's defaults
   std::string q_min, q_max, qdot_max, posture, posture_gain;
   std::string actuator_limits;  ///< weights of the ellipsoid (Eq:WeightedFK); empty = unweighted
   int threads = 0;
