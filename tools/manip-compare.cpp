@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
       "control step when recorded; printed as one table. Against --reference, runs are compared at equal "
       "times (geodesic interpolation between its samples)."};
   std::vector<std::string> args, controllers;
-  std::string output = "-", format = "markdown", trajectories;
+  std::string output = "-", format = "markdown", trajectories, shard;
   double tolerance = 0.1;
   app.add_option("results", args,
                  "Tracking results as LABEL=FILE (or FILE, labelled by its path); compared against "
@@ -114,6 +114,11 @@ int main(int argc, char** argv) {
                  "With --controllers: also write every run (one per controller x case, in table order, each "
                  "with the manip-track command reproducing it) to this trajectory file (HDF5)")
       ->type_name("FILE");
+  app.add_option("--shard", shard,
+                 "With --controllers: only shard K of N (1 <= K <= N) of the table's rows (controller x "
+                 "case, in table order): the K-th of N contiguous blocks, sizes differing by at most one; "
+                 "--trajectories' runs keep their row indices as names and manip-merge joins the N files")
+      ->type_name("K/N");
   app.add_option("--tolerance", tolerance,
                  "Distance (affine-invariant, dimensionless) counted as reached (default 0.1)")
       ->check(manip::tool::positive_number());
@@ -159,6 +164,7 @@ int main(int argc, char** argv) {
           throw InvalidInput(option->get_name() + ": a tracking-task option, only with --controllers");
       }
       if (!trajectories.empty()) throw InvalidInput("--trajectories: only with --controllers");
+      if (!shard.empty()) throw InvalidInput("--shard: only with --controllers");
       if (task.reference_run.size() > 1)
         throw InvalidInput("--reference-run: compare against one run of the reference");
       const int reference_run = task.reference_run.empty() ? 0 : task.reference_run.front();
@@ -211,18 +217,36 @@ int main(int argc, char** argv) {
       if (spec.gain_x) o.gain_x = *spec.gain_x;
       problems.push_back(manip::tool::resolve(o, ctx));
     }
+    // Rows are controller x case, controller outer; a shard keeps a contiguous block of them.
+    const std::size_t per_controller = problems.front().cases.size();
+    const std::size_t row_count = per_controller * specs.size();
+    std::optional<manip::formats::ShardInfo> shard_info;
+    manip::formats::CaseRange kept{0, row_count};
+    if (!shard.empty()) {
+      std::string batch;
+      for (std::size_t k = 0; k < specs.size(); ++k)
+        batch += specs[k].label + "\n" + manip::tool::settings_text(problems[k]) + "\n";
+      shard_info = manip::formats::ShardInfo{manip::formats::parse_shard(shard, "--shard"), row_count,
+                                             manip::formats::batch_digest(batch)};
+      kept = manip::formats::shard_range(row_count, shard_info->shard);
+    }
     auto out = ctx.output(output, manip::tool::OutputKind::Json);
     std::optional<manip::tool::OutputFile> runs_out;
     if (!trajectories.empty()) runs_out.emplace(ctx.output(trajectories, manip::tool::OutputKind::Binary));
 
     manip::formats::Trajectory all;
+    all.shard = shard_info;
     nlohmann::json row_runs = nlohmann::json::array();
     for (std::size_t k = 0; k < specs.size(); ++k) {
+      const std::size_t first = k * per_controller;
+      if (kept.end <= first || kept.begin >= first + per_controller) continue;
+      manip::tool::keep_cases(problems[k], {std::max(kept.begin, first) - first,
+                                            std::min(kept.end, first + per_controller) - first});
       const auto results = manip::tool::simulate_all(problems[k], task.threads);
       manip::formats::Trajectory file = manip::tool::to_trajectory(
           problems[k], results, ctx.command_line(), trajectories.empty() ? "out.h5" : trajectories);
       for (std::size_t i = 0; i < file.runs.size(); ++i) {
-        const std::string label = case_label(specs[k].label, i, file.runs.size());
+        const std::string label = case_label(specs[k].label, problems[k].first_case + i, per_controller);
         rows.push_back(manip::tool::measure(file.runs[i], nullptr, tolerance, label));
         rows.back().label = label;
         row_runs.push_back(label);

@@ -4,13 +4,16 @@
 //   manip-track --robot "planar:n=3;length=5" --path path-1.csv --q0 0.35,1,0.9 -o demo-1.h5   (teacher)
 
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "common/stack_run.hpp"
 #include "common/tool.hpp"
 #include "common/track_config.hpp"
 #include "manip/error.hpp"
+#include "manip/formats/shard.hpp"
 #include "manip/formats/task_file.hpp"
+#include "manip/formats/text_file.hpp"
 
 namespace {
 
@@ -21,27 +24,48 @@ void warn(const std::vector<std::string>& lines, manip::tool::ToolContext& ctx) 
   ctx.summary()["warnings"] = lines;
 }
 
+// With --shard, the summary's "shard": where the file's runs sit in the batch.
+void shard_summary(const std::optional<manip::formats::ShardInfo>& info, manip::tool::ToolContext& ctx) {
+  if (!info) return;
+  ctx.summary()["shard"] = {{"shard", manip::formats::shard_text(info->shard)},
+                            {"cases", info->cases},
+                            {"first_run", manip::formats::shard_range(info->cases, info->shard).begin}};
+}
+
 void track_task_file(const std::string& path, const std::string& output,
                      const manip::tool::TrackOptions& options, manip::tool::ToolContext& ctx) {
   ctx.add_input(path);
   const manip::formats::TaskFile task = manip::formats::read_task_file(path);
   for (const auto& input : task.inputs) ctx.add_input(input.string());
   if (output.empty()) throw manip::InvalidInput("-o,--output is required");
+  // A shard's batch is the task file: its digest over the file's text.
+  std::optional<manip::formats::ShardInfo> shard;
+  std::optional<manip::formats::CaseRange> range;
+  if (!options.shard.empty()) {
+    const std::size_t cases = task.scenario.q0.size();
+    shard = manip::formats::ShardInfo{manip::formats::parse_shard(options.shard, "--shard"), cases,
+                                      manip::formats::batch_digest(manip::formats::read_text_file(path))};
+    range = manip::formats::shard_range(cases, shard->shard);
+  }
   auto out = ctx.output(output, manip::tool::OutputKind::Binary);
-  const auto results = manip::tool::simulate_cases(task.scenario, options.threads, ctx);
+  const auto results = manip::tool::simulate_cases(task.scenario, options.threads, ctx, range);
   std::vector<const Eigen::VectorXd*> speed, step, time;
   for (const auto& r : results) {
     speed.push_back(&r.joint_speed);
     step.push_back(&r.step_change);
     time.push_back(&r.t);
   }
-  const auto warnings = manip::tool::divergence_warnings(options, speed, step, time);
-  manip::formats::write_trajectory(
-      out.file(), manip::tool::stack_trajectory(task.scenario, results, task.robot_name, ctx.command_line()));
+  const auto warnings =
+      manip::tool::divergence_warnings(options, speed, step, time, range ? range->begin : 0);
+  auto trajectory =
+      manip::tool::stack_trajectory(task.scenario, results, task.robot_name, ctx.command_line());
+  trajectory.shard = shard;
+  manip::formats::write_trajectory(out.file(), trajectory);
   out.commit();
   nlohmann::json runs = nlohmann::json::array();
   for (const auto& r : results) runs.push_back(manip::tool::stack_summary(task.scenario, r));
   ctx.summary() = {{"tool", ctx.name()}, {"output", output}, {"runs", runs}};
+  shard_summary(shard, ctx);
   warn(warnings, ctx);
 }
 
@@ -64,6 +88,11 @@ int main(int argc, char** argv) {
       ->type_name("FILE");
   manip::tool::add_track_options(app, options);
   manip::tool::add_divergence_options(app, options);
+  app.add_option("--shard", options.shard,
+                 "Simulate only shard K of N (1 <= K <= N): the K-th of N contiguous blocks of the cases in "
+                 "case order, sizes differing by at most one; the runs keep their case indices as names and "
+                 "manip-merge joins the N files (default: all cases)")
+      ->type_name("K/N");
   app.add_option("-o,--output", output,
                  "Trajectory file to write (HDF5); must not be one of the inputs. Required")
       ->type_name("FILE");
@@ -72,8 +101,8 @@ int main(int argc, char** argv) {
     if (!task_file.empty()) {
       for (const CLI::Option* option : app.get_options())
         if (option->count() > 0 && !option->check_name("--task") && !option->check_name("--output") &&
-            !option->check_name("--threads") && !option->check_name("--quiet") &&
-            !option->check_name("--summary"))
+            !option->check_name("--threads") && !option->check_name("--shard") &&
+            !option->check_name("--quiet") && !option->check_name("--summary"))
           throw manip::InvalidInput("--task: the task file describes the whole scenario; " +
                                     option->get_name() + " cannot be combined with it");
       track_task_file(task_file, output, options, ctx);
@@ -94,13 +123,14 @@ int main(int argc, char** argv) {
       step.push_back(&r.trajectory.step_change);
       time.push_back(&r.trajectory.t);
     }
-    const auto warnings = manip::tool::divergence_warnings(options, speed, step, time);
+    const auto warnings = manip::tool::divergence_warnings(options, speed, step, time, problem.first_case);
     manip::formats::write_trajectory(
         out.file(), manip::tool::to_trajectory(problem, results, ctx.command_line(), output));
     out.commit();
     nlohmann::json runs = nlohmann::json::array();
     for (const auto& r : results) runs.push_back(manip::tool::run_summary(r.trajectory));
     ctx.summary() = {{"tool", ctx.name()}, {"output", output}, {"runs", runs}};
+    shard_summary(problem.shard, ctx);
     warn(warnings, ctx);
   });
 }

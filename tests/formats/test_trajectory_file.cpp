@@ -107,6 +107,37 @@ TEST_P(TrajectoryRoundTrip, MultiRunFileWithEveryChannelIsReadBackExactly) {
 
 INSTANTIATE_TEST_SUITE_P(ManipulabilitySizes, TrajectoryRoundTrip, ::testing::Values(2, 3, 6));
 
+TEST(Trajectory, ShardFileNamesItsRunsByCaseIndexAndReadsBack) {
+  const Scratch scratch;
+  Trajectory written = sample(3);
+  written.shard = ShardInfo{{2, 3}, 9, "0123456789abcdef"};  // cases 3, 4, 5 of 9
+  write_trajectory(scratch / "shard.h5", written);
+  const Trajectory read = read_trajectory(scratch / "shard.h5");
+  expect_same(written, read);
+  EXPECT_EQ(read.shard, written.shard);
+  h5::silence_errors();
+  const hid_t file = H5Fopen((scratch / "shard.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  for (const char* name : {"/runs/0003", "/runs/0004", "/runs/0005"})
+    EXPECT_GT(H5Lexists(file, name, H5P_DEFAULT), 0) << name;
+  EXPECT_EQ(H5Lexists(file, "/runs/0000", H5P_DEFAULT), 0);
+  H5Fclose(file);
+  EXPECT_FALSE(read_trajectory([&] {
+                 write_trajectory(scratch / "all.h5", sample(3));
+                 return scratch / "all.h5";
+               }())
+                   .shard);
+}
+
+TEST(Trajectory, WriterRefusesAShardWithAnotherRunCount) {
+  const Scratch scratch;
+  Trajectory written = sample(3);
+  written.shard = ShardInfo{{1, 2}, 9, "0123456789abcdef"};  // cases 0..4: five runs, not three
+  EXPECT_EQ(error_of<InvalidInput>([&] { write_trajectory(scratch / "shard.h5", written); }),
+            (scratch / "shard.h5").string() + ": /runs: shard 1/2 of 9 cases holds 5 runs, got 3");
+  EXPECT_TRUE(scratch.entries().empty());
+}
+
 TEST(Trajectory, AbsentOptionalChannelsStayAbsent) {
   const Scratch scratch;
   std::mt19937 rng(3);
@@ -370,6 +401,33 @@ TEST_F(BadTrajectory, MissingRuns) {
 TEST_F(BadTrajectory, GapInRunNumbers) {
   EXPECT_EQ(read_edited([](hid_t f) { ASSERT_GE(H5Ldelete(f, "/runs/0001", H5P_DEFAULT), 0); }),
             prefix() + "/runs/0002: expected runs named 0000, 0001, ... without gaps");
+}
+
+TEST_F(BadTrajectory, ShardAttributesWithRunsNamedFromZero) {
+  // Shard 2/3 of 9 cases holds cases 3..5: its runs must be named 0003..0005.
+  EXPECT_EQ(read_edited([](hid_t f) {
+              ASSERT_TRUE(h5::write_ints(f, "shard", {2, 3}, false));
+              ASSERT_TRUE(h5::write_ints(f, "cases", {9}, true));
+              ASSERT_TRUE(h5::write_string(f, "batch", "0123456789abcdef"));
+            }),
+            prefix() + "/runs/0000: expected runs named 0003, 0004, ... without gaps");
+}
+
+TEST_F(BadTrajectory, ShardWithoutItsBatch) {
+  EXPECT_EQ(read_edited([](hid_t f) {
+              ASSERT_TRUE(h5::write_ints(f, "shard", {1, 3}, false));
+              ASSERT_TRUE(h5::write_ints(f, "cases", {9}, true));
+            }),
+            prefix() + "/: attribute 'batch': expected the batch's digest (a shard file)");
+}
+
+TEST_F(BadTrajectory, ShardOfMoreShardsThanCases) {
+  EXPECT_EQ(read_edited([](hid_t f) {
+              ASSERT_TRUE(h5::write_ints(f, "shard", {1, 4}, false));
+              ASSERT_TRUE(h5::write_ints(f, "cases", {3}, true));
+              ASSERT_TRUE(h5::write_string(f, "batch", "0123456789abcdef"));
+            }),
+            prefix() + "/: attribute 'cases': expected the batch's case count, at least N (a shard file)");
 }
 
 TEST_F(BadTrajectory, UnknownChannel) {

@@ -15,8 +15,10 @@
 namespace manip::tool {
 
 std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& scenario, int threads,
-                                                     const ToolContext& ctx) {
-  const std::size_t count = scenario.q0.size();
+                                                     const ToolContext& ctx,
+                                                     std::optional<formats::CaseRange> cases) {
+  const std::size_t first = cases ? cases->begin : 0;
+  const std::size_t count = cases ? cases->size() : scenario.q0.size();
   std::vector<control::StackTrajectory> results(count);
   std::vector<std::exception_ptr> errors(count);
   std::atomic<std::size_t> done{0};
@@ -27,14 +29,14 @@ std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& sc
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       for (std::size_t i = range.begin(); i != range.end(); ++i) {
                         try {
-                          results[i] = scenario.simulate(i);
+                          results[i] = scenario.simulate(first + i);
                         } catch (...) {
                           errors[i] = std::current_exception();
                         }
                         ctx.progress("runs", ++done, count);
                       }
                     });
-  rethrow_first(errors);
+  rethrow_first(errors, first);
   return results;
 }
 

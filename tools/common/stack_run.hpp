@@ -3,19 +3,23 @@
 // their trajectory file (formats/README.md, "Runs of a task stack").
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/tool.hpp"
 #include "manip/control/scenario.hpp"
+#include "manip/formats/shard.hpp"
 #include "manip/formats/trajectory_file.hpp"
 
 namespace manip::tool {
 
-/// Simulates every case of the scenario on `threads` threads (0: all cores); results in case order,
-/// independent of the thread count. The first failing case is rethrown, prefixed "run <i>: ".
+/// Simulates the cases `cases` of the scenario (default: all) on `threads` threads (0: all cores);
+/// results in case order, independent of the thread count. The first failing case is rethrown, prefixed
+/// "run <i>: " with its index in the scenario.
 std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& scenario, int threads,
-                                                     const ToolContext& ctx);
+                                                     const ToolContext& ctx,
+                                                     std::optional<formats::CaseRange> cases = {});
 
 /// One run per case: t, q, every task's value (and ellipsoids) under /tasks/<name>, the diagnostics
 /// error.<name> per task, joint_speed, step_change, limited; the standard channels x and M hold the first

@@ -715,6 +715,12 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     for (const auto& q0 : q0s)
       for (const auto& s : sources) add_case(q0, s);
   }
+  if (!o.shard.empty()) {
+    const formats::Shard shard = formats::parse_shard(o.shard, "--shard");
+    const formats::CaseRange range = formats::shard_range(p.cases.size(), shard);
+    p.shard = formats::ShardInfo{shard, p.cases.size(), formats::batch_digest(settings_text(p))};
+    keep_cases(p, range);
+  }
   // The results are held in memory until written: refuse a batch that cannot fit (issue 18.8).
   double bytes = 0.0;
   for (const TrackCase& c : p.cases)
@@ -725,6 +731,18 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
                        std::to_string(p.cases.front().simulation.steps + 1) +
                        " samples), more than 4 GB: lower --steps or split the batch");
   return p;
+}
+
+std::string settings_text(const TrackProblem& p) {
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  for (const TrackCase& c : p.cases) all.push_back(c.settings);
+  return all.dump();
+}
+
+void keep_cases(TrackProblem& p, formats::CaseRange range) {
+  p.cases.erase(p.cases.begin() + static_cast<std::ptrdiff_t>(range.end), p.cases.end());
+  p.cases.erase(p.cases.begin(), p.cases.begin() + static_cast<std::ptrdiff_t>(range.begin));
+  p.first_case += range.begin;
 }
 
 namespace {
@@ -794,10 +812,10 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
   throw InvalidInput("unknown controller");
 }
 
-void rethrow_first(const std::vector<std::exception_ptr>& errors) {
+void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first) {
   for (std::size_t i = 0; i < errors.size(); ++i) {
     if (!errors[i]) continue;
-    const std::string prefix = "run " + std::to_string(i) + ": ";
+    const std::string prefix = "run " + std::to_string(first + i) + ": ";
     try {
       std::rethrow_exception(errors[i]);
     } catch (const InvalidInput& e) {
@@ -837,7 +855,7 @@ std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const 
           if (ctx != nullptr) ctx->progress("runs", ++done, count);
         }
       });
-  rethrow_first(errors);
+  rethrow_first(errors, p.first_case);
   return results;
 }
 
@@ -852,6 +870,7 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
   out.meta.task_rows = p.spec.rows;
   out.meta.units = "SI";
   out.meta.command = command;
+  out.shard = p.shard;
   const bool named =
       std::all_of(p.joint_names.begin(), p.joint_names.end(), [](const auto& s) { return !s.empty(); });
   if (named) out.meta.joint_names = p.joint_names;
@@ -904,14 +923,15 @@ void add_divergence_options(CLI::App& app, TrackOptions& o) {
 std::vector<std::string> divergence_warnings(const TrackOptions& o,
                                              const std::vector<const Eigen::VectorXd*>& joint_speed,
                                              const std::vector<const Eigen::VectorXd*>& step_change,
-                                             const std::vector<const Eigen::VectorXd*>& times) {
+                                             const std::vector<const Eigen::VectorXd*>& times,
+                                             std::size_t first) {
   std::vector<std::string> lines;
   const auto check = [&](std::size_t run, const Eigen::VectorXd& v, double bound, const char* what,
                          const char* unit) {
     Eigen::Index at = 0;
     if (v.size() == 0 || !(v.maxCoeff(&at) > bound)) return;
-    const std::string line = "run " + std::to_string(run) + ": " + what + " " + number_text(v(at)) + " " +
-                             unit + " at t = " + number_text((*times[run])(at)) + " s (bound " +
+    const std::string line = "run " + std::to_string(first + run) + ": " + what + " " + number_text(v(at)) +
+                             " " + unit + " at t = " + number_text((*times[run])(at)) + " s (bound " +
                              number_text(bound) + " " + unit + ")";
     if (o.strict) throw ComputationError(line + "; --strict");
     lines.push_back(line);

@@ -19,6 +19,7 @@
 #include "manip/control/simulation.hpp"
 #include "manip/control/state.hpp"
 #include "manip/control/velocity.hpp"
+#include "manip/formats/shard.hpp"
 #include "manip/formats/trajectory_file.hpp"
 #include "manip/kinematics/robot.hpp"
 #include "manip/manipulability/manipulability.hpp"
@@ -51,6 +52,7 @@ struct TrackOptions {
   double max_joint_speed = 100.0;  ///< rad/s (or m/s): a run above it is reported (issue 18.6)
   double max_step_change = 0.5;    ///< rad (or m) in one step: likewise
   bool strict = false;             ///< fail (exit 1, no output) instead of warning
+  std::string shard;               ///< "K/N": keep shard K of N of the cases (formats/shard.hpp)
 };
 
 /// Registers the options of TrackOptions (and --config) on app, with units and defaults in the help.
@@ -107,11 +109,21 @@ struct TrackProblem {
   control::Damping damping;
   Eigen::VectorXd posture, posture_gain;
   std::vector<TrackCase> cases;  ///< in input order
+  std::size_t first_case = 0;    ///< index of cases.front() in the whole batch (non-zero in a shard)
+  std::optional<formats::ShardInfo> shard;  ///< set by --shard: the cases are that block of the batch
 };
 
 /// Reads the inputs and checks every dimension (robot against q0, reference, targets); registers input
-/// files on ctx. Throws InvalidInput / FileError / ModelError naming the option, file, field and index.
+/// files on ctx. With options.shard, keeps that shard's cases (keep_cases) and records it, the batch
+/// digest taken over the resolved settings of all cases. Throws InvalidInput / FileError / ModelError
+/// naming the option, file, field and index.
 TrackProblem resolve(const TrackOptions& options, ToolContext& ctx);
+
+/// The resolved settings of every case of `problem`, as one JSON text (what identifies a batch).
+std::string settings_text(const TrackProblem& problem);
+
+/// Keeps the cases `range` of problem.cases (indices relative to the current first case).
+void keep_cases(TrackProblem& problem, formats::CaseRange range);
 
 /// The controller of `problem` for its dimensions (one per case: controllers hold workspaces).
 std::unique_ptr<control::Controller> make_controller(const TrackProblem& problem,
@@ -131,8 +143,8 @@ struct TrackResult {
 std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads,
                                       const ToolContext* ctx = nullptr);
 
-/// Rethrows the first error of a batch (in case order), its message prefixed "run <i>: ".
-void rethrow_first(const std::vector<std::exception_ptr>& errors);
+/// Rethrows the first error of a batch (in case order), its message prefixed "run <first + i>: ".
+void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first = 0);
 
 /// The trajectory file of the results: one run per case (t, q, x, M, diagnostics distance,
 /// position_error, joint_speed, step_change, limited, step_time), file metadata from the problem, each
@@ -144,11 +156,13 @@ formats::Trajectory to_trajectory(const TrackProblem& problem, const std::vector
 void add_divergence_options(CLI::App& app, TrackOptions& options);
 
 /// One line per run whose joint speed or single-step change passed the options' bounds, e.g. "run 3:
-/// joint speed 1497 rad/s at t = 0.12 s (bound 100 rad/s)"; with --strict the first is a ComputationError.
+/// joint speed 1497 rad/s at t = 0.12 s (bound 100 rad/s)", runs numbered from `first`; with --strict
+/// the first is a ComputationError.
 std::vector<std::string> divergence_warnings(const TrackOptions& options,
                                              const std::vector<const Eigen::VectorXd*>& joint_speed,
                                              const std::vector<const Eigen::VectorXd*>& step_change,
-                                             const std::vector<const Eigen::VectorXd*>& times);
+                                             const std::vector<const Eigen::VectorXd*>& times,
+                                             std::size_t first = 0);
 
 /// Per run: initial and final affine-invariant distance (null without an ellipsoid target), final
 /// position error (null without a position target), maximal joint speed, largest single-step change of q.

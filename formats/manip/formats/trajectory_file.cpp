@@ -187,11 +187,32 @@ Problem run_problem(const std::string& path, const Run& run, const Metadata& fil
   return std::nullopt;
 }
 
+// The case index of the first run: 0, or the first case of a shard file's block.
+std::size_t first_run(const Trajectory& trajectory) {
+  return trajectory.shard ? shard_range(trajectory.shard->cases, trajectory.shard->shard).begin : 0;
+}
+
+Problem shard_problem(const ShardInfo& info, std::size_t runs) {
+  const Shard s = info.shard;
+  if (s.index < 1 || s.index > s.count || s.count > info.cases)
+    return "attribute 'shard': expected [K, N] with 1 <= K <= N <= cases (" + std::to_string(info.cases) +
+           "), got [" + std::to_string(s.index) + ", " + std::to_string(s.count) + "]";
+  if (info.batch.empty()) return std::string("attribute 'batch': expected the batch's digest");
+  const CaseRange range = shard_range(info.cases, s);
+  if (range.size() != runs)
+    return "/runs: shard " + shard_text(s) + " of " + std::to_string(info.cases) + " cases holds " +
+           std::to_string(range.size()) + " runs, got " + std::to_string(runs);
+  return std::nullopt;
+}
+
 Problem trajectory_problem(const Trajectory& trajectory) {
   if (auto p = metadata_problem("/", trajectory.meta)) return p;
   if (trajectory.runs.empty()) return "/runs: expected at least one run";
+  if (trajectory.shard)
+    if (auto p = shard_problem(*trajectory.shard, trajectory.runs.size())) return p;
+  const std::size_t first = first_run(trajectory);
   for (std::size_t i = 0; i < trajectory.runs.size(); ++i) {
-    if (auto p = run_problem("/runs/" + run_name(i), trajectory.runs[i], trajectory.meta)) return p;
+    if (auto p = run_problem("/runs/" + run_name(first + i), trajectory.runs[i], trajectory.meta)) return p;
   }
   return std::nullopt;
 }
@@ -431,18 +452,36 @@ class Reader {
     return run;
   }
 
-  // Run group names must be 0000, 0001, ... without gaps; returns them in numeric order.
-  std::vector<std::string> run_names(hid_t runs) const {
+  // A shard file's root attributes shard [K, N], cases and batch; none in other files.
+  std::optional<ShardInfo> shard(hid_t root) const {
+    const auto shard = h5::read_ints(root, "shard", where("/"));
+    if (!shard) return std::nullopt;
+    const auto cases = h5::read_ints(root, "cases", where("/"));
+    const auto batch = h5::read_string(root, "batch", where("/"));
+    if (shard->size() != 2 || (*shard)[0] < 1 || (*shard)[1] < (*shard)[0])
+      fail("/", "attribute 'shard': expected [K, N] with 1 <= K <= N");
+    if (!cases || cases->size() != 1 || cases->front() < (*shard)[1])
+      fail("/", "attribute 'cases': expected the batch's case count, at least N (a shard file)");
+    if (!batch || batch->empty()) fail("/", "attribute 'batch': expected the batch's digest (a shard file)");
+    return ShardInfo{{static_cast<std::size_t>((*shard)[0]), static_cast<std::size_t>((*shard)[1])},
+                     static_cast<std::size_t>(cases->front()),
+                     *batch};
+  }
+
+  // Run group names must be first, first + 1, ... without gaps (first = 0, or a shard's first case, as
+  // 0000, 0001, ...); returns them in numeric order.
+  std::vector<std::string> run_names(hid_t runs, std::size_t first) const {
     auto names = members(runs, "/runs");
     std::vector<std::string> ordered(names.size());
     for (const auto& name : names) {
       const bool digits = name.size() >= 4 &&
                           std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
-      const std::size_t index = digits && name.size() < 10 ? std::stoul(name) : names.size();
-      if (index >= names.size() || run_name(index) != name) {
-        fail("/runs/" + name, "expected runs named 0000, 0001, ... without gaps");
+      const std::size_t index = digits && name.size() < 10 ? std::stoul(name) : first + names.size();
+      if (index < first || index >= first + names.size() || run_name(index) != name) {
+        fail("/runs/" + name,
+             "expected runs named " + run_name(first) + ", " + run_name(first + 1) + ", ... without gaps");
       }
-      ordered[index] = name;
+      ordered[index - first] = name;
     }
     return ordered;
   }
@@ -490,8 +529,10 @@ Trajectory read_trajectory(const std::filesystem::path& path) {
   for (const auto& name : reader.members(h5file.get(), "/")) {
     if (name != "runs") reader.fail("/" + name, "unknown member (expected only /runs)");
   }
+  trajectory.shard = reader.shard(h5file.get());
+  const std::size_t first = first_run(trajectory);
   const Handle runs = reader.open_group(h5file.get(), "runs", "/runs");
-  for (const auto& name : reader.run_names(runs.get())) {
+  for (const auto& name : reader.run_names(runs.get(), first)) {
     const Handle group = reader.open_group(runs.get(), name, "/runs/" + name);
     trajectory.runs.push_back(reader.run(group.get(), "/runs/" + name));
   }
@@ -506,9 +547,20 @@ void write_trajectory(const AtomicFile& out, const Trajectory& trajectory) {
   Handle h5file(H5Fcreate(out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   check(h5file.valid(), file, "/");
   write_metadata(h5file.get(), trajectory.meta, file, "/");
+  if (const auto& info = trajectory.shard) {
+    check(h5::write_ints(
+              h5file.get(), "shard",
+              {static_cast<std::int64_t>(info->shard.index), static_cast<std::int64_t>(info->shard.count)},
+              false),
+          file, "/");
+    check(h5::write_ints(h5file.get(), "cases", {static_cast<std::int64_t>(info->cases)}, true), file, "/");
+    check(h5::write_string(h5file.get(), "batch", info->batch), file, "/");
+  }
   Handle runs(H5Gcreate2(h5file.get(), "runs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
   check(runs.valid(), file, "/runs");
-  for (std::size_t i = 0; i < trajectory.runs.size(); ++i) write_run(runs.get(), i, trajectory.runs[i], file);
+  const std::size_t first = first_run(trajectory);
+  for (std::size_t i = 0; i < trajectory.runs.size(); ++i)
+    write_run(runs.get(), first + i, trajectory.runs[i], file);
   runs.reset();
   check(h5file.reset(), file, "/");
 }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "manip/formats/atomic_file.hpp"
+#include "manip/formats/shard.hpp"
 #include "manip/spd/types.hpp"
 
 namespace manip::formats {
@@ -59,6 +60,9 @@ struct Run {
 struct Trajectory {
   Metadata meta;
   std::vector<Run> runs;  ///< at least one
+  /// Set in a shard file (--shard K/N): runs holds the cases shard_range(shard->cases, shard->shard) of
+  /// the batch, named by their case index (/runs/<begin>, ...) instead of from 0000.
+  std::optional<ShardInfo> shard;
 };
 
 /// The time step of a uniform time grid t (0 for a single sample); throws FileError "<where>: uneven time

@@ -1,0 +1,165 @@
+// Shards (issue 19): manip-track --shard K/N (flag path and --task) and manip-compare --shard, merged by
+// manip-merge into the file the whole batch writes on one machine (every dataset but the wall-clock
+// diagnostics/step_time, read through the formats reader); and each refusal of --shard and manip-merge:
+// exit code 2, one line naming the files, nothing left behind.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+#include "manip/formats/trajectory_file.hpp"
+
+namespace {
+
+using manip::formats::read_trajectory;
+using manip::formats::Trajectory;
+using manip::testing::read_text;
+
+// A command without its trailing "-o FILE" (a run's command names the file it was written to).
+std::string without_output(const std::string& command) { return command.substr(0, command.rfind(" -o ")); }
+
+// The merged file against the single run: metadata but the command, and every run's channels,
+// diagnostics (but step_time) and command (but its output), exactly.
+void expect_same_batch(const Trajectory& merged, const Trajectory& one) {
+  EXPECT_FALSE(merged.shard);
+  auto meta = merged.meta, one_meta = one.meta;
+  meta.command = one_meta.command = "";
+  EXPECT_EQ(meta, one_meta);
+  ASSERT_EQ(merged.runs.size(), one.runs.size());
+  for (std::size_t i = 0; i < one.runs.size(); ++i) {
+    SCOPED_TRACE("run " + std::to_string(i));
+    const auto& a = merged.runs[i];
+    const auto& b = one.runs[i];
+    EXPECT_EQ(without_output(a.meta.command), without_output(b.meta.command));
+    EXPECT_EQ(a.t, b.t);
+    EXPECT_EQ(a.q, b.q);
+    EXPECT_EQ(a.x, b.x);
+    ASSERT_EQ(a.M.has_value(), b.M.has_value());
+    if (a.M) {
+      EXPECT_EQ(*a.M, *b.M);
+    }
+    EXPECT_EQ(a.M_target.has_value(), b.M_target.has_value());
+    if (a.M_target) {
+      EXPECT_EQ(*a.M_target, *b.M_target);
+    }
+    EXPECT_EQ(a.tasks, b.tasks);
+    auto da = a.diagnostics, db = b.diagnostics;
+    da.erase("step_time");
+    db.erase("step_time");
+    EXPECT_EQ(da, db);
+  }
+}
+
+class ManipMerge : public manip::testing::CliTest {
+ protected:
+  // Seven initial configurations of the 4-DoF planar arm, a fixed ellipsoid as main task.
+  const std::string batch =
+      "--robot 'planar:n=4;length=4' --target-q 1.2,-0.8,0.9,0.4 --steps 20 --gain-M 3 --q0 0.1,0.2,0.3,0.4 "
+      "--q0 0.5,0.1,-0.3,0.2 --q0 -0.4,0.9,0.2,0.1 --q0 1,1,1,1 --q0 0.2,-0.2,0.6,-0.6 --q0 0.3,0.3,0.3,0.3 "
+      "--q0 -1,0.5,0.5,0.5 --quiet";
+
+  void expect_ok(const std::string& tool, const std::string& args) const {
+    const auto r = run(tool, args);
+    ASSERT_EQ(r.code, 0) << tool << " " << args << "\n" << r.err;
+  }
+
+  // manip-merge refusing `args` with a message containing `message`.
+  void expect_refused(const std::string& args, const std::string& message) const {
+    const auto r = refused("manip-merge", args);
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+};
+
+TEST_F(ManipMerge, ShardsOfTheFlagPathMergeIntoTheSingleRun) {
+  expect_ok("manip-track", batch + " -o all.h5");
+  for (const char* k : {"1", "2", "3"})
+    expect_ok("manip-track", batch + " --shard " + k + "/3 -o shard-" + k + ".h5");
+  const Trajectory second = read_trajectory(work("shard-2.h5"));
+  ASSERT_TRUE(second.shard);
+  EXPECT_EQ(second.shard->cases, 7u);
+  EXPECT_EQ(second.runs.size(), 2u);                                               // blocks of 3, 2, 2
+  EXPECT_NE(second.runs[0].meta.command.find("--q0 1,1,1,1"), std::string::npos);  // case 3
+  // Any order of the inputs.
+  expect_ok("manip-merge", "shard-3.h5 shard-1.h5 shard-2.h5 -o merged.h5");
+  expect_same_batch(read_trajectory(work("merged.h5")), read_trajectory(work("all.h5")));
+}
+
+TEST_F(ManipMerge, ShardsOfATaskFileMergeIntoTheSingleRun) {
+  write("task.json",
+        R"({"format": "manip-task", "version": 1, "robot": "planar:n=3;length=1",
+    "q0": [[0.1, 0.2, 0.3], [0.4, 0.5, 0.6], [0.7, -0.2, 0.1], [0.0, 1.0, 0.5]],
+    "simulation": {"dt": 0.01, "steps": 15},
+    "tasks": [{"name": "tip", "type": "position", "link": "ee", "rows": [0, 1], "hold": true},
+              {"name": "M", "type": "manipulability", "links": ["ee"], "rows": [0, 1], "priority": 1,
+               "target": [[0.5, 0.1], [0.1, 0.3]]}]})");
+  expect_ok("manip-track", "--task task.json -o all.h5 --quiet");
+  expect_ok("manip-track", "--task task.json --shard 1/2 -o a.h5 --quiet");
+  expect_ok("manip-track", "--task task.json --shard 2/2 -o b.h5 --quiet");
+  expect_ok("manip-merge", "a.h5 b.h5 -o merged.h5");
+  expect_same_batch(read_trajectory(work("merged.h5")), read_trajectory(work("all.h5")));
+}
+
+TEST_F(ManipMerge, ShardsOfManipCompareMergeIntoItsTrajectoriesAndTable) {
+  const std::string task =
+      "--controllers geometric,euclidean --robot 'planar:n=3;length=5' --target-M '20,0;0,5' --steps 10 "
+      "--q0 0.3,0.5,0.4 --q0 0.6,-0.2,0.9 --q0 1,0.2,-0.4 --format json --quiet";  // 6 rows
+  expect_ok("manip-compare", task + " --trajectories all.h5 -o all.json");
+  std::vector<std::string> shards;
+  nlohmann::json rows = nlohmann::json::array();
+  for (const char* k : {"1", "2", "3", "4"}) {
+    const std::string name = std::string("shard-") + k;
+    expect_ok("manip-compare",
+              task + " --shard " + k + "/4 --trajectories " + name + ".h5 -o " + name + ".json");
+    for (auto& row : nlohmann::json::parse(read_text(work(name + ".json")))) rows.push_back(row);
+    shards.push_back(name + ".h5");
+  }
+  expect_ok("manip-merge", shards[0] + " " + shards[1] + " " + shards[2] + " " + shards[3] + " -o merged.h5");
+  expect_same_batch(read_trajectory(work("merged.h5")), read_trajectory(work("all.h5")));
+  nlohmann::json all = nlohmann::json::parse(read_text(work("all.json")));
+  ASSERT_EQ(rows.size(), all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    rows[i].erase("time_per_step");
+    all[i].erase("time_per_step");
+    EXPECT_EQ(rows[i], all[i]) << i;
+  }
+  EXPECT_EQ(all[4]["run"], "euclidean#1");
+  EXPECT_EQ(rows[4]["run"], "euclidean#1");
+}
+
+TEST_F(ManipMerge, BadShardValuesAreRefused) {
+  for (const char* value : {"0/0", "3/2", "x", "1/", "0/3"}) {
+    const auto r = refused("manip-track", batch + " --shard " + value + " -o out.h5");
+    EXPECT_NE(
+        r.err.find(std::string("--shard: expected K/N with 1 <= K <= N (e.g. 2/8), got '") + value + "'"),
+        std::string::npos)
+        << r.err;
+  }
+  const auto more = refused("manip-track", batch + " --shard 1/8 -o out.h5");
+  EXPECT_NE(more.err.find("shard 1/8: the batch has 7 case(s), fewer than 8 shards"), std::string::npos)
+      << more.err;
+  const auto file_mode = refused("manip-compare", "--shard 1/2 all.h5");
+  EXPECT_NE(file_mode.err.find("--shard: only with --controllers"), std::string::npos) << file_mode.err;
+}
+
+TEST_F(ManipMerge, MissingOverlappingAndMismatchedShardsAreRefused) {
+  for (const char* k : {"1", "2", "3"})
+    expect_ok("manip-track", batch + " --shard " + k + "/3 -o s" + k + ".h5");
+  expect_ok("manip-track", batch + " --shard 2/3 --threads 1 -o again2.h5");
+  expect_ok("manip-track", batch + " --gain-x 2 --shard 3/3 -o gain3.h5");
+  expect_ok("manip-track", batch + " --shard 2/2 -o half2.h5");
+  expect_ok("manip-track", batch + " -o whole.h5");
+  expect_refused("s1.h5 s3.h5 -o m.h5", "manip-merge: missing shard(s) 2 of 3 (given: 2 files)");
+  expect_refused("s1.h5 s2.h5 again2.h5 s3.h5 -o m.h5",
+                 "manip-merge: s2.h5 and again2.h5 are both shard 2/3 (overlapping shards)");
+  expect_refused("s1.h5 s2.h5 gain3.h5 -o m.h5", "manip-merge: gain3.h5: another batch than s1.h5");
+  expect_refused("s1.h5 half2.h5 -o m.h5",
+                 "manip-merge: half2.h5: shard 2/2 of 7 cases, but s1.h5 is shard 1/3 of 7 cases");
+  expect_refused("s1.h5 whole.h5 -o m.h5", "manip-merge: whole.h5: not a shard file");
+  expect_refused("s1.h5 s2.h5 s3.h5 -o s1.h5", "s1.h5");
+  expect_refused("s1.h5 absent.h5 s3.h5 -o m.h5", "absent.h5: no such file");
+}
+
+}  // namespace
