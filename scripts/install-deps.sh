@@ -8,7 +8,11 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev libhdf5-dev liburdfdom-dev liborocos-kdl-dev
   librapidcheck-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-matplotlib python3-numpy
+  parallel
 )
+# The one-node Slurm of the sweep test (tests/cli/test_manip_merge.cpp): only when MANIP_DEPS_SLURM=1 (CI
+# sets it), since on a workstation the packages install system services; the test skips without them.
+[ "${MANIP_DEPS_SLURM:-0}" != 1 ] || packages+=(munge slurmctld slurmd slurm-client)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -2,7 +2,7 @@
 # `bin` to the directory of the tools, building them first (scripts/build.sh, into build/; the tools only,
 # not the tests) unless MANIP_BIN names tools built elsewhere.
 if [ -z "${MANIP_BIN:-}" ]; then
-  MANIP_TARGET="manip-import manip-track manip-fit manip-regress manip-compare" "$root/scripts/build.sh" "$root/build"
+  MANIP_TARGET="manip-import manip-track manip-fit manip-regress manip-compare manip-merge" "$root/scripts/build.sh" "$root/build"
   MANIP_BIN=$root/build/tools
 fi
 bin=$MANIP_BIN

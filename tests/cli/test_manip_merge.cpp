@@ -1,10 +1,12 @@
 // Shards (issue 19): manip-track --shard K/N (flag path and --task) and manip-compare --shard, merged by
 // manip-merge into the file the whole batch writes on one machine (every dataset but the wall-clock
-// diagnostics/step_time, read through the formats reader); and each refusal of --shard and manip-merge:
-// exit code 2, one line naming the files, nothing left behind.
+// diagnostics/step_time, read through the formats reader); the sweeps of scripts/sweep/ through GNU
+// parallel and a one-node Slurm on this host (skipped, with the reason, when its daemons do not come up);
+// and each refusal of --shard and manip-merge: exit code 2, one line naming the files, nothing left behind.
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -64,6 +66,18 @@ class ManipMerge : public manip::testing::CliTest {
   void expect_ok(const std::string& tool, const std::string& args) const {
     const auto r = run(tool, args);
     ASSERT_EQ(r.code, 0) << tool << " " << args << "\n" << r.err;
+  }
+
+  // Runs `command` in a shell in work() with MANIP_BIN set to the built tools; its exit code, and its
+  // stdout and stderr together.
+  manip::testing::ToolResult shell(const std::string& command) const {
+    const std::string log = work("shell.log").string();
+    const int status = std::system(("cd '" + work().string() + "' && MANIP_BIN='" + MANIP_TOOLS_DIR + "' " +
+                                    command + " >'" + log + "' 2>&1 </dev/null")
+                                       .c_str());
+    const std::string text = read_text(log);
+    std::filesystem::remove(log);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text, ""};
   }
 
   // manip-merge refusing `args` with a message containing `message`.
@@ -127,6 +141,48 @@ TEST_F(ManipMerge, ShardsOfManipCompareMergeIntoItsTrajectoriesAndTable) {
   }
   EXPECT_EQ(all[4]["run"], "euclidean#1");
   EXPECT_EQ(rows[4]["run"], "euclidean#1");
+}
+
+const std::string kSweep = std::string(MANIP_SOURCE_DIR) + "/scripts/sweep/";
+
+TEST_F(ManipMerge, SweepThroughGnuParallelMergesIntoTheSingleRun) {
+  if (shell("command -v parallel").code != 0)
+    GTEST_SKIP() << "GNU parallel is not installed (scripts/install-deps.sh installs it)";
+  expect_ok("manip-track", batch + " -o all.h5");
+  const auto r = shell(kSweep + "parallel.sh -n 3 -j 2 -o swept.h5 -- " + batch + " --threads 1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  expect_same_batch(read_trajectory(work("swept.h5")), read_trajectory(work("all.h5")));
+  EXPECT_EQ(files(), (std::set<std::string>{"all.h5", "swept.h5"})) << "the shard folder is removed";
+  const auto failed = shell(kSweep + "parallel.sh -n 8 -o more.h5 -- " + batch);  // 7 cases
+  EXPECT_EQ(failed.code, 2) << failed.out;
+  EXPECT_NE(failed.out.find("shard 1/8: the batch has 7 case(s), fewer than 8 shards"), std::string::npos);
+  EXPECT_EQ(files(), (std::set<std::string>{"all.h5", "swept.h5"}));
+}
+
+// The one-node Slurm of tests/support/slurm-localhost.sh, stopped when the test ends.
+class LocalSlurm {
+ public:
+  explicit LocalSlurm(std::string dir) : dir_(std::move(dir)) {}
+  ~LocalSlurm() { std::system((script() + " stop '" + dir_ + "' >/dev/null 2>&1").c_str()); }
+  LocalSlurm(const LocalSlurm&) = delete;
+  LocalSlurm& operator=(const LocalSlurm&) = delete;
+  std::string script() const { return std::string(MANIP_SOURCE_DIR) + "/tests/support/slurm-localhost.sh"; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+};
+
+TEST_F(ManipMerge, SweepThroughASlurmJobArrayMergesIntoTheSingleRun) {
+  const LocalSlurm slurm((work() / ".." / "slurm").lexically_normal().string());
+  const auto started = shell(slurm.script() + " start '" + slurm.dir() + "'");
+  if (started.code != 0) GTEST_SKIP() << "no one-node Slurm on this host: " << started.out;
+  expect_ok("manip-track", batch + " -o all.h5");
+  const auto r =
+      shell(". '" + slurm.dir() + "/env' && " + kSweep + "slurm.sh -n 3 -w -o swept.h5 -- " + batch);
+  ASSERT_EQ(r.code, 0) << r.out;
+  expect_same_batch(read_trajectory(work("swept.h5")), read_trajectory(work("all.h5")));
+  EXPECT_EQ(files(), (std::set<std::string>{"all.h5", "swept.h5"})) << "the merge job removes the shards";
 }
 
 TEST_F(ManipMerge, BadShardValuesAreRefused) {
