@@ -98,7 +98,8 @@ int main(int argc, char** argv) {
       "control step when recorded; printed as one table. Against --reference, runs are compared at equal "
       "times (geodesic interpolation between its samples)."};
   std::vector<std::string> args, controllers;
-  std::string output = "-", format = "markdown", trajectories, shard;
+  std::string output = "-", format = "markdown", trajectories, shard, sort;
+  std::size_t top = 0;
   double tolerance = 0.1;
   app.add_option("results", args,
                  "Tracking results as LABEL=FILE (or FILE, labelled by its path); compared against "
@@ -119,6 +120,11 @@ int main(int argc, char** argv) {
                  "case, in table order): the K-th of N contiguous blocks, sizes differing by at most one; "
                  "--trajectories' runs keep their row indices as names and manip-merge joins the N files")
       ->type_name("K/N");
+  app.add_option("--sort", sort,
+                 "Rank the rows by this column, ascending (ties in input order, n/a last), e.g. "
+                 "final_distance over the postures of a posture search (default: input order)")
+      ->check(CLI::IsMember(manip::tool::rank_columns()));
+  app.add_option("--top", top, "With --sort: keep only the first K rows (default: all)")->type_name("K");
   app.add_option("--tolerance", tolerance,
                  "Distance (affine-invariant, dimensionless) counted as reached (default 0.1)")
       ->check(manip::tool::positive_number());
@@ -156,6 +162,7 @@ int main(int argc, char** argv) {
                               : format == "json" ? manip::tool::TableFormat::Json
                                                  : manip::tool::TableFormat::Markdown;
     std::vector<manip::tool::RunMeasures> rows;
+    if (top > 0 && sort.empty()) throw InvalidInput("--top: needs --sort");
 
     if (controllers.empty()) {
       for (const CLI::Option* option : task_group->get_options()) {
@@ -194,6 +201,7 @@ int main(int argc, char** argv) {
         }
         ctx.progress("reading", i + 1, inputs.size());
       }
+      if (!sort.empty()) manip::tool::rank(rows, sort, top);
       out.write(manip::tool::format_table(rows, table_format, tolerance));
       out.commit();
       ctx.summary() = {{"tool", ctx.name()}, {"runs", rows.size()}, {"output", output}};
@@ -236,7 +244,6 @@ int main(int argc, char** argv) {
 
     manip::formats::Trajectory all;
     all.shard = shard_info;
-    nlohmann::json row_runs = nlohmann::json::array();
     for (std::size_t k = 0; k < specs.size(); ++k) {
       const std::size_t first = k * per_controller;
       if (kept.end <= first || kept.begin >= first + per_controller) continue;
@@ -249,12 +256,14 @@ int main(int argc, char** argv) {
         const std::string label = case_label(specs[k].label, problems[k].first_case + i, per_controller);
         rows.push_back(manip::tool::measure(file.runs[i], nullptr, tolerance, label));
         rows.back().label = label;
-        row_runs.push_back(label);
       }
       if (all.runs.empty()) all.meta = file.meta;
       for (auto& run : file.runs) all.runs.push_back(std::move(run));
       ctx.progress("controllers", k + 1, specs.size());
     }
+    if (!sort.empty()) manip::tool::rank(rows, sort, top);
+    nlohmann::json row_runs = nlohmann::json::array();
+    for (const auto& row : rows) row_runs.push_back(row.label);
     out.write(manip::tool::format_table(rows, table_format, tolerance));
     if (runs_out) manip::formats::write_trajectory(runs_out->file(), all);
     out.commit();

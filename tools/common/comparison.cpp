@@ -137,6 +137,48 @@ nlohmann::json value(const std::optional<T>& v) {
 
 }  // namespace
 
+namespace {
+
+// Each rankable column and its value in a row (empty: n/a).
+const std::vector<std::pair<std::string, std::optional<double> (*)(const RunMeasures&)>>& rank_keys() {
+  static const std::vector<std::pair<std::string, std::optional<double> (*)(const RunMeasures&)>> keys = {
+      {"initial_distance", [](const RunMeasures& r) { return r.initial_distance; }},
+      {"final_distance", [](const RunMeasures& r) { return r.final_distance; }},
+      {"steps_to_tolerance",
+       [](const RunMeasures& r) {
+         return r.steps_to_tolerance ? std::optional<double>(*r.steps_to_tolerance) : std::nullopt;
+       }},
+      {"max_step_change", [](const RunMeasures& r) { return r.max_step_change; }},
+      {"max_position_error", [](const RunMeasures& r) { return r.max_position_error; }},
+      {"final_position_error", [](const RunMeasures& r) { return r.final_position_error; }},
+      {"max_drift", [](const RunMeasures& r) { return r.max_drift; }},
+      {"time_per_step", [](const RunMeasures& r) { return r.time_per_step; }}};
+  return keys;
+}
+
+}  // namespace
+
+const std::vector<std::string>& rank_columns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& key : rank_keys()) v.push_back(key.first);
+    return v;
+  }();
+  return names;
+}
+
+void rank(std::vector<RunMeasures>& rows, const std::string& column, std::size_t top) {
+  const auto& keys = rank_keys();
+  const auto it = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == column; });
+  if (it == keys.end()) throw InvalidInput("--sort: unknown column '" + column + "'");
+  const auto value = it->second;
+  std::stable_sort(rows.begin(), rows.end(), [&](const RunMeasures& a, const RunMeasures& b) {
+    const auto x = value(a), y = value(b);
+    return x && (!y || *x < *y);
+  });
+  if (top > 0 && rows.size() > top) rows.resize(top);
+}
+
 std::string format_table(const std::vector<RunMeasures>& rows, TableFormat format, double tolerance) {
   char tol[32];
   std::snprintf(tol, sizeof tol, "%g", tolerance);

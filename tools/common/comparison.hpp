@@ -36,6 +36,14 @@ struct RunMeasures {
 RunMeasures measure(const formats::Run& run, const formats::Run* reference, double tolerance,
                     const std::string& label);
 
+/// The columns rank() sorts by: the JSON keys of format_table's measures.
+const std::vector<std::string>& rank_columns();
+
+/// Sorts `rows` by `column` ascending (stable: ties keep their order; n/a last) and keeps the first `top`
+/// (0: all), e.g. the postures of a posture search with the smallest final_distance. Throws InvalidInput
+/// for a column not in rank_columns().
+void rank(std::vector<RunMeasures>& rows, const std::string& column, std::size_t top);
+
 enum class TableFormat { Markdown, Csv, Json };
 
 /// The side-by-side table of `rows` in the chosen format (JSON: an array of objects, null for n/a).

@@ -20,6 +20,7 @@
 
 #include "manip/control/acceleration.hpp"
 #include "manip/control/position.hpp"
+#include "manip/control/posture_sampling.hpp"
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/robot_state.hpp"
 #include "manip/control/velocity.hpp"
@@ -200,6 +201,37 @@ bool gradient(ControllerKind kind) {
          kind == ControllerKind::LogVolume || kind == ControllerKind::Compatibility;
 }
 
+// --q0-sample uniform:N | grid:K | around:N:SPREAD.
+control::PostureSampling parse_sampling(const std::string& text, std::uint64_t seed) {
+  const auto parts = split(text, ':');
+  const std::string what = "--q0-sample '" + text + "'";
+  const auto count = [&](const std::string& t) {
+    const auto v = number(t);
+    if (!v || *v != std::floor(*v) || *v < 1 || *v > 1e7)
+      throw InvalidInput(what + ": expected a count from 1 to 10^7, got '" + t + "'");
+    return static_cast<int>(*v);
+  };
+  control::PostureSampling s;
+  s.seed = seed;
+  if (parts[0] == "uniform" && parts.size() == 2) {
+    s.kind = control::PostureSampling::Kind::Uniform;
+    s.count = count(parts[1]);
+  } else if (parts[0] == "grid" && parts.size() == 2) {
+    s.kind = control::PostureSampling::Kind::Grid;
+    s.count = count(parts[1]);
+  } else if (parts[0] == "around" && parts.size() == 3) {
+    s.kind = control::PostureSampling::Kind::Around;
+    s.count = count(parts[1]);
+    const auto spread = number(parts[2]);
+    if (!spread || *spread < 0)
+      throw InvalidInput(what + ": expected a spread >= 0 (rad or m), got '" + parts[2] + "'");
+    s.spread = *spread;
+  } else {
+    throw InvalidInput(what + ": expected uniform:N, grid:K or around:N:SPREAD");
+  }
+  return s;
+}
+
 // JSON value of a task file -> the option's inputs (see apply_config).
 std::vector<std::string> config_inputs(const nlohmann::json& value, const std::string& where) {
   const auto scalar = [&](const nlohmann::json& v) -> std::string {
@@ -257,6 +289,14 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
       ->type_name("LIST");
   app.add_option("--q0-file", o.q0_file, "CSV of initial configurations: a header row, one row per run")
       ->type_name("FILE");
+  app.add_option("--q0-sample", o.q0_sample,
+                 "Posture search: more initial configurations, after those of --q0 and --q0-file: "
+                 "uniform:N (N uniform within the joint limits), grid:K (K evenly spaced values per joint "
+                 "from limit to limit, K^n configurations, the last joint fastest) or around:N:SPREAD (N "
+                 "around the first --q0, each joint uniform within +-SPREAD rad or m, clamped into the "
+                 "limits); the same on every machine for a --q0-seed (default: none)")
+      ->type_name("SPEC");
+  app.add_option("--q0-seed", o.q0_seed, "Seed of --q0-sample (default: 0)")->type_name("N");
   app.add_option("--reference", o.reference,
                  "Reference profile (trajectory file): x (m) and/or M, with M_cov for precision gains; "
                  "sample k is the target of step k")
@@ -449,7 +489,8 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
                          ", got " + std::to_string(table.header.size()));
     q0s.insert(q0s.end(), table.rows.begin(), table.rows.end());
   }
-  if (q0s.empty()) throw InvalidInput("--q0 or --q0-file is required");
+  if (q0s.empty() && o.q0_sample.empty()) throw InvalidInput("--q0, --q0-file or --q0-sample is required");
+  if (o.q0_seed && o.q0_sample.empty()) throw InvalidInput("--q0-seed: needs --q0-sample");
 
   // Targets: paths, reference runs, or one fixed target.
   struct Source {
@@ -639,6 +680,21 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     if (limits.velocity.size() == 0 && bounded(robot.qdot_max())) limits.velocity = robot.qdot_max();
   }
   control::validate(limits, n);
+  if (!o.q0_sample.empty()) {
+    const control::PostureSampling sampling = parse_sampling(o.q0_sample, o.q0_seed.value_or(0));
+    if (sampling.kind == control::PostureSampling::Kind::Around && q0s.empty())
+      throw InvalidInput("--q0-sample around: needs --q0 (the configuration sampled around)");
+    if (sampling.kind != control::PostureSampling::Kind::Around && limits.lower.size() == 0)
+      throw InvalidInput("--q0-sample '" + o.q0_sample + "': " + o.robot +
+                         " has no position limits; give --q-min and --q-max");
+    try {
+      const auto sampled =
+          control::sample_postures(sampling, limits, q0s.empty() ? Eigen::VectorXd() : q0s.front());
+      q0s.insert(q0s.end(), sampled.begin(), sampled.end());
+    } catch (const InvalidInput& e) {
+      throw InvalidInput("--q0-sample '" + o.q0_sample + "': " + e.what());
+    }
+  }
   if (limits.lower.size() > 0)
     for (std::size_t k = 0; k < q0s.size(); ++k)
       for (int j = 0; j < n; ++j)

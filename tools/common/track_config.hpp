@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <cstdint>
 #include <exception>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -31,6 +32,8 @@ struct TrackOptions {
   std::string config, robot, tip, manipulability = "velocity", task_rows;
   std::vector<std::string> q0;
   std::string q0_file;
+  std::string q0_sample;                 ///< "uniform:N", "grid:K" or "around:N:SPREAD" (posture search)
+  std::optional<std::uint64_t> q0_seed;  ///< seed of --q0-sample (default 0)
   std::string reference;
   std::vector<int> reference_run;
   std::vector<std::string> path;
