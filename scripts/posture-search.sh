@@ -15,14 +15,16 @@
 # singularities; with --damping none, as the paper, some diverge).
 #
 #   scripts/posture-search.sh [OUT_DIR]        (default out/posture-search)
+# POSTURES=N samples N postures per case instead of 500 (the test: fewer).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/out/posture-search}
+postures=${POSTURES:-500}
 source "$root/scripts/tools-bin.sh"  # bin: the tools (built first unless MANIP_BIN is set)
 mkdir -p "$out"
 rm -f "$out"/*.h5 "$out"/*.md "$out"/*.json "$out"/*.png "$out"/*.txt
 
-echo "== (a) redundancy resolution, 4-DoF planar arm: the given posture and 500 around it"
+echo "== (a) redundancy resolution, 4-DoF planar arm: the given posture and $postures around it"
 robot="planar:n=4;length=4"
 q0=-1.5707963267948966,0.5235987755982988,1.5707963267948966,1.4
 # The fixed target of every posture: the given posture's tip, and the paper's desired ellipsoid.
@@ -38,14 +40,15 @@ with h5py.File(sys.argv[2], "w") as g:
     run["x"] = x.reshape(1, -1)
     run["M"] = np.array([[[20.0, -40.0], [-40.0, 150.0]]])
 PY
-"$bin/manip-track" --robot "$robot" --q0="$q0" --q0-sample around:500:0.6 --q0-seed 1 --reference "$out/target.h5" \
+"$bin/manip-track" --robot "$robot" --q0="$q0" --q0-sample around:"$postures":0.6 --q0-seed 1 \
+  --reference "$out/target.h5" \
   --controller geometric --priority nullspace --gain-x 8 --gain-M 5 --dt 0.01 --steps 48 --damping none \
   -o "$out/redundancy.h5" --quiet 2>"$out/warnings-redundancy.txt"
 rm "$out/tip.h5"
 
-echo "== (b) Panda, translational velocity ellipsoid as main task: ready posture and 500 uniform postures"
+echo "== (b) Panda, translational velocity ellipsoid as main task: ready posture and $postures uniform ones"
 "$bin/manip-track" --robot "$root/data/robots/panda.urdf" --task-rows 0,1,2 \
-  --q0 0,-0.785,0,-2.356,0,1.571,0.785 --q0-sample uniform:500 --q0-seed 1 \
+  --q0 0,-0.785,0,-2.356,0,1.571,0.785 --q0-sample uniform:"$postures" --q0-seed 1 \
   --target-q 1.2,0.9,-1.0,-1.2,1.4,0.8,0 --controller geometric --gain-M 3 --dt 0.01 --steps 100 \
   -o "$out/panda.h5" --quiet 2>"$out/warnings-panda.txt"
 
