@@ -155,15 +155,24 @@ TEST_F(ManipMerge, SweepThroughGnuParallelMergesIntoTheSingleRun) {
   EXPECT_EQ(files(), (std::set<std::string>{"all.h5", "swept.h5"})) << "the shard folder is removed";
   const auto failed = shell(kSweep + "parallel.sh -n 8 -o more.h5 -- " + batch);  // 7 cases
   EXPECT_EQ(failed.code, 2) << failed.out;
-  EXPECT_NE(failed.out.find("shard 1/8: the batch has 7 case(s), fewer than 8 shards"), std::string::npos);
+  // Whichever shard GNU parallel ran first reports it.
+  EXPECT_NE(failed.out.find("/8: the batch has 7 case(s), fewer than 8 shards"), std::string::npos)
+      << failed.out;
   EXPECT_EQ(files(), (std::set<std::string>{"all.h5", "swept.h5"}));
 }
 
-// The one-node Slurm of tests/support/slurm-localhost.sh, stopped when the test ends.
+// The one-node Slurm of tests/support/slurm-localhost.sh in a folder of its own, stopped (the script waits
+// for the daemons to exit) and removed when the test ends; a removal that fails is not an error.
 class LocalSlurm {
  public:
-  explicit LocalSlurm(std::string dir) : dir_(std::move(dir)) {}
-  ~LocalSlurm() { std::system((script() + " stop '" + dir_ + "' >/dev/null 2>&1").c_str()); }
+  LocalSlurm()
+      : dir_((std::filesystem::temp_directory_path() / ("manip-slurm-" + std::to_string(::getpid())))
+                 .string()) {}
+  ~LocalSlurm() {
+    std::system((script() + " stop '" + dir_ + "' >/dev/null 2>&1").c_str());
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
   LocalSlurm(const LocalSlurm&) = delete;
   LocalSlurm& operator=(const LocalSlurm&) = delete;
   std::string script() const { return std::string(MANIP_SOURCE_DIR) + "/tests/support/slurm-localhost.sh"; }
@@ -174,7 +183,7 @@ class LocalSlurm {
 };
 
 TEST_F(ManipMerge, SweepThroughASlurmJobArrayMergesIntoTheSingleRun) {
-  const LocalSlurm slurm((work() / ".." / "slurm").lexically_normal().string());
+  const LocalSlurm slurm;
   const auto started = shell(slurm.script() + " start '" + slurm.dir() + "'");
   if (started.code != 0) GTEST_SKIP() << "no one-node Slurm on this host: " << started.out;
   expect_ok("manip-track", batch + " -o all.h5");

@@ -3,13 +3,24 @@
 #   tests/support/slurm-localhost.sh start DIR   -> writes DIR/env (SLURM_CONF=...), returns 0 once sinfo
 #                                                answers and the node is idle (within 60 s), else 1
 #   tests/support/slurm-localhost.sh stop DIR    -> stops the three daemons it started (by their pid files)
+#                                                and waits until they have exited
 # Everything lives in DIR (configuration, sockets, state, logs); nothing under /etc is changed. The daemons
 # run as the current user (root in CI containers: munged needs --force there).
 set -euo pipefail
 action=$1 dir=$(mkdir -p "$2" && cd "$2" && pwd)
+# Stops the daemons started here and waits until they are gone (slurmctld saves its state on the way out:
+# the folder must not be removed before), at most 10 s each before SIGKILL.
 stop() {
   for name in slurmd slurmctld munged; do
-    if [ -f "$dir/$name.pid" ]; then kill "$(cat "$dir/$name.pid")" 2>/dev/null || true; fi
+    [ -f "$dir/$name.pid" ] || continue
+    pid=$(cat "$dir/$name.pid")
+    kill "$pid" 2>/dev/null || continue
+    for _ in $(seq 1 100); do
+      # gone, or a zombie (a container's init may not reap the daemons)
+      if [ ! -e "/proc/$pid" ] || [ "$(awk '{print $3}' "/proc/$pid/stat" 2>/dev/null)" = Z ]; then break; fi
+      sleep 0.1
+    done
+    kill -9 "$pid" 2>/dev/null || true
   done
 }
 if [ "$action" = stop ]; then stop; exit 0; fi
