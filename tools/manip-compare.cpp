@@ -19,7 +19,9 @@
 #include "common/tool.hpp"
 #include "common/track_config.hpp"
 #include "manip/error.hpp"
+#include "manip/formats/shard.hpp"
 #include "manip/formats/task_file.hpp"
+#include "manip/formats/text_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
 
 namespace {
@@ -114,7 +116,8 @@ int main(int argc, char** argv) {
       "control step when recorded; printed as one table. Against --reference, runs are compared at equal "
       "times (geodesic interpolation between its samples)."};
   std::vector<std::string> args, controllers;
-  std::string output = "-", format = "markdown", trajectories;
+  std::string output = "-", format = "markdown", trajectories, shard, sort;
+  std::size_t top = 0;
   double tolerance = 0.1;
   app.add_option("results", args,
                  "Tracking results as LABEL=FILE (or FILE, labelled by its path); compared against "
@@ -138,6 +141,16 @@ int main(int argc, char** argv) {
                  "order, each with the command reproducing it: manip-track's, or manip-compare's with "
                  "--task) to this trajectory file (HDF5)")
       ->type_name("FILE");
+  app.add_option("--shard", shard,
+                 "With --controllers: only shard K of N (1 <= K <= N) of the table's rows (controller x "
+                 "case, in table order): the K-th of N contiguous blocks, sizes differing by at most one; "
+                 "--trajectories' runs keep their row indices as names and manip-merge joins the N files")
+      ->type_name("K/N");
+  app.add_option("--sort", sort,
+                 "Rank the rows by this column, ascending (ties in input order, n/a last), e.g. "
+                 "final_distance over the postures of a posture search (default: input order)")
+      ->check(CLI::IsMember(manip::tool::rank_columns()));
+  app.add_option("--top", top, "With --sort: keep only the first K rows (default: all)")->type_name("K");
   app.add_option("--tolerance", tolerance,
                  "Distance (affine-invariant, dimensionless) counted as reached (default 0.1)")
       ->check(manip::tool::positive_number());
@@ -183,6 +196,7 @@ int main(int argc, char** argv) {
                               : format == "json" ? manip::tool::TableFormat::Json
                                                  : manip::tool::TableFormat::Markdown;
     std::vector<manip::tool::RunMeasures> rows;
+    if (top > 0 && sort.empty()) throw InvalidInput("--top: needs --sort");
 
     if (controllers.empty() && task_path.empty()) {
       for (const CLI::Option* option : task_group->get_options()) {
@@ -191,6 +205,7 @@ int main(int argc, char** argv) {
           throw InvalidInput(option->get_name() + ": a tracking-task option, only with --controllers");
       }
       if (!trajectories.empty()) throw InvalidInput("--trajectories: only with --controllers");
+      if (!shard.empty()) throw InvalidInput("--shard: only with --controllers");
       if (task.reference_run.size() > 1)
         throw InvalidInput("--reference-run: compare against one run of the reference");
       const int reference_run = task.reference_run.empty() ? 0 : task.reference_run.front();
@@ -220,6 +235,7 @@ int main(int argc, char** argv) {
         }
         ctx.progress("reading", i + 1, inputs.size());
       }
+      if (!sort.empty()) manip::tool::rank(rows, sort, top);
       out.write(manip::tool::format_table(rows, table_format, tolerance));
       out.commit();
       ctx.summary() = {{"tool", ctx.name()}, {"runs", rows.size()}, {"output", output}};
@@ -236,16 +252,22 @@ int main(int argc, char** argv) {
         throw InvalidInput("--controllers: '" + specs.back().label + "' is given twice");
     }
     // Each source (a controller on the flags' task, or on the task file, or the task file itself) gives
-    // the runs of one trajectory file.
-    std::vector<std::string> source_labels;
-    std::vector<std::function<manip::formats::Trajectory()>> sources;
+    // `per_source` runs; simulate(range) gives those of the source's cases in `range`.
+    struct Source {
+      std::string label, settings;  // settings: what a shard's batch digest covers
+      std::function<manip::formats::Trajectory(manip::formats::CaseRange)> simulate;
+    };
+    std::vector<Source> sources;
     std::vector<manip::tool::TrackProblem> problems;
     std::optional<manip::formats::TaskFile> file;
     std::vector<manip::control::Scenario> scenarios;
+    std::size_t per_source = 0;
     if (!task_path.empty()) {
       ctx.add_input(task_path);
       file = manip::formats::read_task_file(task_path);
       for (const auto& input : file->inputs) ctx.add_input(input.string());
+      const std::string text = manip::formats::read_text_file(task_path);
+      std::vector<std::string> source_labels;
       if (specs.empty()) {
         source_labels.push_back(task_path);
         scenarios.push_back(file->scenario);
@@ -255,11 +277,14 @@ int main(int argc, char** argv) {
         scenarios.push_back(
             manip::tool::with_controller(file->scenario, task_formulation(spec), spec.gain_M, spec.gain_x));
       }
-      for (const auto& scenario : scenarios) {
-        sources.emplace_back([&] {
-          const auto results = manip::tool::simulate_cases(scenario, task.threads, ctx);
-          return manip::tool::stack_trajectory(scenario, results, file->robot_name, ctx.command_line());
-        });
+      per_source = file->scenario.q0.size();
+      for (std::size_t k = 0; k < scenarios.size(); ++k) {
+        sources.push_back({source_labels[k], text, [&, k](manip::formats::CaseRange range) {
+                             const auto results =
+                                 manip::tool::simulate_cases(scenarios[k], task.threads, ctx, range);
+                             return manip::tool::stack_trajectory(scenarios[k], results, file->robot_name,
+                                                                  ctx.command_line());
+                           }});
       }
     } else {
       for (const auto& spec : specs) {
@@ -268,34 +293,54 @@ int main(int argc, char** argv) {
         if (spec.gain_M) o.gain_M = *spec.gain_M;
         if (spec.gain_x) o.gain_x = *spec.gain_x;
         problems.push_back(manip::tool::resolve(o, ctx));
-        source_labels.push_back(spec.label);
       }
-      for (const auto& problem : problems) {
-        sources.emplace_back([&] {
-          const auto results = manip::tool::simulate_all(problem, task.threads);
-          return manip::tool::to_trajectory(problem, results, ctx.command_line(),
-                                            trajectories.empty() ? "out.h5" : trajectories);
-        });
+      per_source = problems.front().cases.size();
+      for (std::size_t k = 0; k < problems.size(); ++k) {
+        sources.push_back({specs[k].label, manip::tool::settings_text(problems[k]),
+                           [&, k](manip::formats::CaseRange range) {
+                             manip::tool::keep_cases(problems[k], range);
+                             const auto results = manip::tool::simulate_all(problems[k], task.threads);
+                             return manip::tool::to_trajectory(
+                                 problems[k], results, ctx.command_line(),
+                                 trajectories.empty() ? "out.h5" : trajectories);
+                           }});
       }
+    }
+    // Rows are source x case, source outer; a shard keeps a contiguous block of them.
+    const std::size_t row_count = per_source * sources.size();
+    std::optional<manip::formats::ShardInfo> shard_info;
+    manip::formats::CaseRange kept{0, row_count};
+    if (!shard.empty()) {
+      std::string batch;
+      for (const Source& source : sources) batch += source.label + "\n" + source.settings + "\n";
+      shard_info = manip::formats::ShardInfo{manip::formats::parse_shard(shard, "--shard"), row_count,
+                                             manip::formats::batch_digest(batch)};
+      kept = manip::formats::shard_range(row_count, shard_info->shard);
     }
     auto out = ctx.output(output, manip::tool::OutputKind::Json);
     std::optional<manip::tool::OutputFile> runs_out;
     if (!trajectories.empty()) runs_out.emplace(ctx.output(trajectories, manip::tool::OutputKind::Binary));
 
     manip::formats::Trajectory all;
-    nlohmann::json row_runs = nlohmann::json::array();
+    all.shard = shard_info;
     for (std::size_t k = 0; k < sources.size(); ++k) {
-      manip::formats::Trajectory runs = sources[k]();
+      const std::size_t first = k * per_source;
+      if (kept.end <= first || kept.begin >= first + per_source) continue;
+      const manip::formats::CaseRange range{std::max(kept.begin, first) - first,
+                                            std::min(kept.end, first + per_source) - first};
+      manip::formats::Trajectory runs = sources[k].simulate(range);
       for (std::size_t i = 0; i < runs.runs.size(); ++i) {
-        const std::string label = case_label(source_labels[k], i, runs.runs.size());
+        const std::string label = case_label(sources[k].label, range.begin + i, per_source);
         rows.push_back(manip::tool::measure(runs.runs[i], nullptr, tolerance, label));
         rows.back().label = label;
-        row_runs.push_back(label);
       }
       if (all.runs.empty()) all.meta = runs.meta;
       for (auto& run : runs.runs) all.runs.push_back(std::move(run));
       ctx.progress("controllers", k + 1, sources.size());
     }
+    if (!sort.empty()) manip::tool::rank(rows, sort, top);
+    nlohmann::json row_runs = nlohmann::json::array();
+    for (const auto& row : rows) row_runs.push_back(row.label);
     out.write(manip::tool::format_table(rows, table_format, tolerance));
     if (runs_out) manip::formats::write_trajectory(runs_out->file(), all);
     out.commit();

@@ -14,8 +14,10 @@
 namespace manip::tool {
 
 std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& scenario, int threads,
-                                                     const ToolContext& ctx) {
-  const std::size_t count = scenario.q0.size();
+                                                     const ToolContext& ctx,
+                                                     std::optional<formats::CaseRange> cases) {
+  const std::size_t first = cases ? cases->begin : 0;
+  const std::size_t count = cases ? cases->size() : scenario.q0.size();
   std::vector<control::StackTrajectory> results(count);
   std::vector<std::exception_ptr> errors(count);
   Progress progress(ctx, "simulating", count, "runs");
@@ -26,14 +28,14 @@ std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& sc
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       for (std::size_t i = range.begin(); i != range.end(); ++i) {
                         try {
-                          results[i] = scenario.simulate(i);
+                          results[i] = scenario.simulate(first + i);
                         } catch (...) {
                           errors[i] = std::current_exception();
                         }
                         progress.advance();
                       }
                     });
-  rethrow_first(errors);
+  rethrow_first(errors, first);
   return results;
 }
 

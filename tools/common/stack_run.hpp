@@ -9,14 +9,17 @@
 
 #include "common/tool.hpp"
 #include "manip/control/scenario.hpp"
+#include "manip/formats/shard.hpp"
 #include "manip/formats/trajectory_file.hpp"
 
 namespace manip::tool {
 
-/// Simulates every case of the scenario on `threads` threads (0: all cores); results in case order,
-/// independent of the thread count. The first failing case is rethrown, prefixed "run <i>: ".
+/// Simulates the cases `cases` of the scenario (default: all) on `threads` threads (0: all cores);
+/// results in case order, independent of the thread count. The first failing case is rethrown, prefixed
+/// "run <i>: " with its index in the scenario.
 std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& scenario, int threads,
-                                                     const ToolContext& ctx);
+                                                     const ToolContext& ctx,
+                                                     std::optional<formats::CaseRange> cases = {});
 
 /// The scenario with every manipulability task's formulation set to `formulation` (and its gain to the
 /// scalar `gain_M` when given) and every position and relative-position task's gain to the scalar

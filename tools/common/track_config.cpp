@@ -17,6 +17,7 @@
 
 #include "manip/control/acceleration.hpp"
 #include "manip/control/position.hpp"
+#include "manip/control/posture_sampling.hpp"
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/robot_state.hpp"
 #include "manip/control/velocity.hpp"
@@ -198,6 +199,37 @@ bool gradient(ControllerKind kind) {
          kind == ControllerKind::LogVolume || kind == ControllerKind::Compatibility;
 }
 
+// --q0-sample uniform:N | grid:K | around:N:SPREAD.
+control::PostureSampling parse_sampling(const std::string& text, std::uint64_t seed) {
+  const auto parts = split(text, ':');
+  const std::string what = "--q0-sample '" + text + "'";
+  const auto count = [&](const std::string& t) {
+    const auto v = number(t);
+    if (!v || *v != std::floor(*v) || *v < 1 || *v > 1e7)
+      throw InvalidInput(what + ": expected a count from 1 to 10^7, got '" + t + "'");
+    return static_cast<int>(*v);
+  };
+  control::PostureSampling s;
+  s.seed = seed;
+  if (parts[0] == "uniform" && parts.size() == 2) {
+    s.kind = control::PostureSampling::Kind::Uniform;
+    s.count = count(parts[1]);
+  } else if (parts[0] == "grid" && parts.size() == 2) {
+    s.kind = control::PostureSampling::Kind::Grid;
+    s.count = count(parts[1]);
+  } else if (parts[0] == "around" && parts.size() == 3) {
+    s.kind = control::PostureSampling::Kind::Around;
+    s.count = count(parts[1]);
+    const auto spread = number(parts[2]);
+    if (!spread || *spread < 0)
+      throw InvalidInput(what + ": expected a spread >= 0 (rad or m), got '" + parts[2] + "'");
+    s.spread = *spread;
+  } else {
+    throw InvalidInput(what + ": expected uniform:N, grid:K or around:N:SPREAD");
+  }
+  return s;
+}
+
 // JSON value of a task file -> the option's inputs (see apply_config).
 std::vector<std::string> config_inputs(const nlohmann::json& value, const std::string& where) {
   const auto scalar = [&](const nlohmann::json& v) -> std::string {
@@ -255,6 +287,14 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
       ->type_name("LIST");
   app.add_option("--q0-file", o.q0_file, "CSV of initial configurations: a header row, one row per run")
       ->type_name("FILE");
+  app.add_option("--q0-sample", o.q0_sample,
+                 "Posture search: more initial configurations, after those of --q0 and --q0-file: "
+                 "uniform:N (N uniform within the joint limits), grid:K (K evenly spaced values per joint "
+                 "from limit to limit, K^n configurations, the last joint fastest) or around:N:SPREAD (N "
+                 "around the first --q0, each joint uniform within +-SPREAD rad or m, clamped into the "
+                 "limits); the same on every machine for a --q0-seed (default: none)")
+      ->type_name("SPEC");
+  app.add_option("--q0-seed", o.q0_seed, "Seed of --q0-sample (default: 0)")->type_name("N");
   app.add_option("--reference", o.reference,
                  "Reference profile (trajectory file): x (m) and/or M, with M_cov for precision gains; "
                  "sample k is the target of step k")
@@ -446,7 +486,8 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
                          ", got " + std::to_string(table.header.size()));
     q0s.insert(q0s.end(), table.rows.begin(), table.rows.end());
   }
-  if (q0s.empty()) throw InvalidInput("--q0 or --q0-file is required");
+  if (q0s.empty() && o.q0_sample.empty()) throw InvalidInput("--q0, --q0-file or --q0-sample is required");
+  if (o.q0_seed && o.q0_sample.empty()) throw InvalidInput("--q0-seed: needs --q0-sample");
 
   // Targets: paths, reference runs, or one fixed target.
   struct Source {
@@ -639,6 +680,21 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     if (limits.velocity.size() == 0 && bounded(robot.qdot_max())) limits.velocity = robot.qdot_max();
   }
   control::validate(limits, n);
+  if (!o.q0_sample.empty()) {
+    const control::PostureSampling sampling = parse_sampling(o.q0_sample, o.q0_seed.value_or(0));
+    if (sampling.kind == control::PostureSampling::Kind::Around && q0s.empty())
+      throw InvalidInput("--q0-sample around: needs --q0 (the configuration sampled around)");
+    if (sampling.kind != control::PostureSampling::Kind::Around && limits.lower.size() == 0)
+      throw InvalidInput("--q0-sample '" + o.q0_sample + "': " + o.robot +
+                         " has no position limits; give --q-min and --q-max");
+    try {
+      const auto sampled =
+          control::sample_postures(sampling, limits, q0s.empty() ? Eigen::VectorXd() : q0s.front());
+      q0s.insert(q0s.end(), sampled.begin(), sampled.end());
+    } catch (const InvalidInput& e) {
+      throw InvalidInput("--q0-sample '" + o.q0_sample + "': " + e.what());
+    }
+  }
   if (limits.lower.size() > 0)
     for (std::size_t k = 0; k < q0s.size(); ++k)
       for (int j = 0; j < n; ++j)
@@ -715,6 +771,12 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     for (const auto& q0 : q0s)
       for (const auto& s : sources) add_case(q0, s);
   }
+  if (!o.shard.empty()) {
+    const formats::Shard shard = formats::parse_shard(o.shard, "--shard");
+    const formats::CaseRange range = formats::shard_range(p.cases.size(), shard);
+    p.shard = formats::ShardInfo{shard, p.cases.size(), formats::batch_digest(settings_text(p))};
+    keep_cases(p, range);
+  }
   // The results are held in memory until written: refuse a batch that cannot fit (issue 18.8).
   double bytes = 0.0;
   for (const TrackCase& c : p.cases)
@@ -725,6 +787,18 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
                        std::to_string(p.cases.front().simulation.steps + 1) +
                        " samples), more than 4 GB: lower --steps or split the batch");
   return p;
+}
+
+std::string settings_text(const TrackProblem& p) {
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  for (const TrackCase& c : p.cases) all.push_back(c.settings);
+  return all.dump();
+}
+
+void keep_cases(TrackProblem& p, formats::CaseRange range) {
+  p.cases.erase(p.cases.begin() + static_cast<std::ptrdiff_t>(range.end), p.cases.end());
+  p.cases.erase(p.cases.begin(), p.cases.begin() + static_cast<std::ptrdiff_t>(range.begin));
+  p.first_case += range.begin;
 }
 
 namespace {
@@ -794,10 +868,10 @@ std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, cons
   throw InvalidInput("unknown controller");
 }
 
-void rethrow_first(const std::vector<std::exception_ptr>& errors) {
+void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first) {
   for (std::size_t i = 0; i < errors.size(); ++i) {
     if (!errors[i]) continue;
-    const std::string prefix = "run " + std::to_string(i) + ": ";
+    const std::string prefix = "run " + std::to_string(first + i) + ": ";
     try {
       std::rethrow_exception(errors[i]);
     } catch (const InvalidInput& e) {
@@ -838,7 +912,7 @@ std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const 
           if (progress) progress->advance();
         }
       });
-  rethrow_first(errors);
+  rethrow_first(errors, p.first_case);
   return results;
 }
 
@@ -853,6 +927,7 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
   out.meta.task_rows = p.spec.rows;
   out.meta.units = "SI";
   out.meta.command = command;
+  out.shard = p.shard;
   const bool named =
       std::all_of(p.joint_names.begin(), p.joint_names.end(), [](const auto& s) { return !s.empty(); });
   if (named) out.meta.joint_names = p.joint_names;
@@ -905,14 +980,15 @@ void add_divergence_options(CLI::App& app, TrackOptions& o) {
 std::vector<std::string> divergence_warnings(const TrackOptions& o,
                                              const std::vector<const Eigen::VectorXd*>& joint_speed,
                                              const std::vector<const Eigen::VectorXd*>& step_change,
-                                             const std::vector<const Eigen::VectorXd*>& times) {
+                                             const std::vector<const Eigen::VectorXd*>& times,
+                                             std::size_t first) {
   std::vector<std::string> lines;
   const auto check = [&](std::size_t run, const Eigen::VectorXd& v, double bound, const char* what,
                          const char* unit) {
     Eigen::Index at = 0;
     if (v.size() == 0 || !(v.maxCoeff(&at) > bound)) return;
-    const std::string line = "run " + std::to_string(run) + ": " + what + " " + number_text(v(at)) + " " +
-                             unit + " at t = " + number_text((*times[run])(at)) + " s (bound " +
+    const std::string line = "run " + std::to_string(first + run) + ": " + what + " " + number_text(v(at)) +
+                             " " + unit + " at t = " + number_text((*times[run])(at)) + " s (bound " +
                              number_text(bound) + " " + unit + ")";
     if (o.strict) throw ComputationError(line + "; --strict");
     lines.push_back(line);
