@@ -10,7 +10,7 @@
 # the references; reproductions on Baxter and on two Pandas side by side (bases 0.8 m apart): dx main
 # task, M^F_a in its nullspace (Eq:ManipTrackSecTask), all arm joints; and on Baxter the paper's split
 # (the left arm alone tracks M^F_a as main task, the right keeps dx and tracks M^F_a in its nullspace),
-# which does not converge here (results.json's notes).
+# with the scale-aware damping, without which it saturates the joint limits (results.json's notes).
 #
 #   scripts/paper/bimanual_transfer.sh [OUT_DIR]   (default out/paper/bimanual_transfer; STEPS sets the
 #                                                  teacher's control steps, default 300 = 3 s)

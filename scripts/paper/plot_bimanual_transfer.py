@@ -148,8 +148,8 @@ def main(out):
              "the teacher's grid. Reproductions (task-priority law): dx main task (5/s), M^F_a in its "
              "nullspace (1/s), all arm joints, on Baxter and on two Pandas (bases at y = +-0.4 m, torque "
              "limits 87/12 Nm); and the paper's split on Baxter: the left arm alone tracks M^F_a as main "
-             "task (Eq:ManipTrackFirstTask), the right arm keeps dx and tracks M^F_a in its nullspace "
-             "(data/paper/bimanual_transfer/*.task.json)." % (len(reference["t"]) - 1))
+             "task (Eq:ManipTrackFirstTask), the right arm keeps dx and tracks M^F_a in its nullspace, with the "
+             "scale-aware damping (\"damping\": \"relative\") (data/paper/bimanual_transfer/*.task.json)." % (len(reference["t"]) - 1))
     notes = ("The paper shows the transfer as figures only. Its claims: Baxter tracks the learned ellipsoid "
              "profile while keeping dx; the Pandas reproduce the task but match the ellipsoid only "
              "approximately (other bases, other capabilities). Ours: the mean distance to M_hat is %s on the "
@@ -157,11 +157,13 @@ def main(out):
              "Pandas less well where their joint limits act (steps in the table). Differences: "
              "the extraction is vertical (the direction of the main axis of our teacher's ellipsoid), not "
              "along the paper's second axis; the demonstrations differ by posture only, not in timing; the "
-             "reproductions use dx as main task for both arms, because the paper's split fails here: with "
-             "M^F_a on the left arm's joints alone the commanded velocities saturate the joint limits at "
-             "most steps (row 'steps at a joint limit') and the distance is the largest of the three. "
-             "Posture figures (3-D stick figures) are left out: no 3-D plotter exists in scripts/plotting "
-             "yet." % ("larger" if closer else "NOT larger"))
+             "two main reproductions use dx as main task for both arms. The paper's split needs the "
+             "scale-aware damping: the torque-weighted ellipsoid's entries are of order 1e4, where the "
+             "default absolute rule never acts, and with it the commanded velocities saturate the joint "
+             "limits at every step (measured 2026-12-17: dx off by 0.20 m, d 0.075 -> 0.47); with the "
+             "relative rule (its task file) no joint limit is reached and the split tracks as the dx-main "
+             "reproduction does (rows above). Posture figures (3-D stick figures) are left out here (the "
+             "hand and NAO experiments draw them with scripts/plotting/manip_plots.py)." % ("larger" if closer else "NOT larger"))
     tp.write_results(out, "bimanual_transfer", "Manipulability transfer between robots for a bimanual task",
                      ["Fig:ManipTransferExpGMM", "Fig:ManipTransferReproBaxter", "Fig:ManipTransferReproFranka",
                       "Eq:MultipleArmsVelocityMapping", "Eq:ManipTrackSecTask"],
