@@ -46,6 +46,21 @@ done
 "$bin/manip-compare" baxter="$out/baxter.h5" pandas="$out/pandas.h5" baxter_split="$out/baxter_split.h5" \
   --format json -o "$out/compare.json"
 
+echo "== initial and final postures (manip-info --q; each Panda alone, placed by the plot)"
+for k in first last; do
+  for robot in baxter baxter_split; do
+    q=$(/usr/bin/python3 "$root/scripts/paper/rest_plots.py" "$k-q" "$out/$robot.h5")
+    "$bin/manip-info" "$root/data/robots/baxter.urdf" "--q=$q" --summary json > "$out/posture-$robot-$k.json"
+  done
+  IFS=, read -ra q <<< "$(/usr/bin/python3 "$root/scripts/paper/rest_plots.py" "$k-q" "$out/pandas.h5")"
+  for arm in left right; do
+    [ "$arm" = left ] && first=0 || first=7
+    "$bin/manip-info" "$root/data/robots/panda.urdf" "--q=$(IFS=,; echo "${q[*]:$first:7}")" --summary json \
+      > "$out/posture-pandas-$arm-$k.json"
+  done
+done
+/usr/bin/python3 "$root/scripts/paper/plot_bimanual_postures.py" "$out"
+
 echo "== figures and results.json"
 /usr/bin/python3 "$root/scripts/paper/plot_bimanual_transfer.py" "$out"
 cat "$out/table.md"

@@ -4,7 +4,8 @@ scripts/paper/bimanual_transfer.sh:
   plot_bimanual_transfer.py OUT_DIR
 reads OUT_DIR/demos.h5 (teacher), model-tasks-dx-value.json, model-tasks-system-M.json (manip-fit),
 reference.h5 (manip-regress), baxter.h5, baxter_split.h5, pandas.h5 (manip-track --task) and fit.json;
-writes bimanual_transfer.png, bimanual_distance.png, results.json and table.md.
+writes bimanual_transfer.png, bimanual_distance.png, results.json and table.md (bimanual_postures.png is
+plot_bimanual_postures.py's).
 """
 import json
 import os
@@ -162,12 +163,12 @@ def main(out):
              "default absolute rule never acts, and with it the commanded velocities saturate the joint "
              "limits at every step (measured 2026-12-17: dx off by 0.20 m, d 0.075 -> 0.47); with the "
              "relative rule (its task file) no joint limit is reached and the split tracks as the dx-main "
-             "reproduction does (rows above). Posture figures (3-D stick figures) are left out here (the "
-             "hand and NAO experiments draw them with scripts/plotting/manip_plots.py)." % ("larger" if closer else "NOT larger"))
+             "reproduction does (rows above). The postures (bimanual_postures.png) are 3-D stick figures of "
+             "the kinematic trees, without the robots' shapes." % ("larger" if closer else "NOT larger"))
     tp.write_results(out, "bimanual_transfer", "Manipulability transfer between robots for a bimanual task",
                      ["Fig:ManipTransferExpGMM", "Fig:ManipTransferReproBaxter", "Fig:ManipTransferReproFranka",
                       "Eq:MultipleArmsVelocityMapping", "Eq:ManipTrackSecTask"],
-                     setup, tables, ["bimanual_transfer.png", "bimanual_distance.png"], notes)
+                     setup, tables, ["bimanual_transfer.png", "bimanual_distance.png", "bimanual_postures.png"], notes)
 
 
 if __name__ == "__main__":
