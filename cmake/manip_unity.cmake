@@ -11,7 +11,8 @@
 #   1. it has a using-directive (`using namespace`) or a macro (#define), which would reach the files after
 #      it, or
 #   2. its anonymous namespace (or a `static` at file scope) defines a name that another file of the target
-#      also defines (an internal helper `require_size` in two files would overload or redefine each other).
+#      also defines (an internal helper `require_size` in two files would overload or redefine each other),
+#      or that another file gives a type local to a function (`struct Case` in a test body: -Wshadow).
 # The scan reads definitions at column 0, as clang-format writes them (a free function, a constant or a
 # type, whose name comes before its `(`, `=`, `{`, `;` or `[`). Aliases (`using Name = ...`) are not
 # scanned: the same alias twice is allowed, two different ones are a compile error. A collision the scan
@@ -23,7 +24,8 @@ set(MANIP_UNITY_BATCH 8 CACHE STRING "Source files per unity batch")
 # Sets out_internal to the names defined in path's anonymous namespaces or as file-scope statics, out_all to
 # every name defined at column 0, and out_leak to its first using-directive or macro line (empty if none).
 function(manip_unity_scan path out_internal out_all out_leak)
-  file(STRINGS ${path} lines REGEX "^([A-Za-z_}]|#[ \t]*define|[ \t]+using[ \t]+namespace)")
+  file(STRINGS ${path} lines
+       REGEX "^([A-Za-z_}]|#[ \t]*define|[ \t]+using[ \t]+namespace|[ \t]+(struct|class)[ \t]+[A-Za-z_])")
   set(anonymous OFF)
   set(internal "")
   set(all "")
@@ -39,6 +41,11 @@ function(manip_unity_scan path out_internal out_all out_leak)
       continue()
     elseif(line MATCHES "^}[ \t]*//[ \t]*namespace[ \t]*$")
       set(anonymous OFF)
+      continue()
+    elseif(line MATCHES "^[ \t]+(struct|class)[ \t]+([A-Za-z_][A-Za-z0-9_]*)[ \t]*[{:]")
+      list(APPEND all ${CMAKE_MATCH_2})  # a local type, which -Wshadow sets against another file's global one
+      continue()
+    elseif(line MATCHES "^[ \t]")
       continue()
     elseif(line MATCHES "^(TEST|TYPED_TEST|INSTANTIATE|namespace|template|return|typedef|static_assert|extern|}|using)")
       continue()

@@ -211,24 +211,24 @@ TEST(Tasks, BadTargetsNameTheTask) {
 // ---------------------------------------------------------------------------------------------------------
 // Today's controllers as stacks: the same joint velocities.
 
-struct Case {
+struct ControllerCase {
   Robot robot;
   std::string tip;
   std::vector<int> rows;
   Eigen::VectorXd q;
 };
 
-Case planar4() {
+ControllerCase planar4() {
   return {planar_chain({4, 4, 4, 4}), "ee", task_rows::planar, Eigen::Vector4d(0.4, 0.6, -0.5, 0.8)};
 }
-Case panda6() {
+ControllerCase panda6() {
   Eigen::VectorXd q(7);
   q << 0.3, -0.4, 0.2, -1.9, 0.1, 1.6, 0.5;
   return {panda(), "panda_hand_tcp", task_rows::full, q};
 }
 
 TEST(Stack, ReproducesTheNullspaceControllerOfEqManipTrackSecTask) {
-  for (Case c : {planar4(), panda6()}) {
+  for (ControllerCase c : {planar4(), panda6()}) {
     ManipulabilitySpec spec;
     spec.tips = {c.tip};
     spec.rows = c.rows;
@@ -319,7 +319,7 @@ TEST(Stack, ReproducesTheMainTaskControllerWithAndWithoutAPostureInItsNullspace)
 }
 
 TEST(Stack, ReproducesTheGradientBaselines) {
-  Case c = planar4();
+  ControllerCase c = planar4();
   ManipulabilitySpec spec;
   spec.tips = {c.tip};
   spec.rows = c.rows;
