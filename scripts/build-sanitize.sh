@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Configures and builds the sanitizer tree: clang++ with AddressSanitizer + UndefinedBehaviorSanitizer and
-# libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link), at -O1 -g1 with assertions on (Eigen's
-# bounds and size checks included). One tree serves both the unit tests under the sanitizers
+# Configures and builds the sanitizer tree: clang++ with AddressSanitizer + UndefinedBehaviorSanitizer, at
+# -O1 -g1 with assertions on (Eigen's bounds and size checks included), and libFuzzer's coverage
+# instrumentation in the libraries the fuzz targets parse with (tests/fuzz/CMakeLists.txt). One tree serves both the unit tests under the sanitizers
 # (scripts/test.sh) and the fuzz targets (scripts/fuzz.sh), so CI compiles the libraries once for both;
 # clang needs about 30% fewer CPU seconds than g++ here (tests/control/test_stack.cpp: 51 vs 74 s).
 #   scripts/build-sanitize.sh [BUILD_DIR]     default build-sanitize/; MANIP_TARGET as in scripts/build.sh
@@ -13,5 +13,4 @@ if [ -f "$build/CMakeCache.txt" ] && ! grep -q '^CMAKE_CXX_COMPILER:.*clang++' "
   exit 2
 fi
 CC=clang CXX=clang++ "$root/scripts/build.sh" "$build" -DMANIP_SANITIZE=ON -DMANIP_BUILD_FUZZ=ON \
-  -DMANIP_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
-  -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link
+  -DMANIP_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DCMAKE_CXX_FLAGS=

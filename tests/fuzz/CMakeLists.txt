@@ -12,11 +12,18 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "MANIP_BUILD_FUZZ needs clang++ for libFuzzer (CXX=clang++)")
 endif()
 
+# libFuzzer's coverage instrumentation (trace-cmp on every comparison) only where the targets parse: the
+# formats and kinematics libraries. Everywhere else it would only slow the sanitizer tree's unit tests (the EM
+# tests of manip_learning ran 90 times slower than in Release with it).
+target_compile_options(manip_formats PRIVATE -fsanitize=fuzzer-no-link)
+target_compile_options(manip_kinematics PRIVATE -fsanitize=fuzzer-no-link)
+
 set(formats ${PROJECT_SOURCE_DIR}/formats/manip/formats)
 add_library(manip_fuzz_text_readers STATIC
   ${formats}/model_file.cpp ${formats}/csv_import.cpp ${formats}/csv_table.cpp ${formats}/validation.cpp ${formats}/atomic_file.cpp
   ${formats}/text_file.cpp)
 manip_warnings(manip_fuzz_text_readers)
+target_compile_options(manip_fuzz_text_readers PRIVATE -fsanitize=fuzzer-no-link)
 target_include_directories(manip_fuzz_text_readers PUBLIC ${PROJECT_SOURCE_DIR}/formats)
 target_link_libraries(manip_fuzz_text_readers PUBLIC manip_spd nlohmann_json::nlohmann_json)
 
