@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "learning_data.hpp"
@@ -305,25 +306,82 @@ TEST(Gmr, MidpointOfIllConditionedRotatedEllipsoids) {
 }
 
 // Fitted models of ellipsoids stretching to condition 1e6 .. 1e8 regress everywhere to SPD means, without
-// an exception. The damped iteration converges slowly on them and not always (converged says which; the
-// counts are printed): a Newton step would be needed for all of them.
-TEST(Gmr, RegressesFittedModelsOfConditionUpTo1e8) {
+// an exception. The damped fixed-point iteration alone converged on 99 / 81 / 100 of these queries within
+// 1000 iterations; with Newton steps and the continuation from the Karcher mean all but one do (below).
+Gmr ill_conditioned_gmr(double stretch, int max_iterations) {
   const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  std::mt19937 rng(1);
+  GmmFitOptions options;
+  options.components = 5;
+  GmrOptions gmr_options;
+  gmr_options.max_iterations = max_iterations;
+  return Gmr(fit_gmm(m, testing::ellipsoid_demos(4, 100, 2, rng, stretch), options).model, {0}, gmr_options);
+}
+
+TEST(Gmr, RegressesFittedModelsOfConditionUpTo1e8) {
   for (const double stretch : {1e6, 1e7, 1e8}) {
+    Gmr gmr = ill_conditioned_gmr(stretch, 1000);
+    for (int i = 0; i < 100; ++i) {
+      const GmrPrediction& p = gmr.regress(scalar(i / 99.0));
+      EXPECT_TRUE(spd::is_spd(Eigen::Map<const MatrixXd>(p.mean.data(), 2, 2))) << "t = " << i / 99.0;
+      if (stretch == 1e7 && i == 99) continue;  // Gmr.OneQueryOfCondition1e7DoesNotConverge
+      EXPECT_TRUE(p.converged) << "stretch " << stretch << ", t = " << i / 99.0 << " after " << p.iterations
+                               << " iterations";
+    }
+  }
+}
+
+// The converged mean satisfies the fixed-point equation sum_k h_k Delta_k = 0 of Eq:SPD_GMRmeanParam and
+// Eq:SPD_GMRmean: the residual, evaluated from the model with the spd module's Log and transport (not
+// the iteration's charts), is at most the tolerance or its rounding floor, 16 eps times the largest
+// condition of the estimate and the components' output means (the independent evaluation rounds alike,
+// hence the factor 10).
+TEST(Gmr, ConvergedMeanSatisfiesTheFixedPointEquation) {
+  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
+  for (const double stretch : {3.0, 1e4, 1e7}) {
     std::mt19937 rng(1);
     GmmFitOptions options;
     options.components = 5;
-    GmrOptions slow;
-    slow.max_iterations = 1000;
-    Gmr gmr(fit_gmm(m, testing::ellipsoid_demos(4, 100, 2, rng, stretch), options).model, {0}, slow);
-    int converged = 0;
-    for (int i = 0; i < 100; ++i) {
-      const GmrPrediction& p = gmr.regress(scalar(i / 99.0));
-      converged += p.converged ? 1 : 0;
-      EXPECT_TRUE(spd::is_spd(Eigen::Map<const MatrixXd>(p.mean.data(), 2, 2))) << "t = " << i / 99.0;
+    const Gmm model = fit_gmm(m, testing::ellipsoid_demos(4, 100, 2, rng, stretch), options).model;
+    GmrOptions gmr_options;
+    gmr_options.max_iterations = 1000;  // the continuation needs up to 163 on the condition-1e7 model
+    Gmr gmr(model, {0}, gmr_options);
+    auto cond = [](const MatrixXd& x) {
+      const VectorXd l = Eigen::SelfAdjointEigenSolver<MatrixXd>(x).eigenvalues();
+      return l.maxCoeff() / l.minCoeff();
+    };
+    for (int i = 0; i < 99; ++i) {  // t = 1 of stretch 1e7: Gmr.OneQueryOfCondition1e7DoesNotConverge
+      const double t = i / 99.0;
+      const GmrPrediction& p = gmr.regress(scalar(t));
+      ASSERT_TRUE(p.converged) << "stretch " << stretch << ", t = " << t;
+      const MatrixXd mean = matrix_of(p.mean);
+      MatrixXd r = MatrixXd::Zero(2, 2);
+      double floor = cond(mean);
+      for (int k = 0; k < model.components(); ++k) {
+        if (p.responsibilities(k) < 1e-14) continue;
+        const MatrixXd& s = model.covariances[k];
+        const MatrixXd xi = matrix_of(model.means[k].tail(4));
+        const MatrixXd b = mandel::mat(s.bottomLeftCorner(3, 1) / s(0, 0) * (t - model.means[k](0)));
+        r += p.responsibilities(k) * (spd::log(mean, xi) + spd::transport(xi, mean, b));
+        floor = std::max(floor, cond(xi));
+      }
+      floor *= 16.0 * std::numeric_limits<double>::epsilon();
+      EXPECT_LE(spd::norm(mean, r), 10.0 * std::max(1e-12, floor)) << "stretch " << stretch << ", t = " << t;
     }
-    std::printf("stretch %g: %d of 100 queries converged within 1000 iterations\n", stretch, converged);
   }
+}
+
+// The one query of those models that does not converge: t = 1 on the condition-1e7 model. From the most
+// responsible component's mean the merit |r| descends to a local minimum (|r| about 1e-3, the Jacobian
+// nearly singular); the continuation from the Karcher mean slows near a fold of its path (the increment
+// of s halves down to 1/128 and Newton converges only linearly there) and runs into the cap. The flag
+// says so, and the mean it reports is the estimate of the first descent, SPD.
+TEST(Gmr, OneQueryOfCondition1e7DoesNotConverge) {
+  Gmr gmr = ill_conditioned_gmr(1e7, 1000);
+  const GmrPrediction& p = gmr.regress(scalar(1.0));
+  EXPECT_FALSE(p.converged);
+  EXPECT_EQ(p.iterations, 1000);
+  EXPECT_TRUE(spd::is_spd(matrix_of(p.mean)));
 }
 
 TEST(Gmr, BadQueriesAndFactorsAreInvalid) {

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "manip/error.hpp"
+#include "manip/learning/gmr_jacobian.hpp"
 #include "manip/spd/geometry.hpp"
 #include "manip/spd/mandel.hpp"
 
@@ -36,6 +37,24 @@ constexpr double kMaxRatio = 0.9;
 // the estimate and of the active components' means (the Log's relative accuracy, Chart::log_and_transport).
 constexpr int kMaxHalvings = 30;
 constexpr double kRounding = 16.0 * std::numeric_limits<double>::epsilon();
+// Gmr::newton_step and its line search: the Jacobian's reciprocal condition below which it counts as
+// singular, the fraction of the residual norm's predicted decrease that a step must achieve (Armijo's
+// rule: along the Newton direction the norm falls at rate norm per unit step), and its halvings before the
+// iteration falls back to the fixed-point step.
+constexpr double kSingular = 1e3 * std::numeric_limits<double>::epsilon();
+constexpr double kNewtonSufficientDecrease = 1e-4;
+constexpr int kNewtonHalvings = 8;
+// Gmr::solve: the fixed-point step's residual ratio above which (or a shortened step) the query goes on
+// with Newton steps. Well-conditioned queries contract by 1e-2 or more per step and never compute the
+// Jacobian (which tripled their time).
+constexpr double kSlow = 0.5;
+// Gmr::follow_homotopy: the first increment of the homotopy parameter, the smallest before it gives up,
+// and the iterations allowed to each increment.
+constexpr double kHomotopyStep = 0.25;
+constexpr double kMinHomotopyStep = 1.0 / 1024.0;
+constexpr int kHomotopyIterations = 10;
+// Gmr::regress: the iterations from the most responsible component's mean before the continuation.
+constexpr int kDirectIterations = 20;
 
 // The condition number of an SPD matrix (2-norm), from its eigenvalues; allocates nothing.
 double condition(MatrixRef x) {
@@ -197,6 +216,9 @@ Gmr::Gmr(const Gmm& model, std::vector<int> input_factors, const GmrOptions& opt
   step_ = VectorXd::Zero(d_out);
   direction_ = VectorXd::Zero(d_out);
   previous_step_ = VectorXd::Zero(d_out);
+  last_residual_ = VectorXd::Zero(d_out);
+  root_ = VectorXd::Zero(output_manifold_.point_size());
+  stalled_ = VectorXd::Zero(output_manifold_.point_size());
   next_ = VectorXd::Zero(output_manifold_.point_size());
   b_ = MatrixXd::Zero(d_out, k_count);
   delta_ = MatrixXd::Zero(d_out, k_count);
@@ -224,7 +246,7 @@ void Gmr::update_delta(VectorRef mean) {
       for (int a = 0; a < active_count_; ++a) {
         const int k = active_[a];
         delta_.col(k).segment(t, n) =
-            components_[k].mean_out.segment(p, n) - mean.segment(p, n) + b_.col(k).segment(t, n);
+            components_[k].mean_out.segment(p, n) - mean.segment(p, n) + homotopy_ * b_.col(k).segment(t, n);
       }
       continue;
     }
@@ -304,6 +326,130 @@ double Gmr::extrapolate_step() {
   return multiplier;
 }
 
+bool Gmr::solve(VectorXd& mean, int limit) {
+  for (;;) {
+    const double norm = residual_norm(mean, false).first;
+    if (norm <= options_.tolerance || norm <= residual_norm(mean, true).second) return true;
+    if (prediction_.iterations >= limit) return false;
+    double multiplier = 1.0;
+    bool decreased = false;
+    if (newton_ && newton_step()) {
+      last_residual_ = step_;
+      decreased = line_search(mean, norm, kNewtonSufficientDecrease, kNewtonHalvings, multiplier);
+      if (decreased) {
+        previous_step_ = last_residual_;
+      } else {  // back to the estimate for the fixed-point step
+        reset_charts(mean);
+        residual(mean);
+      }
+    }
+    if (!decreased) {
+      multiplier = extrapolate_step();
+      const double update = multiplier;
+      decreased = line_search(mean, norm, 0.0, kMaxHalvings, multiplier);
+      if (decreased) {
+        newton_ = newton_ || multiplier < update || residual_norm(next_, false).first > kSlow * norm;
+        taken_ = multiplier;
+      }
+    }
+    if (!decreased) return false;  // stalled above the tolerance
+    mean.swap(next_);
+    ++prediction_.iterations;
+  }
+}
+
+bool Gmr::follow_homotopy(VectorXd& mean) {
+  double s = 0.0, increment = kHomotopyStep;
+  newton_ = true;
+  set_homotopy(0.0);
+  reset_charts(mean);
+  residual(mean);
+  if (!solve(mean, options_.max_iterations)) return false;
+  while (s < 1.0 && increment >= kMinHomotopyStep && prediction_.iterations < options_.max_iterations) {
+    const double next = std::min(1.0, s + increment);
+    root_ = mean;
+    set_homotopy(next);
+    reset_charts(mean);
+    residual(mean);
+    if (solve(mean, std::min(options_.max_iterations, prediction_.iterations + kHomotopyIterations))) {
+      s = next;
+      increment *= 2.0;
+    } else {
+      mean = root_;
+      increment *= 0.5;
+    }
+  }
+  return s == 1.0;
+}
+
+void Gmr::set_homotopy(double s) {
+  homotopy_ = s;
+  for (std::size_t i = 0, j = 0; i < output_manifold_.factors().size(); ++i) {
+    const Factor& f = output_manifold_.factors()[i];
+    if (f.kind != Factor::Kind::Spd) continue;
+    const int t = output_manifold_.tangent_offset(static_cast<int>(i));
+    for (int a = 0; a < active_count_; ++a)
+      tangents_[j].col(a) = s * b_.col(active_[a]).segment(t, f.tangent_size());
+    ++j;
+  }
+}
+
+bool Gmr::newton_step() {
+  const ProductManifold& m = output_manifold_;
+  const VectorXd& h = prediction_.responsibilities;
+  const int k_count = static_cast<int>(components_.size());
+  double weight = 0.0;
+  for (int a = 0; a < active_count_; ++a) weight += h(active_[a]);
+  for (int i = 0, j = 0; i < static_cast<int>(m.factors().size()); ++i) {
+    const Factor& f = m.factors()[i];
+    const int t = m.tangent_offset(i), n = f.tangent_size();
+    if (f.kind == Factor::Kind::Euclidean) {  // r = sum_k h_k (mu_k + b_k) - weight x: linear in x
+      direction_.segment(t, n) = step_.segment(t, n) / weight;
+      continue;
+    }
+    // In coordinates whitened at the estimate (gmr_jacobian.hpp): J w = -A^-1 r A^-T, direction A w A^T.
+    const auto a = estimate_charts_[j].factor().triangularView<Eigen::Lower>();
+    jacobian_.setZero(n, n);
+    for (int c = 0; c < active_count_; ++c) {
+      whitened_ = a.solve(mandel::mat(tangents_[j].col(c)));
+      whitened_ = a.solve(whitened_.transpose()).eval();
+      add_update_jacobian(roots_[j * k_count + c], whitened_, h(active_[c]), jacobian_);
+    }
+    lu_.compute(jacobian_);
+    if (!(lu_.rcond() > kSingular)) return false;
+    whitened_ = a.solve(mandel::mat(step_.segment(t, n)));
+    whitened_ = a.solve(whitened_.transpose()).eval();
+    solution_ = lu_.solve(-mandel::vec(whitened_));
+    whitened_ = mandel::mat(solution_);
+    whitened_ = (a * whitened_).eval();
+    whitened_ = (whitened_ * a.transpose()).eval();
+    direction_.segment(t, n) = mandel::vec(whitened_);
+    ++j;
+  }
+  return direction_.allFinite();
+}
+
+bool Gmr::line_search(VectorRef mean, double norm, double sufficient, int halvings, double& multiplier) {
+  for (int halving = 0; halving <= halvings; ++halving) {
+    const double fraction = std::ldexp(1.0, -halving);
+    if (halving > 0) {
+      direction_ *= 0.5;
+      reset_charts(mean);
+    }
+    try {  // an end whose Exp, or a component's Log at it, is not numerically SPD: no decrease
+      exp_step(mean);
+      residual(next_);
+    } catch (const Error&) {
+      continue;
+    }
+    if (residual_norm(next_, false).first < (1.0 - sufficient * fraction) * norm) {
+      multiplier *= fraction;
+      return true;
+    }
+  }
+  return false;
+}
+
 void Gmr::output_transport_matrix(int a) {
   transport_.setIdentity();
   const ProductManifold& m = output_manifold_;
@@ -352,58 +498,33 @@ const GmrPrediction& Gmr::regress(VectorRef input) {
   for (int i = 0, j = 0; i < static_cast<int>(output_manifold_.factors().size()); ++i) {
     const Factor& f = output_manifold_.factors()[i];
     if (f.kind != Factor::Kind::Spd) continue;
-    const int p = output_manifold_.point_offset(i), t = output_manifold_.tangent_offset(i);
-    for (int a = 0; a < active_count_; ++a) {
-      const int k = active_[a];
-      points_[j].col(a) = components_[k].mean_out.segment(p, f.point_size());
-      tangents_[j].col(a) = b_.col(k).segment(t, f.tangent_size());
-    }
+    const int p = output_manifold_.point_offset(i);
+    for (int a = 0; a < active_count_; ++a)
+      points_[j].col(a) = components_[active_[a]].mean_out.segment(p, f.point_size());
     ++j;
   }
   VectorXd& mean = prediction_.mean;
   Eigen::Index start = 0;
   h.maxCoeff(&start);
   mean = components_[start].mean_out;
-  // Eq:SPD_GMRmeanParam and Eq:SPD_GMRmean, iterated in the tangent space of the estimate, as a damped
-  // fixed-point iteration: a step (extrapolate_step) is taken when the residual sum_k h_k Delta_k at its
-  // end is smaller in the affine-invariant norm, else halved, up to kMaxHalvings times (an Exp that fails
-  // counts as no decrease). Converged: the residual is at most the tolerance, or at the rounding floor.
+  // Eq:SPD_GMRmeanParam and Eq:SPD_GMRmean from the most responsible component's mean (solve: fixed-point
+  // steps, Newton steps once those contract slowly); where
+  // that stalls, by continuation from the weighted Karcher mean (follow_homotopy).
   prediction_.iterations = 0;
-  prediction_.converged = false;
   taken_ = 1.0;
+  newton_ = false;
+  set_homotopy(1.0);
   reset_charts(mean);
   residual(mean);
-  for (;;) {
-    const double norm = residual_norm(mean, false).first;
-    if (norm <= options_.tolerance || norm <= residual_norm(mean, true).second) {
-      prediction_.converged = true;
-      break;
-    }
-    if (prediction_.iterations >= options_.max_iterations) break;
-    double multiplier = extrapolate_step();
-    bool decreased = false;
-    for (int halving = 0; halving <= kMaxHalvings && !decreased; ++halving) {
-      if (halving > 0) {
-        direction_ *= 0.5;
-        multiplier *= 0.5;
-        reset_charts(mean);
-      }
-      try {
-        exp_step(mean);
-      } catch (const ComputationError&) {
-        continue;
-      }
-      residual(next_);
-      decreased = residual_norm(next_, false).first < norm;
-    }
-    if (!decreased) {  // stalled above the tolerance: report the last estimate, not converged
-      reset_charts(mean);
-      residual(mean);
-      break;
-    }
-    taken_ = multiplier;
-    mean.swap(next_);
-    ++prediction_.iterations;
+  prediction_.converged = solve(mean, std::min(options_.max_iterations, kDirectIterations));
+  if (!prediction_.converged && prediction_.iterations < options_.max_iterations) {
+    stalled_ = mean;
+    mean = components_[start].mean_out;
+    prediction_.converged = follow_homotopy(mean);
+    if (!prediction_.converged) mean = stalled_;
+    set_homotopy(1.0);
+    reset_charts(mean);
+    residual(mean);
   }
   // Eq:SPD_GMRcov with the conditional covariances transported to the estimate (Eq:SPD_GMRpt).
   MatrixXd& cov = prediction_.covariance;

@@ -19,6 +19,7 @@
 //   sum_k h_k (T_O,k C_k T_O,k^T + Delta_k Delta_k^T) - d d^T,  d = sum_k h_k Delta_k (zero at convergence).
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <utility>
 #include <vector>
 
@@ -106,6 +107,27 @@ class Gmr {
   // next_ = Exp_mean(direction_) (Eq:SPD_GMRmean) with the charts at mean, which move to next_; throws
   // ComputationError when an Exp is not numerically SPD.
   void exp_step(VectorRef mean);
+  // Iterates from mean (charts and residual at mean) until the residual is at most the tolerance or at the
+  // rounding floor (true), the iterations reach limit or no step decreases it: the damped fixed-point
+  // step until one contracts slowly (ratio above kSlow, or shortened), then (newton_) Newton steps with
+  // their line search, falling back to the fixed-point step where that finds no decrease.
+  bool solve(Eigen::VectorXd& mean, int limit);
+  // Continuation in the homotopy parameter s of set_homotopy, from s = 0 (the weighted Karcher mean of the
+  // components' output means, solved from mean) to s = 1, each root the start at the next s, the increment
+  // doubled after a success and halved after a failure (down to kMinHomotopyStep). True when s = 1 is
+  // solved; mean is then that root. It reaches roots the merit's descent from a component's mean misses:
+  // on condition-1e7 models |r| has local minima near them, where J is nearly singular.
+  bool follow_homotopy(Eigen::VectorXd& mean);
+  // The residual's input terms b_k scaled by s: r_s(M) = sum_k h_k (Log_M(Xi_OO,k) + s Gamma(b_k)).
+  void set_homotopy(double s);
+  // direction_ = the Newton step -J^-1 r for the residual r = step_ at the estimate, with the Jacobian J of
+  // r in the chart of Chart::advance (gmr_jacobian.hpp; block-diagonal by output factor, -sum_k h_k I for a
+  // Euclidean one), from the charts and roots of the last residual(). False where J is singular.
+  bool newton_step();
+  // Takes the step along direction_, halved up to `halvings` times, until the residual's norm at its end
+  // is below (1 - sufficient * fraction) times norm, fraction the part of direction_ taken (then
+  // multiplied into multiplier); next_, the charts and delta_ are then at that end. False if none was.
+  bool line_search(VectorRef mean, double norm, double sufficient, int halvings, double& multiplier);
   // The charts of the SPD output factors at the factors of mean.
   void reset_charts(VectorRef mean);
   // step_ = sum_k h_k Delta_k at mean (delta_ too), with the charts at mean.
@@ -122,7 +144,8 @@ class Gmr {
   std::vector<Component> components_;
   GmrPrediction prediction_;
   // Workspace.
-  Eigen::VectorXd log_h_, v_, work_, step_, direction_, previous_step_, next_;
+  Eigen::VectorXd log_h_, v_, work_, step_, direction_, previous_step_, last_residual_, next_, root_,
+      stalled_;
   Eigen::MatrixXd b_, delta_, transport_, product_;
   std::vector<int> active_;  // the components with h_k >= kNegligibleResponsibility, active_count_ of them
   int active_count_ = 0;
@@ -132,10 +155,16 @@ class Gmr {
   // the estimate (Chart::log_and_transport), from which the transport factor E is computed for the
   // covariance (only the last iteration's are needed).
   std::vector<SymMatrix> roots_;
-  SymMatrix factor_;                         // E of one component and factor
+  SymMatrix factor_;       // E of one component and factor
+  SymMatrix whitened_;     // a tangent vector whitened at the estimate
+  MandelMatrix jacobian_;  // the residual's Jacobian for one SPD output factor
+  MandelVector solution_;  // the whitened Newton step of one SPD output factor
+  Eigen::PartialPivLU<MandelMatrix> lu_;
   std::vector<spd::Chart> estimate_charts_;  // Chart at the current estimate per SPD output factor
   int spd_outputs_ = 0;
-  double taken_ = 1.0;  // multiplier of the update in the last step taken
+  double taken_ = 1.0;     // multiplier of the update in the last step taken
+  double homotopy_ = 1.0;  // s of set_homotopy
+  bool newton_ = false;    // solve takes Newton steps
 };
 
 }  // namespace manip::learning
