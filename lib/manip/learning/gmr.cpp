@@ -335,7 +335,7 @@ bool Gmr::solve(VectorXd& mean, int limit) {
     bool decreased = false;
     if (newton_ && newton_step()) {
       last_residual_ = step_;
-      decreased = line_search(mean, norm, kNewtonSufficientDecrease, kNewtonHalvings, multiplier);
+      decreased = line_search(mean, norm, kNewtonSufficientDecrease, kNewtonHalvings, multiplier) < norm;
       if (decreased) {
         previous_step_ = last_residual_;
       } else {  // back to the estimate for the fixed-point step
@@ -346,9 +346,10 @@ bool Gmr::solve(VectorXd& mean, int limit) {
     if (!decreased) {
       multiplier = extrapolate_step();
       const double update = multiplier;
-      decreased = line_search(mean, norm, 0.0, kMaxHalvings, multiplier);
+      const double end = line_search(mean, norm, 0.0, kMaxHalvings, multiplier);
+      decreased = end < norm;
       if (decreased) {
-        newton_ = newton_ || multiplier < update || residual_norm(next_, false).first > kSlow * norm;
+        newton_ = newton_ || multiplier < update || end > kSlow * norm;
         taken_ = multiplier;
       }
     }
@@ -429,7 +430,7 @@ bool Gmr::newton_step() {
   return direction_.allFinite();
 }
 
-bool Gmr::line_search(VectorRef mean, double norm, double sufficient, int halvings, double& multiplier) {
+double Gmr::line_search(VectorRef mean, double norm, double sufficient, int halvings, double& multiplier) {
   for (int halving = 0; halving <= halvings; ++halving) {
     const double fraction = std::ldexp(1.0, -halving);
     if (halving > 0) {
@@ -442,12 +443,13 @@ bool Gmr::line_search(VectorRef mean, double norm, double sufficient, int halvin
     } catch (const Error&) {
       continue;
     }
-    if (residual_norm(next_, false).first < (1.0 - sufficient * fraction) * norm) {
+    const double end = residual_norm(next_, false).first;
+    if (end < (1.0 - sufficient * fraction) * norm) {
       multiplier *= fraction;
-      return true;
+      return end;
     }
   }
-  return false;
+  return std::numeric_limits<double>::infinity();
 }
 
 void Gmr::output_transport_matrix(int a) {

@@ -126,8 +126,9 @@ class Gmr {
   bool newton_step();
   // Takes the step along direction_, halved up to `halvings` times, until the residual's norm at its end
   // is below (1 - sufficient * fraction) times norm, fraction the part of direction_ taken (then
-  // multiplied into multiplier); next_, the charts and delta_ are then at that end. False if none was.
-  bool line_search(VectorRef mean, double norm, double sufficient, int halvings, double& multiplier);
+  // multiplied into multiplier); next_, the charts and delta_ are then at that end, and its residual norm is
+  // returned. Infinity if none was.
+  double line_search(VectorRef mean, double norm, double sufficient, int halvings, double& multiplier);
   // The charts of the SPD output factors at the factors of mean.
   void reset_charts(VectorRef mean);
   // step_ = sum_k h_k Delta_k at mean (delta_ too), with the charts at mean.
