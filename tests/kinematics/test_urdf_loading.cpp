@@ -82,6 +82,34 @@ TEST(UrdfLoading, UrdfdomErrorsAreOneModelErrorLineAndNothingOnStderr) {
   EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
 }
 
+// urdfdom 3.0 formats some messages with the document's text as the printf format: before, "%n" in a
+// document aborted the process and "%s" read the stack (found by fuzz_urdf_loader, 2026-12-24); and an
+// element urdfdom reports and drops (an inertial whose origin does not parse) was accepted, leaving the
+// link without its mass.
+TEST(UrdfLoading, PrintfDirectivesInTheDocumentAreTextAndDroppedElementsAreRefused) {
+  const auto with_inertial_origin = [](const std::string& xyz) {
+    return robot("<link name=\"a\"><inertial><origin xyz=\"" + xyz +
+                 "\"/><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" "
+                 "izz=\"1\"/></inertial></link>");
+  };
+  std::string strings;
+  for (int i = 0; i < 20; ++i) strings += "%s";
+  for (const std::string& directives : {std::string("%n%n%n%n"), strings, std::string("x")}) {
+    SCOPED_TRACE(directives);
+    const std::string msg = model_error(
+        [&] { Robot::from_urdf_string(with_inertial_origin(directives + " 0 0"), false, "bad.urdf"); });
+    EXPECT_EQ(msg.rfind("bad.urdf: URDF parse error: ", 0), 0u) << msg;
+  }
+  // A valid document with a '%' in a name keeps the name.
+  const Robot r =
+      Robot::from_urdf_string(robot(link("a%s") + link("b%n") + joint("j%d", "a%s", "b%n")), false, "p.urdf");
+  EXPECT_EQ(r.body(1).name, "b%n");
+  const std::string shown = model_error(
+      [&] { Robot::from_urdf_string(robot(link("a") + link("b") + joint("j%n", "a", "b", "revolute"))); });
+  EXPECT_NE(shown.find("Joint [j?n]"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("('%' shown as '?')"), std::string::npos) << shown;
+}
+
 TEST(UrdfLoading, ValidModelPrintsNothing) {
   testing::internal::CaptureStderr();
   const Robot r = Robot::from_urdf_string(robot(link("a") + link("b") + joint("j", "a", "b")));

@@ -355,11 +355,13 @@ std::vector<Body> urdf_bodies(const urdf::ModelInterface& model, const std::stri
 
 /// Routes urdfdom's console_bridge messages into a string while parsing (nothing reaches stderr) and
 /// keeps the first error, which names the cause; console_bridge's handler is global, hence the lock.
+/// `silent`: no message is formatted at all (see from_urdf_string).
 class UrdfLogCapture : public console_bridge::OutputHandler {
  public:
-  UrdfLogCapture() : lock_(mutex()) {
+  explicit UrdfLogCapture(bool silent) : lock_(mutex()) {
     previous_level_ = console_bridge::getLogLevel();
-    console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+    console_bridge::setLogLevel(silent ? console_bridge::CONSOLE_BRIDGE_LOG_NONE
+                                       : console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
     console_bridge::useOutputHandler(this);
   }
   ~UrdfLogCapture() override {
@@ -408,17 +410,33 @@ Robot Robot::from_urdf_file(const std::string& path, bool floating_base) {
 }
 
 Robot Robot::from_urdf_string(const std::string& xml, bool floating_base, const std::string& source) {
-  urdf::ModelInterfaceSharedPtr model;
+  // urdfdom 3.0 passes some messages that quote the document (a number it cannot parse) to printf as the
+  // format: a '%' there is a format directive ("%n" aborts, "%s" reads the stack; found by
+  // fuzz_urdf_loader). A document with a '%' is checked as a copy with '?' for '%', and parsed itself with
+  // urdfdom's messages off.
+  const bool percent = xml.find('%') != std::string::npos;
   std::string error;
-  {
-    const UrdfLogCapture capture;
-    model = urdf::parseURDF(xml);
+  if (percent) {
+    std::string copy = xml;
+    std::replace(copy.begin(), copy.end(), '%', '?');
+    const UrdfLogCapture capture(false);
+    const urdf::ModelInterfaceSharedPtr checked = urdf::parseURDF(copy);
+    const UrdfTreeReleaser release{checked};
     error = capture.first_error();
   }
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    const UrdfLogCapture capture(percent);
+    model = urdf::parseURDF(xml);
+    if (!percent) error = capture.first_error();
+  }
   const UrdfTreeReleaser release{model};
-  if (!model || !model->getRoot())
+  // urdfdom also reports some errors and returns a model without the element (an inertial whose origin
+  // does not parse: the link would have no mass): refused too.
+  if (!model || !model->getRoot() || !error.empty())
     throw ModelError(source + ": URDF parse error" +
-                     (error.empty() ? " (not a valid URDF robot)" : ": " + error));
+                     (error.empty() ? " (not a valid URDF robot)"
+                                    : ": " + error + (percent ? " ('%' shown as '?')" : "")));
   return Robot(urdf_bodies(*model, source), floating_base, source);
 }
 
