@@ -3,6 +3,7 @@
 // from the wall-clock diagnostics/step_time and the command attributes).
 //   manip-merge shard-1.h5 shard-2.h5 shard-3.h5 -o all.h5
 
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -46,11 +47,22 @@ int main(int argc, char** argv) {
   app.add_option("shards", inputs, "Shard files, in any order; every shard 1..N exactly once")
       ->type_name("FILE")
       ->required();
+  int version = 0;
+  bool compress = false;
+  app.add_option(
+         "--file-version", version,
+         "Trajectory file version: 1 (a group per run) or 2 (runs stacked in /batch; formats/README.md). "
+         "Default: 2 if a shard is version 2 (or with --compress), else 1")
+      ->check(CLI::IsMember({1, 2}));
+  app.add_flag("--compress", compress,
+               "Compress the stacked datasets (HDF5 shuffle + deflate, level 1; implies --file-version 2)");
   app.add_option("-o,--output", output, "Merged trajectory file (HDF5); must not be one of the inputs")
       ->type_name("FILE")
       ->required();
 
   return manip::tool::run(argc, argv, app, [&](manip::tool::ToolContext& ctx) {
+    if (compress && version == manip::formats::kTrajectoryVersion)
+      throw InvalidInput("--compress needs --file-version 2 (version 1 files are not compressed)");
     for (const auto& input : inputs) ctx.add_input(input);
     auto out = ctx.output(output, manip::tool::OutputKind::Binary);
     std::vector<Trajectory> shards;
@@ -90,7 +102,10 @@ int main(int argc, char** argv) {
     merged.meta.command = ctx.command_line();
     for (const auto& [k, i] : by_index)
       for (auto& run : shards[i].runs) merged.runs.push_back(std::move(run));
-    manip::formats::write_trajectory(out.file(), merged);
+    int written = version ? version : compress ? manip::formats::kTrajectoryBatchVersion : 1;
+    if (version == 0)
+      for (const auto& s : shards) written = std::max(written, s.version);
+    manip::formats::write_trajectory(out.file(), merged, {written, compress});
     out.commit();
     ctx.summary() = {
         {"tool", ctx.name()}, {"output", output}, {"shards", count}, {"runs", merged.runs.size()}};

@@ -24,6 +24,22 @@ void warn(const std::vector<std::string>& lines, manip::tool::ToolContext& ctx) 
   ctx.summary()["warnings"] = lines;
 }
 
+// --file-version and --compress: the trajectory file's version (default 1, a group per run, which the
+// plotting scripts read; 2 stacks the runs) and its compression (version 2 only).
+struct FileOptions {
+  int version = 0;
+  bool compress = false;
+};
+
+manip::formats::WriteOptions write_options(const FileOptions& o) {
+  if (o.compress && o.version == manip::formats::kTrajectoryVersion)
+    throw manip::InvalidInput("--compress needs --file-version 2 (version 1 files are not compressed)");
+  const int version = o.version    ? o.version
+                      : o.compress ? manip::formats::kTrajectoryBatchVersion
+                                   : manip::formats::kTrajectoryVersion;
+  return {version, o.compress};
+}
+
 // With --shard, the summary's "shard": where the file's runs sit in the batch.
 void shard_summary(const std::optional<manip::formats::ShardInfo>& info, manip::tool::ToolContext& ctx) {
   if (!info) return;
@@ -33,7 +49,8 @@ void shard_summary(const std::optional<manip::formats::ShardInfo>& info, manip::
 }
 
 void track_task_file(const std::string& path, const std::string& output,
-                     const manip::tool::TrackOptions& options, manip::tool::ToolContext& ctx) {
+                     const manip::tool::TrackOptions& options, const FileOptions& file,
+                     manip::tool::ToolContext& ctx) {
   ctx.add_input(path);
   const manip::formats::TaskFile task = manip::formats::read_task_file(path);
   for (const auto& input : task.inputs) ctx.add_input(input.string());
@@ -60,7 +77,7 @@ void track_task_file(const std::string& path, const std::string& output,
   auto trajectory =
       manip::tool::stack_trajectory(task.scenario, results, task.robot_name, ctx.command_line());
   trajectory.shard = shard;
-  manip::formats::write_trajectory(out.file(), trajectory);
+  manip::formats::write_trajectory(out.file(), trajectory, write_options(file));
   out.commit();
   nlohmann::json runs = nlohmann::json::array();
   for (const auto& r : results) runs.push_back(manip::tool::stack_summary(task.scenario, r));
@@ -93,6 +110,14 @@ int main(int argc, char** argv) {
                  "case order, sizes differing by at most one; the runs keep their case indices as names and "
                  "manip-merge joins the N files (default: all cases)")
       ->type_name("K/N");
+  FileOptions file;
+  app.add_option(
+         "--file-version", file.version,
+         "Trajectory file version: 1 (a group per run) or 2 (runs stacked in /batch, chunked; "
+         "formats/README.md; runs of unequal length stay in version 1). Default: 1, or 2 with --compress")
+      ->check(CLI::IsMember({1, 2}));
+  app.add_flag("--compress", file.compress,
+               "Compress the stacked datasets (HDF5 shuffle + deflate, level 1; implies --file-version 2)");
   app.add_option("-o,--output", output,
                  "Trajectory file to write (HDF5); must not be one of the inputs. Required")
       ->type_name("FILE");
@@ -102,10 +127,11 @@ int main(int argc, char** argv) {
       for (const CLI::Option* option : app.get_options())
         if (option->count() > 0 && !option->check_name("--task") && !option->check_name("--output") &&
             !option->check_name("--threads") && !option->check_name("--shard") &&
-            !option->check_name("--quiet") && !option->check_name("--summary"))
+            !option->check_name("--quiet") && !option->check_name("--summary") &&
+            !option->check_name("--file-version") && !option->check_name("--compress"))
           throw manip::InvalidInput("--task: the task file describes the whole scenario; " +
                                     option->get_name() + " cannot be combined with it");
-      track_task_file(task_file, output, options, ctx);
+      track_task_file(task_file, output, options, file, ctx);
       return;
     }
     if (!options.config.empty()) {
@@ -124,8 +150,8 @@ int main(int argc, char** argv) {
       time.push_back(&r.trajectory.t);
     }
     const auto warnings = manip::tool::divergence_warnings(options, speed, step, time, problem.first_case);
-    manip::formats::write_trajectory(
-        out.file(), manip::tool::to_trajectory(problem, results, ctx.command_line(), output));
+    const auto trajectory = manip::tool::to_trajectory(problem, results, ctx.command_line(), output);
+    manip::formats::write_trajectory(out.file(), trajectory, write_options(file));
     out.commit();
     nlohmann::json runs = nlohmann::json::array();
     for (const auto& r : results) runs.push_back(manip::tool::run_summary(r.trajectory));

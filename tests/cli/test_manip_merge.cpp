@@ -101,6 +101,32 @@ TEST_F(ManipMerge, ShardsOfTheFlagPathMergeIntoTheSingleRun) {
   expect_same_batch(read_trajectory(work("merged.h5")), read_trajectory(work("all.h5")));
 }
 
+// Format version 2 (stacked runs): shards written as version 2, one of them compressed, merge into the
+// version 2 file of the single run; each run's label and resolved settings as well as every channel; a
+// version 1 single run reads alike.
+TEST_F(ManipMerge, Version2ShardsMergeIntoTheSingleRun) {
+  expect_ok("manip-track", batch + " --file-version 2 -o all.h5");
+  expect_ok("manip-track", batch + " -o all-v1.h5");
+  expect_ok("manip-track", batch + " --shard 1/3 --compress -o shard-1.h5");
+  for (const char* k : {"2", "3"})
+    expect_ok("manip-track", batch + " --shard " + k + "/3 --file-version 2 -o shard-" + k + ".h5");
+  expect_ok("manip-merge", "shard-3.h5 shard-1.h5 shard-2.h5 -o merged.h5");
+  const Trajectory merged = read_trajectory(work("merged.h5")), one = read_trajectory(work("all.h5"));
+  EXPECT_EQ(read_trajectory(work("shard-1.h5")).version, 2);
+  EXPECT_EQ(merged.version, 2);
+  EXPECT_EQ(one.version, 2);
+  expect_same_batch(merged, one);
+  expect_same_batch(read_trajectory(work("all-v1.h5")), one);
+  for (std::size_t i = 0; i < one.runs.size(); ++i) {
+    EXPECT_EQ(merged.runs[i].meta.label, "case " + std::to_string(i));
+    EXPECT_EQ(merged.runs[i].meta.settings, one.runs[i].meta.settings);
+    EXPECT_EQ(nlohmann::json::parse(merged.runs[i].meta.settings)["steps"], 20);
+  }
+  const auto refused = run("manip-track", batch + " --compress --file-version 1 -o x.h5");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("--compress needs --file-version 2"), std::string::npos) << refused.err;
+}
+
 TEST_F(ManipMerge, ShardsOfATaskFileMergeIntoTheSingleRun) {
   write("task.json",
         R"({"format": "manip-task", "version": 1, "robot": "planar:n=3;length=1",

@@ -58,7 +58,7 @@ TEST(H5pyInterop, PythonReadsShapesValuesAndAttributes) {
   }
   run.diagnostics["distance"] = Eigen::VectorXd::LinSpaced(n, 1.0, 0.0);
   Trajectory tr;
-  tr.meta = {"panda", "panda_link8", "velocity", {0, 1, 2}, "SI", "manip-regress model.json", {}};
+  tr.meta = {"panda", "panda_link8", "velocity", {0, 1, 2}, "SI", "manip-regress model.json", {}, {}, {}};
   tr.runs = {run, run};
   tr.runs[1].t.array() += 1.0;
   write_trajectory(scratch / "out.h5", tr);

@@ -54,7 +54,7 @@ Run full_run(std::mt19937& rng, int n, int dim) {
 Trajectory sample(int dim) {
   std::mt19937 rng(7 + dim);
   Trajectory tr;
-  tr.meta = {"panda", "panda_link8", "velocity", {0, 1, 2}, "SI", "manip-track --in ref.h5", {}};
+  tr.meta = {"panda", "panda_link8", "velocity", {0, 1, 2}, "SI", "manip-track --in ref.h5", {}, {}, {}};
   for (int r = 0; r < 3; ++r) tr.runs.push_back(full_run(rng, 5 + r, dim));
   tr.runs[1].meta.tip = "panda_hand";
   tr.runs[1].meta.command = "manip-track --seed 1";
@@ -360,8 +360,8 @@ TEST_F(BadTrajectory, TruncatedFile) {
 }
 
 TEST_F(BadTrajectory, UnknownFormatVersion) {
-  EXPECT_EQ(read_edited([](hid_t f) { ASSERT_TRUE(h5::write_ints(f, "version", {2}, true)); }),
-            prefix() + "/: unsupported format version 2 (this build reads version 1)");
+  EXPECT_EQ(read_edited([](hid_t f) { ASSERT_TRUE(h5::write_ints(f, "version", {3}, true)); }),
+            prefix() + "/: unsupported format version 3 (this build reads versions 1 and 2)");
 }
 
 TEST_F(BadTrajectory, UnknownFormatVersionOfARun) {
@@ -370,7 +370,7 @@ TEST_F(BadTrajectory, UnknownFormatVersionOfARun) {
               ASSERT_TRUE(h5::write_ints(run, "version", {0}, true));
               H5Gclose(run);
             }),
-            prefix() + "/runs/0001: unsupported format version 0 (this build reads version 1)");
+            prefix() + "/runs/0001: unsupported format version 0 (this build reads versions 1 and 2)");
 }
 
 TEST_F(BadTrajectory, WrongFormatName) {

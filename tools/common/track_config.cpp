@@ -962,6 +962,9 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
     std::vector<const char*> argv;
     for (const auto& a : args) argv.push_back(a.c_str());
     run.meta.command = quote_command_line(static_cast<int>(argv.size()), argv.data());
+    // The run's label and resolved settings as attributes of their own (issue 19, format version 2).
+    run.meta.label = "case " + std::to_string(p.first_case + i);
+    run.meta.settings = c.settings.dump();
     out.runs.push_back(std::move(run));
   }
   return out;

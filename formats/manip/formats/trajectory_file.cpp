@@ -1,10 +1,14 @@
 #include "manip/formats/trajectory_file.hpp"
 
+#include <zlib.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
+#include <thread>
 
 #include "manip/error.hpp"
 #include "manip/formats/hdf5_util.hpp"
@@ -218,14 +222,17 @@ Problem shard_problem(const ShardInfo& info, std::size_t runs) {
   return std::nullopt;
 }
 
-Problem trajectory_problem(const Trajectory& trajectory) {
+// A run's path in messages: /runs/0003 in version 1, /batch[0003] (run 0003 of the stacked datasets)
+// in version 2.
+Problem trajectory_problem(const Trajectory& trajectory, bool batch = false) {
   if (auto p = metadata_problem("/", trajectory.meta)) return p;
-  if (trajectory.runs.empty()) return "/runs: expected at least one run";
+  if (trajectory.runs.empty()) return std::string(batch ? "/batch" : "/runs") + ": expected at least one run";
   if (trajectory.shard)
     if (auto p = shard_problem(*trajectory.shard, trajectory.runs.size())) return p;
   const std::size_t first = first_run(trajectory);
   for (std::size_t i = 0; i < trajectory.runs.size(); ++i) {
-    if (auto p = run_problem("/runs/" + run_name(first + i), trajectory.runs[i], trajectory.meta)) return p;
+    const std::string path = batch ? "/batch[" + run_name(first + i) + "]" : "/runs/" + run_name(first + i);
+    if (auto p = run_problem(path, trajectory.runs[i], trajectory.meta)) return p;
   }
   return std::nullopt;
 }
@@ -236,14 +243,14 @@ void check(bool ok, const std::string& file, const std::string& what) {
   if (!ok) throw FileError(file + ": " + what + ": cannot write");
 }
 
-void write_metadata(hid_t loc, const Metadata& meta, const std::string& file, const std::string& path) {
+void write_metadata(hid_t loc, const Metadata& meta, const std::string& file, const std::string& path,
+                    int version = kTrajectoryVersion) {
   check(h5::write_string(loc, "format", kTrajectoryFormat), file, path);
-  check(h5::write_ints(loc, "version", {kTrajectoryVersion}, true), file, path);
-  const std::pair<const char*, const std::string*> strings[] = {{"robot", &meta.robot},
-                                                                {"tip", &meta.tip},
-                                                                {"manipulability", &meta.manipulability},
-                                                                {"units", &meta.units},
-                                                                {"command", &meta.command}};
+  check(h5::write_ints(loc, "version", {version}, true), file, path);
+  const std::pair<const char*, const std::string*> strings[] = {
+      {"robot", &meta.robot},      {"tip", &meta.tip},         {"manipulability", &meta.manipulability},
+      {"units", &meta.units},      {"command", &meta.command}, {"label", &meta.label},
+      {"settings", &meta.settings}};
   for (const auto& [name, value] : strings) {
     if (!value->empty()) check(h5::write_string(loc, name, *value), file, path);
   }
@@ -317,6 +324,286 @@ void write_run(hid_t runs, std::size_t index, const Run& run, const std::string&
   }
 }
 
+// ---- writing version 2: stacked runs ----
+
+// Uncompressed size of a chunk of a stacked dataset: whole runs, about 1 MiB (at least one run).
+constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
+constexpr int kDeflateLevel = 1;
+
+// Calls work(i) for i in [0, n) on all cores.
+template <class Work>
+void parallel_for(std::size_t n, Work work) {
+  const std::size_t threads = std::min<std::size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < n; ++i) work(i);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (std::size_t k = 0; k < threads; ++k)
+    pool.emplace_back([&] {
+      for (std::size_t i = next++; i < n; i = next++) work(i);
+    });
+  for (auto& thread : pool) thread.join();
+}
+
+// HDF5's shuffle filter (H5Z_FILTER_SHUFFLE) on doubles: byte j of element i goes to j * count + i.
+void shuffle_bytes(const unsigned char* in, std::size_t count, unsigned char* out) {
+  constexpr std::size_t size = sizeof(double);
+  for (std::size_t i = 0; i < count; ++i)
+    for (std::size_t j = 0; j < size; ++j) out[j * count + i] = in[i * size + j];
+}
+
+// The size of `n` bytes deflated at level 1 with `strategy`, or n + 1 on failure.
+std::size_t deflated_size(const unsigned char* in, std::size_t n, int strategy) {
+  z_stream z{};
+  std::vector<unsigned char> out(compressBound(static_cast<uLong>(n)));
+  if (deflateInit2(&z, kDeflateLevel, Z_DEFLATED, 15, 8, strategy) != Z_OK) return n + 1;
+  z.next_in = const_cast<unsigned char*>(in);
+  z.avail_in = static_cast<uInt>(n);
+  z.next_out = out.data();
+  z.avail_out = static_cast<uInt>(out.size());
+  const bool ok = deflate(&z, Z_FINISH) == Z_STREAM_END;
+  const std::size_t size = ok ? z.total_out : n + 1;
+  deflateEnd(&z);
+  return size;
+}
+
+// A zlib stream (what HDF5's deflate filter reads) of a shuffled chunk, one byte plane after the other,
+// each coded as a 4 KiB sample of it says pays: at level 1 where string matching gains a tenth over
+// Huffman coding alone (sign and exponent bytes, repeated values such as t), Huffman-coded only where that
+// gains 2 % (level 1's size there at a third of its time), else stored (low mantissa bytes, noise in
+// simulated data). Empty on failure.
+std::vector<unsigned char> deflate_planes(const std::vector<unsigned char>& in) {
+  const std::size_t count = in.size() / sizeof(double);
+  const std::size_t sample = std::min<std::size_t>(count, 4096);
+  int strategies[sizeof(double)], levels[sizeof(double)];
+  for (std::size_t p = 0; p < sizeof(double); ++p) {
+    const unsigned char* plane = in.data() + p * count;
+    const std::size_t huffman = deflated_size(plane, sample, Z_HUFFMAN_ONLY);
+    const bool match = deflated_size(plane, sample, Z_DEFAULT_STRATEGY) * 10 < huffman * 9;
+    strategies[p] = match ? Z_DEFAULT_STRATEGY : Z_HUFFMAN_ONLY;
+    levels[p] = match || huffman * 100 < sample * 98 ? kDeflateLevel : 0;
+  }
+  z_stream z{};
+  std::vector<unsigned char> out(compressBound(static_cast<uLong>(in.size())) + 1024);
+  if (deflateInit2(&z, levels[0], Z_DEFLATED, 15, 8, strategies[0]) != Z_OK) return {};
+  z.next_out = out.data();
+  z.avail_out = static_cast<uInt>(out.size());
+  bool ok = true;
+  for (std::size_t p = 0; ok && p < sizeof(double); ++p) {
+    if (p > 0 && (strategies[p] != strategies[p - 1] || levels[p] != levels[p - 1]))
+      ok = deflateParams(&z, levels[p], strategies[p]) == Z_OK;
+    z.next_in = const_cast<unsigned char*>(in.data() + p * count);
+    z.avail_in = static_cast<uInt>(p + 1 < sizeof(double) ? count : in.size() - p * count);
+    const bool last = p + 1 == sizeof(double);
+    ok = ok && deflate(&z, last ? Z_FINISH : Z_NO_FLUSH) == (last ? Z_STREAM_END : Z_OK) && z.avail_in == 0;
+  }
+  out.resize(ok ? z.total_out : 0);
+  deflateEnd(&z);
+  return out;
+}
+
+class BatchWriter {
+ public:
+  BatchWriter(const std::vector<Run>& runs, bool compress, std::string file)
+      : runs_(runs), compress_(compress), file_(std::move(file)) {}
+
+  // Writes /batch/.../name of shape runs x run_dims; get(run, out) writes one run's row-major values.
+  template <class Get>
+  void stack(hid_t loc, const std::string& name, const std::string& path, std::vector<hsize_t> run_dims,
+             Get get) const {
+    std::size_t slice = 1;
+    for (const hsize_t d : run_dims) slice *= d;
+    const std::size_t runs = runs_.size();
+    const std::size_t per_chunk = std::clamp<std::size_t>(kChunkBytes / (slice * sizeof(double)), 1, runs);
+    std::vector<hsize_t> dims = {runs}, chunk = {per_chunk};
+    dims.insert(dims.end(), run_dims.begin(), run_dims.end());
+    chunk.insert(chunk.end(), run_dims.begin(), run_dims.end());
+    const int rank = static_cast<int>(dims.size());
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    check(dcpl.valid() && H5Pset_chunk(dcpl.get(), rank, chunk.data()) >= 0, file_, path);
+    if (compress_)
+      check(H5Pset_shuffle(dcpl.get()) >= 0 && H5Pset_deflate(dcpl.get(), kDeflateLevel) >= 0, file_,
+            path + ": deflate and shuffle filters");
+    Handle space(H5Screate_simple(rank, dims.data(), nullptr), H5Sclose);
+    check(space.valid(), file_, path);
+    Handle dataset(
+        H5Dcreate2(loc, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+        H5Dclose);
+    check(dataset.valid(), file_, path);
+    // Chunks are filled (and compressed) on all cores, then written in order; a partial last chunk is
+    // padded with zeros, as HDF5 stores edge chunks whole.
+    const std::size_t chunks = (runs + per_chunk - 1) / per_chunk;
+    const std::size_t chunk_bytes = per_chunk * slice * sizeof(double);
+    std::vector<std::vector<unsigned char>> out(chunks);
+    parallel_for(chunks, [&](std::size_t c) {
+      std::vector<double> values(per_chunk * slice, 0.0);
+      for (std::size_t r = c * per_chunk; r < std::min(runs, (c + 1) * per_chunk); ++r)
+        get(runs_[r], values.data() + (r - c * per_chunk) * slice);
+      const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
+      if (!compress_) {
+        out[c].assign(bytes, bytes + chunk_bytes);
+        return;
+      }
+      std::vector<unsigned char> shuffled(chunk_bytes);
+      shuffle_bytes(bytes, values.size(), shuffled.data());
+      out[c] = deflate_planes(shuffled);  // empty on failure, reported below on this thread
+    });
+    std::vector<hsize_t> offset(dims.size(), 0);
+    for (std::size_t c = 0; c < chunks; ++c) {
+      offset[0] = c * per_chunk;
+      check(!out[c].empty() && H5Dwrite_chunk(dataset.get(), H5P_DEFAULT, 0, offset.data(), out[c].size(),
+                                              out[c].data()) >= 0,
+            file_, path);
+    }
+    const std::string units = dataset_units(name);
+    if (!units.empty()) check(h5::write_string(dataset.get(), "units", units), file_, path);
+  }
+
+  // A table channel (N x m per run).
+  template <class Member>
+  void table(hid_t loc, const std::string& name, const std::string& path, Member member) const {
+    const Eigen::MatrixXd& first = member(runs_.front());
+    stack(loc, name, path, {static_cast<hsize_t>(first.rows()), static_cast<hsize_t>(first.cols())},
+          [&](const Run& run, double* out) {
+            Eigen::Map<RowMatrix>(out, first.rows(), first.cols()) = member(run);
+          });
+  }
+
+  // A sequence of N square matrices per run.
+  template <class Member>
+  void matrices(hid_t loc, const std::string& name, const std::string& path, Member member) const {
+    const auto& first = member(runs_.front());
+    const auto size = first.front().rows();
+    stack(loc, name, path,
+          {static_cast<hsize_t>(first.size()), static_cast<hsize_t>(size), static_cast<hsize_t>(size)},
+          [&](const Run& run, double* out) {
+            const auto& ms = member(run);
+            for (std::size_t k = 0; k < ms.size(); ++k)
+              Eigen::Map<RowMatrix>(out + k * size * size, size, size) = ms[k];
+          });
+  }
+
+  // Per-run attributes: a string dataset of one entry per run (empty: absent from that run).
+  void strings(hid_t loc, const char* name, const std::string& path,
+               const std::string& (*member)(const Run&)) const {
+    if (std::all_of(runs_.begin(), runs_.end(), [&](const Run& r) { return member(r).empty(); })) return;
+    // Fixed-length (null-padded) so that deflate applies: the strings of a batch differ in few places.
+    std::size_t size = 1;
+    for (const auto& run : runs_) size = std::max(size, member(run).size());
+    std::vector<char> values(size * runs_.size(), '\0');
+    for (std::size_t r = 0; r < runs_.size(); ++r) member(runs_[r]).copy(values.data() + r * size, size);
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+    check(type.valid() && H5Tset_size(type.get(), size) >= 0 &&
+              H5Tset_strpad(type.get(), H5T_STR_NULLPAD) >= 0 && H5Tset_cset(type.get(), H5T_CSET_UTF8) >= 0,
+          file_, path);
+    const hsize_t dims[] = {runs_.size()};
+    const hsize_t chunk[] = {std::clamp<hsize_t>(kChunkBytes / size, 1, runs_.size())};
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    check(dcpl.valid() && H5Pset_chunk(dcpl.get(), 1, chunk) >= 0 &&
+              (!compress_ || H5Pset_deflate(dcpl.get(), kDeflateLevel) >= 0),
+          file_, path + "/" + name);
+    Handle space(H5Screate_simple(1, dims, nullptr), H5Sclose);
+    Handle dataset(H5Dcreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                   H5Dclose);
+    check(dataset.valid() &&
+              H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0,
+          file_, path + "/" + name);
+  }
+
+ private:
+  const std::vector<Run>& runs_;
+  bool compress_;
+  std::string file_;
+};
+
+Handle create_group(hid_t loc, const char* name, const std::string& file, const std::string& path) {
+  Handle group(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  check(group.valid(), file, path);
+  return group;
+}
+
+// Run attributes of version 2, /batch/run_attributes/NAME (the Metadata strings; a run's task_rows or
+// joint_names keep a trajectory in version 1).
+const std::pair<const char*, const std::string& (*)(const Run&)> kRunStrings[] = {
+    {"robot", [](const Run& r) -> const std::string& { return r.meta.robot; }},
+    {"tip", [](const Run& r) -> const std::string& { return r.meta.tip; }},
+    {"manipulability", [](const Run& r) -> const std::string& { return r.meta.manipulability; }},
+    {"units", [](const Run& r) -> const std::string& { return r.meta.units; }},
+    {"command", [](const Run& r) -> const std::string& { return r.meta.command; }},
+    {"label", [](const Run& r) -> const std::string& { return r.meta.label; }},
+    {"settings", [](const Run& r) -> const std::string& { return r.meta.settings; }}};
+
+void write_batch(hid_t root, const std::vector<Run>& runs, bool compress, const std::string& file) {
+  const BatchWriter w(runs, compress, file);
+  const Run& a = runs.front();
+  const Handle batch = create_group(root, "batch", file, "/batch");
+  const hid_t g = batch.get();
+  const auto n = static_cast<hsize_t>(a.t.size());
+  w.stack(g, "t", "/batch/t", {n},
+          [](const Run& r, double* out) { std::copy(r.t.data(), r.t.data() + r.t.size(), out); });
+  if (a.q) w.table(g, "q", "/batch/q", [](const Run& r) -> const Eigen::MatrixXd& { return *r.q; });
+  if (a.x) w.table(g, "x", "/batch/x", [](const Run& r) -> const Eigen::MatrixXd& { return *r.x; });
+  if (a.M)
+    w.matrices(
+        g, "M", "/batch/M", [](const Run& r) -> const auto& { return *r.M; });
+  if (a.x_cov)
+    w.matrices(
+        g, "x_cov", "/batch/x_cov", [](const Run& r) -> const auto& { return *r.x_cov; });
+  if (a.M_cov)
+    w.matrices(
+        g, "M_cov", "/batch/M_cov", [](const Run& r) -> const auto& { return *r.M_cov; });
+  if (a.M_target) {
+    const auto d = static_cast<hsize_t>(a.M_target->rows());
+    w.stack(g, "M_target", "/batch/M_target", {d, d},
+            [d](const Run& r, double* out) { Eigen::Map<RowMatrix>(out, d, d) = *r.M_target; });
+  }
+  if (a.x_target) {
+    w.stack(g, "x_target", "/batch/x_target", {static_cast<hsize_t>(a.x_target->size())},
+            [](const Run& r, double* out) { std::copy(r.x_target->begin(), r.x_target->end(), out); });
+  }
+  if (!a.diagnostics.empty()) {
+    const Handle diagnostics = create_group(g, "diagnostics", file, "/batch/diagnostics");
+    for (const auto& entry : a.diagnostics) {
+      const std::string& name = entry.first;
+      w.stack(diagnostics.get(), name, "/batch/diagnostics/" + name, {n}, [&name](const Run& r, double* out) {
+        const Eigen::VectorXd& v = r.diagnostics.at(name);
+        std::copy(v.data(), v.data() + v.size(), out);
+      });
+    }
+  }
+  if (!a.tasks.empty()) {
+    const Handle tasks = create_group(g, "tasks", file, "/batch/tasks");
+    for (const auto& [name, task] : a.tasks) {
+      const std::string where = "/batch/tasks/" + name;
+      const Handle group = create_group(tasks.get(), name.c_str(), file, where);
+      const std::string& key = name;
+      w.table(group.get(), "value", where + "/value",
+              [&key](const Run& r) -> const Eigen::MatrixXd& { return r.tasks.at(key).value; });
+      if (task.M)
+        w.matrices(
+            group.get(), "M",
+            where + "/M", [&key](const Run& r) -> const auto& { return *r.tasks.at(key).M; });
+      if (task.value_cov)
+        w.matrices(
+            group.get(), "value_cov",
+            where + "/value_cov", [&key](const Run& r) -> const auto& { return *r.tasks.at(key).value_cov; });
+      if (task.M_cov)
+        w.matrices(
+            group.get(), "M_cov",
+            where + "/M_cov", [&key](const Run& r) -> const auto& { return *r.tasks.at(key).M_cov; });
+    }
+  }
+  if (std::any_of(std::begin(kRunStrings), std::end(kRunStrings), [&](const auto& s) {
+        return std::any_of(runs.begin(), runs.end(), [&](const Run& r) { return !s.second(r).empty(); });
+      })) {
+    const Handle attributes = create_group(g, "run_attributes", file, "/batch/run_attributes");
+    for (const auto& [name, member] : kRunStrings)
+      w.strings(attributes.get(), name, "/batch/run_attributes", member);
+  }
+}
+
 // ---- reading ----
 
 class Reader {
@@ -353,16 +640,17 @@ class Reader {
     }
     const auto version = h5::read_ints(loc, "version", w);
     if (required && !version) fail(path, "missing attribute 'version'");
-    if (version && (version->size() != 1 || version->front() != kTrajectoryVersion)) {
+    if (version && (version->size() != 1 || (version->front() != kTrajectoryVersion &&
+                                             version->front() != kTrajectoryBatchVersion))) {
       fail(path, "unsupported format version " + (version->empty() ? "?" : std::to_string(version->front())) +
-                     " (this build reads version " + std::to_string(kTrajectoryVersion) + ")");
+                     " (this build reads versions " + std::to_string(kTrajectoryVersion) + " and " +
+                     std::to_string(kTrajectoryBatchVersion) + ")");
     }
     Metadata meta;
-    const std::pair<const char*, std::string*> strings[] = {{"robot", &meta.robot},
-                                                            {"tip", &meta.tip},
-                                                            {"manipulability", &meta.manipulability},
-                                                            {"units", &meta.units},
-                                                            {"command", &meta.command}};
+    const std::pair<const char*, std::string*> strings[] = {
+        {"robot", &meta.robot},      {"tip", &meta.tip},         {"manipulability", &meta.manipulability},
+        {"units", &meta.units},      {"command", &meta.command}, {"label", &meta.label},
+        {"settings", &meta.settings}};
     for (const auto& [name, value] : strings) {
       if (auto s = h5::read_string(loc, name, w)) *value = *s;
     }
@@ -509,6 +797,207 @@ class Reader {
     return ordered;
   }
 
+  // ---- version 2: /batch ----
+
+  // A stacked dataset of `runs` runs: rank rank_per_run + 1, first axis the runs, then (time-indexed
+  // channels, n > 0) the N samples of /batch/t.
+  h5::Array stack(hid_t group, const std::string& name, const std::string& path, std::size_t rank_per_run,
+                  const std::string& shape, hsize_t runs, hsize_t n) const {
+    h5::Array a = array(group, name, path, rank_per_run + 1, ("runs x " + shape).c_str());
+    if (a.dims[0] != runs)
+      fail(path, "shape mismatch: " + std::to_string(a.dims[0]) + " runs, but /batch/t has " +
+                     std::to_string(runs));
+    if (n > 0 && a.dims[1] != n)
+      fail(path, "shape mismatch: " + std::to_string(a.dims[1]) + " time steps, but /batch/t has " +
+                     std::to_string(n));
+    return a;
+  }
+
+  static std::size_t slice(const h5::Array& a) {
+    std::size_t size = 1;
+    for (std::size_t k = 1; k < a.dims.size(); ++k) size *= a.dims[k];
+    return size;
+  }
+
+  // Run i of a stacked (runs x N x m) table.
+  static Eigen::MatrixXd table_of(const h5::Array& a, std::size_t i) {
+    return Eigen::Map<const RowMatrix>(a.values.data() + i * slice(a), static_cast<Eigen::Index>(a.dims[1]),
+                                       static_cast<Eigen::Index>(a.dims[2]));
+  }
+
+  // A stacked (runs x N x D x D) channel, checked; matrices_of gives run i.
+  h5::Array stacked_matrices(hid_t group, const std::string& name, const std::string& path, hsize_t runs,
+                             hsize_t n, hsize_t max_size) const {
+    h5::Array a = stack(group, name, path, 3, "N x D x D", runs, n);
+    if (a.dims[2] != a.dims[3]) fail(path, "expected square matrices (runs x N x D x D)");
+    if (a.dims[2] < 1 || a.dims[2] > max_size)
+      fail(path, "expected matrices of size 1 to " + std::to_string(max_size));
+    return a;
+  }
+
+  template <class Matrix>
+  static std::vector<Matrix> matrices_of(const h5::Array& a, std::size_t i) {
+    const auto size = static_cast<Eigen::Index>(a.dims[2]);
+    const double* p = a.values.data() + i * slice(a);
+    std::vector<Matrix> out;
+    out.reserve(a.dims[1]);
+    for (hsize_t k = 0; k < a.dims[1]; ++k)
+      out.emplace_back(Eigen::Map<const RowMatrix>(p + k * size * size, size, size));
+    return out;
+  }
+
+  // /batch/run_attributes/NAME: one string per run (variable- or fixed-length).
+  std::vector<std::string> run_strings(hid_t group, const std::string& name, const std::string& path,
+                                       hsize_t runs) const {
+    Handle dataset(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!dataset.valid()) fail(path, "expected a dataset");
+    Handle type(H5Dget_type(dataset.get()), H5Tclose);
+    if (!type.valid() || H5Tget_class(type.get()) != H5T_STRING) fail(path, "expected strings, one per run");
+    Handle space(H5Dget_space(dataset.get()), H5Sclose);
+    hsize_t dims[1] = {0};
+    if (!space.valid() || H5Sget_simple_extent_ndims(space.get()) != 1 ||
+        H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0 || dims[0] != runs)
+      fail(path, "expected a 1-D dataset of " + std::to_string(runs) + " strings (one per run, as /batch/t)");
+    std::vector<std::string> out;
+    Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_cset(memory.get(), H5Tget_cset(type.get()));
+    H5Tset_strpad(memory.get(), H5Tget_strpad(type.get()));
+    if (H5Tis_variable_str(type.get()) > 0) {
+      H5Tset_size(memory.get(), H5T_VARIABLE);
+      std::vector<char*> values(runs, nullptr);
+      if (H5Dread(dataset.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+        fail(path, "cannot read the strings (truncated or corrupt file)");
+      for (char* v : values) out.emplace_back(v ? v : "");
+      H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, values.data());
+      return out;
+    }
+    const std::size_t size = H5Tget_size(type.get());
+    H5Tset_size(memory.get(), size);
+    std::vector<char> buffer(size * runs + 1, '\0');
+    if (H5Dread(dataset.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0)
+      fail(path, "cannot read the strings (truncated or corrupt file)");
+    const bool spaces = H5Tget_strpad(type.get()) == H5T_STR_SPACEPAD;
+    for (hsize_t i = 0; i < runs; ++i) {
+      std::string v(buffer.data() + i * size, size);
+      v.resize(std::min(v.size(), v.find('\0')));
+      if (spaces) v.erase(v.find_last_not_of(' ') + 1);
+      out.push_back(v);
+    }
+    return out;
+  }
+
+  // The runs of /batch, all of the length of /batch/t's second axis.
+  std::vector<Run> batch(hid_t group) const {
+    const std::string path = "/batch";
+    const auto names = members(group, path);
+    for (const auto& name : names)
+      if (!kChannels.contains(name) && name != "run_attributes")
+        fail(path + "/" + name, "unknown channel (README lists the channels)");
+    const auto has = [&](const char* name) {
+      return std::find(names.begin(), names.end(), name) != names.end();
+    };
+    if (!has("t")) fail(path + "/t", "missing required channel");
+    const h5::Array t = array(group, "t", path + "/t", 2, "runs x N");
+    const hsize_t runs = t.dims[0], n = t.dims[1];
+    if (runs < 1) fail(path + "/t", "expected at least one run");
+    std::vector<Run> out(runs);
+    for (hsize_t i = 0; i < runs; ++i)
+      out[i].t = Eigen::Map<const Eigen::VectorXd>(t.values.data() + i * n, static_cast<Eigen::Index>(n));
+    for (const char* name : {"q", "x"}) {
+      if (!has(name)) continue;
+      const h5::Array a = stack(group, name, path + "/" + name, 2, "N x columns", runs, n);
+      for (hsize_t i = 0; i < runs; ++i) (std::string(name) == "q" ? out[i].q : out[i].x) = table_of(a, i);
+    }
+    if (has("M")) {
+      const h5::Array a = stacked_matrices(group, "M", path + "/M", runs, n, kMaxSpdDim);
+      for (hsize_t i = 0; i < runs; ++i) out[i].M = matrices_of<SymMatrix>(a, i);
+    }
+    if (has("x_cov")) {
+      const h5::Array a = stacked_matrices(group, "x_cov", path + "/x_cov", runs, n, 1 << 12);
+      for (hsize_t i = 0; i < runs; ++i) out[i].x_cov = matrices_of<Eigen::MatrixXd>(a, i);
+    }
+    if (has("M_cov")) {
+      const h5::Array a = stacked_matrices(group, "M_cov", path + "/M_cov", runs, n, kMaxMandelDim);
+      for (hsize_t i = 0; i < runs; ++i) out[i].M_cov = matrices_of<MandelMatrix>(a, i);
+    }
+    if (has("M_target")) {
+      const h5::Array a = stack(group, "M_target", path + "/M_target", 2, "D x D", runs, 0);
+      if (a.dims[1] != a.dims[2] || a.dims[1] < 1 || a.dims[1] > kMaxSpdDim)
+        fail(path + "/M_target", "expected runs x D x D, 1 <= D <= 6");
+      for (hsize_t i = 0; i < runs; ++i) out[i].M_target = table_of(a, i);
+    }
+    if (has("x_target")) {
+      const h5::Array a = stack(group, "x_target", path + "/x_target", 1, "d", runs, 0);
+      for (hsize_t i = 0; i < runs; ++i)
+        out[i].x_target = Eigen::Map<const Eigen::VectorXd>(a.values.data() + i * a.dims[1],
+                                                            static_cast<Eigen::Index>(a.dims[1]));
+    }
+    if (has("diagnostics")) {
+      const Handle diagnostics = open_group(group, "diagnostics", path + "/diagnostics");
+      for (const auto& name : members(diagnostics.get(), path + "/diagnostics")) {
+        const h5::Array d = stack(diagnostics.get(), name, path + "/diagnostics/" + name, 1, "N", runs, n);
+        for (hsize_t i = 0; i < runs; ++i)
+          out[i].diagnostics[name] =
+              Eigen::Map<const Eigen::VectorXd>(d.values.data() + i * n, static_cast<Eigen::Index>(n));
+      }
+    }
+    if (has("tasks")) {
+      const Handle tasks = open_group(group, "tasks", path + "/tasks");
+      for (const auto& name : members(tasks.get(), path + "/tasks")) {
+        const std::string where_t = path + "/tasks/" + name;
+        const Handle task_group = open_group(tasks.get(), name, where_t);
+        const auto channels = members(task_group.get(), where_t);
+        for (const auto& member : channels)
+          if (!kTaskChannels.contains(member))
+            fail(where_t + "/" + member, "unknown task channel (value, M, value_cov, M_cov)");
+        const auto has_t = [&](const char* member) {
+          return std::find(channels.begin(), channels.end(), member) != channels.end();
+        };
+        if (!has_t("value")) fail(where_t + "/value", "missing required channel");
+        const h5::Array value = stack(task_group.get(), "value", where_t + "/value", 2, "N x m", runs, n);
+        for (hsize_t i = 0; i < runs; ++i) out[i].tasks[name].value = table_of(value, i);
+        if (has_t("M")) {
+          const h5::Array a = stacked_matrices(task_group.get(), "M", where_t + "/M", runs, n, kMaxSpdDim);
+          for (hsize_t i = 0; i < runs; ++i) out[i].tasks[name].M = matrices_of<SymMatrix>(a, i);
+        }
+        if (has_t("value_cov")) {
+          const h5::Array a =
+              stacked_matrices(task_group.get(), "value_cov", where_t + "/value_cov", runs, n, 1 << 12);
+          for (hsize_t i = 0; i < runs; ++i)
+            out[i].tasks[name].value_cov = matrices_of<Eigen::MatrixXd>(a, i);
+        }
+        if (has_t("M_cov")) {
+          const h5::Array a =
+              stacked_matrices(task_group.get(), "M_cov", where_t + "/M_cov", runs, n, kMaxMandelDim);
+          for (hsize_t i = 0; i < runs; ++i) out[i].tasks[name].M_cov = matrices_of<MandelMatrix>(a, i);
+        }
+      }
+    }
+    if (has("run_attributes")) {
+      const std::string where_a = path + "/run_attributes";
+      const Handle attributes = open_group(group, "run_attributes", where_a);
+      const auto present = members(attributes.get(), where_a);
+      const std::pair<const char*, std::string Metadata::*> fields[] = {
+          {"robot", &Metadata::robot},
+          {"tip", &Metadata::tip},
+          {"manipulability", &Metadata::manipulability},
+          {"units", &Metadata::units},
+          {"command", &Metadata::command},
+          {"label", &Metadata::label},
+          {"settings", &Metadata::settings}};
+      for (const auto& name : present) {
+        const auto field = std::find_if(std::begin(fields), std::end(fields),
+                                        [&](const auto& f) { return name == f.first; });
+        if (field == std::end(fields))
+          fail(where_a + "/" + name,
+               "unknown run attribute (robot, tip, manipulability, units, command, label, settings)");
+        const auto values = run_strings(attributes.get(), name, where_a + "/" + name, runs);
+        for (hsize_t i = 0; i < runs; ++i) out[i].meta.*(field->second) = values[i];
+      }
+    }
+    return out;
+  }
+
  private:
   std::string file_;
 };
@@ -549,10 +1038,21 @@ Trajectory read_trajectory(const std::filesystem::path& path) {
   const Reader reader(file);
   Trajectory trajectory;
   trajectory.meta = reader.metadata(h5file.get(), "/", true);
+  const bool batch = h5::read_ints(h5file.get(), "version", file + ": /")->front() == kTrajectoryBatchVersion;
+  const std::string top = batch ? "batch" : "runs";
   for (const auto& name : reader.members(h5file.get(), "/")) {
-    if (name != "runs") reader.fail("/" + name, "unknown member (expected only /runs)");
+    if (name != top)
+      reader.fail("/" + name, "unknown member (expected only /" + top + " in a version " +
+                                  (batch ? "2" : "1") + " file)");
   }
   trajectory.shard = reader.shard(h5file.get());
+  if (batch) {
+    const Handle group = reader.open_group(h5file.get(), "batch", "/batch");
+    trajectory.runs = reader.batch(group.get());
+    trajectory.version = kTrajectoryBatchVersion;
+    if (auto p = trajectory_problem(trajectory, true)) throw FileError(file + ": " + *p);
+    return trajectory;
+  }
   const std::size_t first = first_run(trajectory);
   const Handle runs = reader.open_group(h5file.get(), "runs", "/runs");
   for (const auto& name : reader.run_names(runs.get(), first)) {
@@ -563,13 +1063,49 @@ Trajectory read_trajectory(const std::filesystem::path& path) {
   return trajectory;
 }
 
-void write_trajectory(const AtomicFile& out, const Trajectory& trajectory) {
+bool batch_layout_fits(const Trajectory& trajectory) {
+  if (trajectory.runs.empty()) return false;
+  const Run& a = trajectory.runs.front();
+  const auto same_matrix = [](const auto& x, const auto& y) {
+    return x.has_value() == y.has_value() && (!x || (x->rows() == y->rows() && x->cols() == y->cols()));
+  };
+  const auto same_sequence = [](const auto& x, const auto& y) {
+    return x.has_value() == y.has_value() &&
+           (!x || (x->size() == y->size() && (x->empty() || x->front().rows() == y->front().rows())));
+  };
+  return std::all_of(trajectory.runs.begin(), trajectory.runs.end(), [&](const Run& b) {
+    if (!b.meta.task_rows.empty() || !b.meta.joint_names.empty() || b.t.size() != a.t.size()) return false;
+    if (!same_matrix(a.q, b.q) || !same_matrix(a.x, b.x) || !same_sequence(a.M, b.M) ||
+        !same_sequence(a.x_cov, b.x_cov) || !same_sequence(a.M_cov, b.M_cov) ||
+        !same_matrix(a.M_target, b.M_target) || !same_matrix(a.x_target, b.x_target))
+      return false;
+    if (a.diagnostics.size() != b.diagnostics.size() || a.tasks.size() != b.tasks.size()) return false;
+    for (const auto& [name, values] : a.diagnostics)
+      if (!b.diagnostics.contains(name) || b.diagnostics.at(name).size() != values.size()) return false;
+    for (const auto& [name, task] : a.tasks) {
+      const auto it = b.tasks.find(name);
+      if (it == b.tasks.end()) return false;
+      const TaskChannels& other = it->second;
+      if (task.value.rows() != other.value.rows() || task.value.cols() != other.value.cols() ||
+          !same_sequence(task.M, other.M) || !same_sequence(task.value_cov, other.value_cov) ||
+          !same_sequence(task.M_cov, other.M_cov))
+        return false;
+    }
+    return true;
+  });
+}
+
+void write_trajectory(const AtomicFile& out, const Trajectory& trajectory, const WriteOptions& options) {
   const std::string file = out.target().string();
+  if (options.version != kTrajectoryVersion && options.version != kTrajectoryBatchVersion)
+    throw InvalidInput(file + ": format version " + std::to_string(options.version) + ": expected 1 or 2");
   validate(trajectory, file);
+  const bool batch = options.version == kTrajectoryBatchVersion && batch_layout_fits(trajectory);
   h5::silence_errors();
   Handle h5file(H5Fcreate(out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   check(h5file.valid(), file, "/");
-  write_metadata(h5file.get(), trajectory.meta, file, "/");
+  write_metadata(h5file.get(), trajectory.meta, file, "/",
+                 batch ? kTrajectoryBatchVersion : kTrajectoryVersion);
   if (const auto& info = trajectory.shard) {
     check(h5::write_ints(
               h5file.get(), "shard",
@@ -578,6 +1114,11 @@ void write_trajectory(const AtomicFile& out, const Trajectory& trajectory) {
           file, "/");
     check(h5::write_ints(h5file.get(), "cases", {static_cast<std::int64_t>(info->cases)}, true), file, "/");
     check(h5::write_string(h5file.get(), "batch", info->batch), file, "/");
+  }
+  if (batch) {
+    write_batch(h5file.get(), trajectory.runs, options.compress, file);
+    check(h5file.reset(), file, "/");
+    return;
   }
   Handle runs(H5Gcreate2(h5file.get(), "runs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
   check(runs.valid(), file, "/runs");
@@ -588,9 +1129,10 @@ void write_trajectory(const AtomicFile& out, const Trajectory& trajectory) {
   check(h5file.reset(), file, "/");
 }
 
-void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
+void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory,
+                      const WriteOptions& options) {
   AtomicFile out(path);
-  write_trajectory(out, trajectory);
+  write_trajectory(out, trajectory, options);
   out.commit();
 }
 

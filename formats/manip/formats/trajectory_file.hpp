@@ -1,8 +1,10 @@
 #pragma once
 // Trajectory files (formats/README.md, "Trajectory file"): one HDF5 layout for demonstrations, reference
-// profiles and tracking results (GUIDE section 2). A file holds numbered runs /runs/0000, /runs/0001, ...;
-// a run holds the time vector t and any of the optional channels below, stored row-major with the time
-// index first (N x ...), as h5py and MATLAB read them.
+// profiles and tracking results (GUIDE section 2). A file holds runs; a run holds the time vector t and any
+// of the optional channels below, stored row-major with the time index first (N x ...), as h5py and MATLAB
+// read them. Version 1 stores each run as a group /runs/0000, /runs/0001, ...; version 2 stores runs of one
+// shape (equal length, the same channels) stacked, /batch/<channel> of shape runs x N x ..., chunked along
+// the runs and optionally compressed (deflate and shuffle). Both read into the same Trajectory.
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -18,7 +20,9 @@
 namespace manip::formats {
 
 inline constexpr const char* kTrajectoryFormat = "manip-trajectory";
+/// The versions this build reads and writes: 1 (a group per run) and 2 (stacked runs, /batch).
 inline constexpr int kTrajectoryVersion = 1;
+inline constexpr int kTrajectoryBatchVersion = 2;
 
 /// Attributes of a file or of one run; an empty field is absent from the file. A run's non-empty fields
 /// override the file's.
@@ -30,6 +34,8 @@ struct Metadata {
   std::string units;                     ///< unit system, "SI" (README: s, rad or m, m)
   std::string command;                   ///< command line that produced the file or run
   std::vector<std::string> joint_names;  ///< names of the columns of q
+  std::string label;                     ///< a run's name for people, e.g. "case 0003"
+  std::string settings;                  ///< a run's resolved settings, a JSON object's text
   bool operator==(const Metadata&) const = default;
 };
 
@@ -66,6 +72,8 @@ struct Trajectory {
   /// Set in a shard file (--shard K/N): runs holds the cases shard_range(shard->cases, shard->shard) of
   /// the batch, named by their case index (/runs/<begin>, ...) instead of from 0000.
   std::optional<ShardInfo> shard;
+  /// The format version of the file read (read_trajectory); the writer takes WriteOptions instead.
+  int version = kTrajectoryVersion;
 };
 
 /// The time step of a uniform time grid t (0 for a single sample); throws FileError "<where>: uneven time
@@ -85,9 +93,22 @@ void validate(const Trajectory& trajectory, const std::string& source);
 /// Reads and validates a trajectory file; throws FileError naming file, dataset, index and expectation.
 Trajectory read_trajectory(const std::filesystem::path& path);
 
+/// How to write a trajectory file. Version 2 writes the batch layout when batch_layout_fits(), else a
+/// version 1 file (its `version` attribute says which); `compress` (version 2 only) applies HDF5's shuffle
+/// and deflate filters (level 1) to the stacked datasets, its chunks compressed on all cores.
+struct WriteOptions {
+  int version = kTrajectoryVersion;
+  bool compress = false;
+};
+
+/// Whether version 2's batch layout holds these runs: all of equal length with the same channels,
+/// diagnostics and tasks of the same shapes, and no run-level task_rows or joint_names.
+bool batch_layout_fits(const Trajectory& trajectory);
+
 /// Validates (InvalidInput) and writes `trajectory` into out.temp_path(); the caller commits.
-void write_trajectory(const AtomicFile& out, const Trajectory& trajectory);
+void write_trajectory(const AtomicFile& out, const Trajectory& trajectory, const WriteOptions& options = {});
 /// Validates and writes `trajectory` to `path` atomically.
-void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory,
+                      const WriteOptions& options = {});
 
 }  // namespace manip::formats
