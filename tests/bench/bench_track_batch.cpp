@@ -2,7 +2,10 @@
 // geometric controller in the nullspace of holding the initial tip position (Eq:ManipTrackSecTask), fixed
 // target ellipsoid (that of q_d), through the code manip-track runs (tools/common: resolve, simulate_all
 // on TBB). "Simulate" reports runs/s for 1 thread and for all cores (wall clock: the batch is parallel);
-// "Write" the cost of turning the results into a trajectory file and writing it (HDF5).
+// "Write" the cost of turning the results into a trajectory file and writing it (HDF5) in format version
+// 1 (a group per run), 2 (stacked /batch datasets) and 2 compressed (shuffle + deflate); "EndToEnd" what
+// manip-track does for the batch, simulate on all cores and write the file (version 2, compressed or not),
+// with the file's size in MB.
 
 #include <benchmark/benchmark.h>
 
@@ -71,18 +74,52 @@ BENCHMARK(Simulate)
     ->Iterations(1)
     ->Repetitions(3);
 
+std::filesystem::path bench_file() {
+  return std::filesystem::temp_directory_path() / ("bench_track_batch-" + std::to_string(::getpid()) + ".h5");
+}
+
+// Arguments: format version, compression (0/1).
+manip::formats::WriteOptions write_options(const benchmark::State& state) {
+  return {static_cast<int>(state.range(0)), state.range(1) != 0};
+}
+
 void Write(benchmark::State& state) {
   const auto results = manip::tool::simulate_all(problem(), 0);
-  const std::filesystem::path path =
-      std::filesystem::temp_directory_path() / ("bench_track_batch-" + std::to_string(::getpid()) + ".h5");
+  const std::filesystem::path path = bench_file();
   for (auto _ : state) {
-    manip::formats::write_trajectory(path,
-                                     manip::tool::to_trajectory(problem(), results, "bench", path.string()));
+    manip::formats::write_trajectory(
+        path, manip::tool::to_trajectory(problem(), results, "bench", path.string()), write_options(state));
   }
   state.counters["runs/s"] = benchmark::Counter(kRuns, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
   std::filesystem::remove(path);
 }
-BENCHMARK(Write)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(3);
+BENCHMARK(Write)
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Repetitions(3);
+
+void EndToEnd(benchmark::State& state) {
+  problem();  // resolving the 10,000 cases (parsing the flags) is not timed
+  const std::filesystem::path path = bench_file();
+  for (auto _ : state) {
+    const auto results = manip::tool::simulate_all(problem(), 0);
+    manip::formats::write_trajectory(
+        path, manip::tool::to_trajectory(problem(), results, "bench", path.string()), write_options(state));
+  }
+  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
+  std::filesystem::remove(path);
+}
+BENCHMARK(EndToEnd)
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Repetitions(3);
 
 }  // namespace
