@@ -204,6 +204,23 @@ Problem run_problem(const std::string& path, const Run& run, const Metadata& fil
   return std::nullopt;
 }
 
+// Calls work(i) for i in [0, n) on all cores.
+template <class Work>
+void parallel_for(std::size_t n, Work work) {
+  const std::size_t threads = std::min<std::size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < n; ++i) work(i);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (std::size_t k = 0; k < threads; ++k)
+    pool.emplace_back([&] {
+      for (std::size_t i = next++; i < n; i = next++) work(i);
+    });
+  for (auto& thread : pool) thread.join();
+}
+
 // The case index of the first run: 0, or the first case of a shard file's block.
 std::size_t first_run(const Trajectory& trajectory) {
   return trajectory.shard ? shard_range(trajectory.shard->cases, trajectory.shard->shard).begin : 0;
@@ -230,10 +247,18 @@ Problem trajectory_problem(const Trajectory& trajectory, bool batch = false) {
   if (trajectory.shard)
     if (auto p = shard_problem(*trajectory.shard, trajectory.runs.size())) return p;
   const std::size_t first = first_run(trajectory);
-  for (std::size_t i = 0; i < trajectory.runs.size(); ++i) {
+  // The runs are checked on all cores; the first run with a problem is reported.
+  std::vector<Problem> problems(trajectory.runs.size());
+  std::atomic<std::size_t> first_bad{trajectory.runs.size()};
+  parallel_for(trajectory.runs.size(), [&](std::size_t i) {
+    if (i > first_bad) return;
     const std::string path = batch ? "/batch[" + run_name(first + i) + "]" : "/runs/" + run_name(first + i);
-    if (auto p = run_problem(path, trajectory.runs[i], trajectory.meta)) return p;
-  }
+    problems[i] = run_problem(path, trajectory.runs[i], trajectory.meta);
+    if (!problems[i]) return;
+    for (std::size_t bad = first_bad; i < bad && !first_bad.compare_exchange_weak(bad, i);) {
+    }
+  });
+  if (first_bad < problems.size()) return problems[first_bad];
   return std::nullopt;
 }
 
@@ -329,23 +354,6 @@ void write_run(hid_t runs, std::size_t index, const Run& run, const std::string&
 // Uncompressed size of a chunk of a stacked dataset: whole runs, about 1 MiB (at least one run).
 constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
 constexpr int kDeflateLevel = 1;
-
-// Calls work(i) for i in [0, n) on all cores.
-template <class Work>
-void parallel_for(std::size_t n, Work work) {
-  const std::size_t threads = std::min<std::size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
-  if (threads <= 1) {
-    for (std::size_t i = 0; i < n; ++i) work(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::thread> pool;
-  for (std::size_t k = 0; k < threads; ++k)
-    pool.emplace_back([&] {
-      for (std::size_t i = next++; i < n; i = next++) work(i);
-    });
-  for (auto& thread : pool) thread.join();
-}
 
 // HDF5's shuffle filter (H5Z_FILTER_SHUFFLE) on doubles: byte j of element i goes to j * count + i.
 void shuffle_bytes(const unsigned char* in, std::size_t count, unsigned char* out) {
