@@ -18,19 +18,20 @@ artifacts=$root/out/fuzz
 mkdir -p "$artifacts"
 # Leaks inside urdfdom and HDF5 on malformed input are theirs (tests/fuzz/lsan.supp); ours still fail.
 export LSAN_OPTIONS=suppressions=$root/tests/fuzz/lsan.supp
-# third_party LOG: true if LOG's sanitizer report or timeout lies inside one of Debian's parsers under our readers,
-# TinyXML or HDF5: the stack below the first frame in libtinyxml or libhdf5 holds no frame of this
-# repository (only the sanitizer's interceptors and inlined libstdc++). Found and not ours to fix:
+# third_party LOG: true if LOG's sanitizer report, timeout or out-of-memory lies inside one of Debian's
+# parsers under our readers, TinyXML or HDF5: the stack below the first frame in libtinyxml or libhdf5
+# holds no frame of this repository (only the sanitizer's interceptors, libFuzzer's handlers and inlined
+# libstdc++). Found and not ours to fix:
 # - TinyXML 2.6.2 (under urdfdom 3.0's parseURDF) reads past the end of some malformed documents in
 #   TiXmlBase::ReadName (in CI's 20 s on 2026-12-17, three times in 10 minutes on 2026-12-24; the input
 #   alone does not reproduce it, the over-read depends on the heap around it); ASan's interceptor
 #   suppressions did not silence it reliably.
 # - HDF5 1.10 copies a corrupted length in H5HG_read (a variable-length string attribute of a damaged
-#   file: memcpy-param-overlap, found within 100 runs on 2026-12-24), and loops in H5HG__protect on
-#   another (a timeout, within 50 runs).
+#   file: memcpy-param-overlap, found within 100 runs on 2026-12-24), loops in H5HG__protect on another
+#   (a timeout, within 50 runs), and allocates beyond 2 GB on a third (out-of-memory).
 third_party() {
   awk -v root="$root/" '
-    /ERROR: (AddressSanitizer|libFuzzer: timeout)/ { report = 1; next }
+    /ERROR: (AddressSanitizer|libFuzzer: (timeout|out-of-memory))/ { report = 1; next }
     report && /^ +#[0-9]+ / {
       if ($0 ~ /lib(tinyxml|hdf5[a-z_]*)\.so/) { found = 1; exit }
       frame = $0
