@@ -637,6 +637,18 @@ class Reader {
     return *names;
   }
 
+  // The channels of a task group (either version): known ones only, `value` among them.
+  std::set<std::string> task_channels(hid_t task_group, const std::string& path) const {
+    std::set<std::string> channels;
+    for (auto& member : members(task_group, path)) {
+      if (!kTaskChannels.contains(member))
+        fail(path + "/" + member, "unknown task channel (value, M, value_cov, M_cov)");
+      channels.insert(std::move(member));
+    }
+    if (!channels.contains("value")) fail(path + "/value", "missing required channel");
+    return channels;
+  }
+
   Metadata metadata(hid_t loc, const std::string& path, bool required) const {
     const std::string w = where(path);
     const auto format = h5::read_string(loc, "format", w);
@@ -750,14 +762,8 @@ class Reader {
         const std::string where_t = path + "/tasks/" + name;
         const Handle task_group = open_group(tasks.get(), name.c_str(), where_t);
         TaskChannels task;
-        const auto channels = members(task_group.get(), where_t);
-        for (const auto& member : channels)
-          if (!kTaskChannels.contains(member))
-            fail(where_t + "/" + member, "unknown task channel (value, M, value_cov, M_cov)");
-        const auto has_t = [&](const char* member) {
-          return std::find(channels.begin(), channels.end(), member) != channels.end();
-        };
-        if (!has_t("value")) fail(where_t + "/value", "missing required channel");
+        const std::set<std::string> channels = task_channels(task_group.get(), where_t);
+        const auto has_t = [&](const char* member) { return channels.contains(member); };
         task.value = table(task_group.get(), "value", where_t + "/value");
         if (has_t("M")) task.M = matrices<SymMatrix>(task_group.get(), "M", where_t + "/M", kMaxSpdDim);
         if (has_t("value_cov"))
@@ -954,14 +960,8 @@ class Reader {
       for (const auto& name : members(tasks.get(), path + "/tasks")) {
         const std::string where_t = path + "/tasks/" + name;
         const Handle task_group = open_group(tasks.get(), name, where_t);
-        const auto channels = members(task_group.get(), where_t);
-        for (const auto& member : channels)
-          if (!kTaskChannels.contains(member))
-            fail(where_t + "/" + member, "unknown task channel (value, M, value_cov, M_cov)");
-        const auto has_t = [&](const char* member) {
-          return std::find(channels.begin(), channels.end(), member) != channels.end();
-        };
-        if (!has_t("value")) fail(where_t + "/value", "missing required channel");
+        const std::set<std::string> channels = task_channels(task_group.get(), where_t);
+        const auto has_t = [&](const char* member) { return channels.contains(member); };
         const h5::Array value = stack(task_group.get(), "value", where_t + "/value", 2, "N x m", runs, n);
         for (hsize_t i = 0; i < runs; ++i) out[i].tasks[name].value = table_of(value, i);
         if (has_t("M")) {
