@@ -100,8 +100,8 @@ def main(out):
     series += [(label, runs[0]["M"], color) for label, runs, color in students]
     mp.plot_spd_cone(ax, series)
     ax.set_title("Ellipsoids in the SPD cone")
-    fig.subplots_adjust(left=0.0, right=0.72)
-    fig.savefig(os.path.join(fig_dir, "spd_cone.png"), dpi=130)
+    # The legend sits outside the axes: a tight bounding box keeps its longest label whole.
+    fig.savefig(os.path.join(fig_dir, "spd_cone.png"), dpi=130, bbox_inches="tight")
     print(fig_dir)
 
 

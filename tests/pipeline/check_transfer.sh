@@ -4,11 +4,14 @@
 # desired ellipsoids than the student without the manipulability term; the precision-gain student is at
 # least as close as the scalar one over the first 10 samples (where the GMR variance is lowest) with a
 # lower integral of joint speed over t = 0.2..0.8 s; paths followed (final error < 0.1 m); and both
-# students smooth (joint speed below 20 rad/s) at K_M = 3 and 10. Then that the figures were written.
+# students smooth (joint speed below 20 rad/s, no step above 0.15 rad) at K_M = 1, 3 and 10, the scalar one
+# closer than without the manipulability term at each. Then that the figures were written.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 MANIP_BIN=$1 bash "$here/../../scripts/transfer.sh" "$2" >/dev/null
-MANIP_BIN=$1 GAIN_M=3 bash "$here/../../scripts/transfer.sh" "$2/gain-3" >/dev/null
+for gain in 1 3; do
+  MANIP_BIN=$1 GAIN_M=$gain bash "$here/../../scripts/transfer.sh" "$2/gain-$gain" >/dev/null
+done
 /usr/bin/python3 - "$2" <<'PY'
 import json, os, sys
 import h5py
@@ -27,7 +30,7 @@ for name, r in rows.items():
 
 def diag(folder, name):
     g = h5py.File(os.path.join(folder, "student-%s.h5" % name), "r")["runs/0000"]
-    return {k: g["diagnostics"][k][:] for k in ("distance", "joint_speed")}, g["t"][:]
+    return {k: g["diagnostics"][k][:] for k in ("distance", "joint_speed", "step_change")}, g["t"][:]
 
 
 (s, t), (p, _) = diag(out, "scalar"), diag(out, "precision")
@@ -38,11 +41,17 @@ if not dp <= ds:
     problems.append("precision gain: mean distance %.3f over the first 10 samples above the scalar's %.3f" % (dp, ds))
 if not ep < es:
     problems.append("precision gain: joint-speed integral %.3f over 0.2..0.8 s not below the scalar's %.3f" % (ep, es))
-for folder, gain in ((out, 10), (os.path.join(out, "gain-3"), 3)):
+for folder, gain in ((out, 10), (os.path.join(out, "gain-3"), 3), (os.path.join(out, "gain-1"), 1)):
     for name in ("scalar", "precision"):
-        speed = diag(folder, name)[0]["joint_speed"].max()
-        if not speed < 20:
-            problems.append("K_M = %d, %s: joint speed reached %.1f rad/s" % (gain, name, speed))
+        d = diag(folder, name)[0]
+        if not d["joint_speed"].max() < 20:
+            problems.append("K_M = %d, %s: joint speed reached %.1f rad/s" % (gain, name, d["joint_speed"].max()))
+        if not d["step_change"].max() <= 0.15:
+            problems.append("K_M = %d, %s: a step of %.2f rad" % (gain, name, d["step_change"].max()))
+    table = {r["run"]: r for r in json.load(open(os.path.join(folder, "table.json")))}
+    if not table["scalar"]["final_distance"] < table["position"]["final_distance"]:
+        problems.append("K_M = %d: scalar gain's final distance %.3f not below %.3f (position only)"
+                        % (gain, table["scalar"]["final_distance"], table["position"]["final_distance"]))
 figures = ["demonstrations_gmm.png", "reference.png", "reference_over_time.png", "reproductions.png",
            "distance.png", "joint_speed.png", "position_error.png", "spd_cone.png"]
 problems += ["missing figure " + f for f in figures if not os.path.getsize(os.path.join(out, "figures", f)) > 0]
