@@ -3,8 +3,11 @@
 # runs ctest, then builds the sanitizer tree (scripts/build-sanitize.sh: clang, AddressSanitizer +
 # UndefinedBehaviorSanitizer at -O1 with assertions on) and runs the unit tests in it, then runs the fuzz
 # targets of the same tree for a short fixed budget (scripts/fuzz.sh). Prints each stage's duration.
+# Every test runs once: the Release tree holds the tools' and pipelines' tests and, of the unit suites, only
+# the allocation tests (-DMANIP_UNIT_TESTS=OFF; the sanitizers' malloc cannot be counted), the sanitizer
+# tree the unit tests (issue 20: the Release tree no longer compiles them too).
 #   scripts/test.sh            everything (what CI runs)
-#   scripts/test.sh --quick    Release build and ctest only
+#   scripts/test.sh --quick    Release build with the unit tests, and ctest only
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc)
@@ -23,10 +26,12 @@ stage() {
 "$root/scripts/check-format.sh"
 stage "packages and format check"
 
-"$root/scripts/build.sh" "$root/build"
+quick=OFF
+[ "${1:-}" = "--quick" ] && quick=ON
+"$root/scripts/build.sh" "$root/build" "-DMANIP_UNIT_TESTS=$quick"
 ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
 stage "Release build and ctest"
-if [ "${1:-}" = "--quick" ]; then
+if [ "$quick" = ON ]; then
   exit 0
 fi
 

@@ -27,6 +27,11 @@ manip_warnings(manip_test_models)
 target_link_libraries(manip_test_models PUBLIC manip_kinematics manip_test_support)
 set(suites_using_test_models kinematics manipulability)
 
+# The counting allocator's replacements of operator new and malloc, once per test program that counts
+# (support/counting_allocator.hpp): the suites with a test_allocation*.cpp, and test_allocation.
+add_library(manip_counting_allocator OBJECT support/counting_allocator.cpp)
+target_include_directories(manip_counting_allocator PUBLIC support)
+
 # orocos-kdl, the independent peer of the kinematics module (tests/kdl, tests/bench/bench_kdl.cpp): it exports
 # old-style variables only, wrapped here once with the KDL chain of a Robot (support/kdl_chain.hpp).
 find_package(orocos_kdl REQUIRED)
@@ -38,11 +43,28 @@ target_link_libraries(manip_kdl_chain PUBLIC manip_kinematics ${orocos_kdl_LIBRA
 
 # All unit-test executables, so the sanitizer build can build just them.
 add_custom_target(unit_tests)
+# Unit-test suites: the folders without their own CMakeLists.txt, and these two.
+set(unit_suites_with_own_lists formats kdl)
+
+if(NOT MANIP_UNIT_TESTS)
+  # The allocation tests of the unit suites, alone (they are skipped under the sanitizers: malloc is theirs).
+  file(GLOB allocation_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_allocation*.cpp)
+  add_executable(test_allocation ${allocation_sources} control/test_support.cpp)
+  manip_warnings(test_allocation)
+  manip_unity(test_allocation)
+  target_include_directories(test_allocation PRIVATE control learning)
+  target_link_libraries(test_allocation PRIVATE manip manip_test_support manip_test_models
+                                                manip_counting_allocator)
+  gtest_discover_tests(test_allocation PROPERTIES LABELS "unit;allocation" DISCOVERY_TIMEOUT 60)
+endif()
 
 file(GLOB suites LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(suite IN LISTS suites)
   set(dir ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
   if(NOT IS_DIRECTORY ${dir} OR suite STREQUAL "support")
+    continue()
+  endif()
+  if(NOT MANIP_UNIT_TESTS AND (suite IN_LIST unit_suites_with_own_lists OR NOT EXISTS ${dir}/CMakeLists.txt))
     continue()
   endif()
   if(EXISTS ${dir}/CMakeLists.txt)
@@ -67,6 +89,10 @@ foreach(suite IN LISTS suites)
   target_link_libraries(test_${suite} PRIVATE manip_test_support)
   if(suite IN_LIST suites_using_test_models)
     target_link_libraries(test_${suite} PRIVATE manip_test_models)
+  endif()
+  file(GLOB allocation_tests ${dir}/test_allocation*.cpp)
+  if(allocation_tests)
+    target_link_libraries(test_${suite} PRIVATE manip_counting_allocator)
   endif()
   gtest_discover_tests(test_${suite} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   add_dependencies(unit_tests test_${suite})

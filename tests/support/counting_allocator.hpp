@@ -1,9 +1,9 @@
 #pragma once
-// Counting allocator for the "allocates nothing" tests (GUIDE sections 3 and 7). Including this header
-// replaces the global operator new/delete and, because Eigen allocates with malloc, malloc, calloc,
-// realloc and free (forwarding to glibc's __libc_* functions) for the whole test executable: include it
-// in exactly one source file per executable. Sanitizer builds intercept malloc themselves; there nothing
-// is replaced and kCountsAllocations is false (tests skip).
+// Counting allocator for the "allocates nothing" tests (GUIDE sections 3 and 7). A test program that links
+// manip_counting_allocator (counting_allocator.cpp) has the global operator new/delete and, because Eigen
+// allocates with malloc, malloc, calloc, realloc and free replaced (forwarding to glibc's __libc_*
+// functions) for the whole program. Sanitizer builds intercept malloc themselves; there nothing is
+// replaced and kCountsAllocations is false (tests skip).
 
 #include <atomic>
 #include <cstdlib>
@@ -46,36 +46,3 @@ long count_allocations(F&& f) {
 }
 
 }  // namespace manip::testing
-
-#if MANIP_TESTING_COUNT_ALLOCATIONS
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t size) {
-  manip::testing::detail::note_allocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  manip::testing::detail::note_allocation();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) {
-  manip::testing::detail::note_allocation();
-  return __libc_realloc(p, size);
-}
-void free(void* p) { __libc_free(p); }
-}
-
-void* operator new(std::size_t size) {
-  manip::testing::detail::note_allocation();
-  if (void* p = __libc_malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-#endif
