@@ -13,9 +13,9 @@ endif()
 
 option(MANIP_BUILD_TESTS "Build the tests" ON)
 option(MANIP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-# OFF: of the unit-test suites only their allocation tests (test_allocation), for a tree whose unit tests
-# run in the sanitizer tree instead (scripts/test.sh: every test runs once, the unit tests under the
-# sanitizers, where the allocation counters cannot work).
+# OFF: of the unit-test suites only the files that cannot or need not run under the sanitizers
+# (test_release, tests/CMakeLists.txt), for a tree whose other unit tests run in the sanitizer tree
+# (scripts/test.sh: every test runs once).
 option(MANIP_UNIT_TESTS "Build the unit-test suites" ON)
 option(MANIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 

@@ -4,8 +4,9 @@
 # UndefinedBehaviorSanitizer at -O1 with assertions on) and runs the unit tests in it, then runs the fuzz
 # targets of the same tree for a short fixed budget (scripts/fuzz.sh). Prints each stage's duration.
 # Every test runs once: the Release tree holds the tools' and pipelines' tests and, of the unit suites, only
-# the allocation tests (-DMANIP_UNIT_TESTS=OFF; the sanitizers' malloc cannot be counted), the sanitizer
-# tree the unit tests (issue 20: the Release tree no longer compiles them too).
+# test_release (-DMANIP_UNIT_TESTS=OFF: the allocation tests, which cannot count under the sanitizers, and
+# the long EM property tests; tests/CMakeLists.txt), the sanitizer tree the other unit tests (issue 20: the
+# Release tree no longer compiles them too).
 #   scripts/test.sh            everything (what CI runs)
 #   scripts/test.sh --quick    Release build with the unit tests, and ctest only
 set -euo pipefail

@@ -28,7 +28,7 @@ target_link_libraries(manip_test_models PUBLIC manip_kinematics manip_test_suppo
 set(suites_using_test_models kinematics manipulability)
 
 # The counting allocator's replacements of operator new and malloc, once per test program that counts
-# (support/counting_allocator.hpp): the suites with a test_allocation*.cpp, and test_allocation.
+# (support/counting_allocator.hpp): the suites outside the sanitizer tree, and test_release.
 add_library(manip_counting_allocator OBJECT support/counting_allocator.cpp)
 target_include_directories(manip_counting_allocator PUBLIC support)
 
@@ -46,16 +46,20 @@ add_custom_target(unit_tests)
 # Unit-test suites: the folders without their own CMakeLists.txt, and these two.
 set(unit_suites_with_own_lists formats kdl)
 
+# Unit-test files that run in the Release tree only (scripts/test.sh builds them into test_release there and
+# leaves them out of the sanitizer tree): the allocation tests, which skip under the sanitizers (malloc is
+# theirs), and the EM property tests over many data sets, 200 CPU s under the sanitizers against 6 s in
+# Release, whose code the other learning tests run under the sanitizers.
+set(release_tree_sources control/test_allocation.cpp learning/test_allocation.cpp
+    manipulability/test_allocations.cpp learning/test_paper_em.cpp learning/test_em_properties.cpp)
+list(TRANSFORM release_tree_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 if(NOT MANIP_UNIT_TESTS)
-  # The allocation tests of the unit suites, alone (they are skipped under the sanitizers: malloc is theirs).
-  file(GLOB allocation_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_allocation*.cpp)
-  add_executable(test_allocation ${allocation_sources} control/test_support.cpp)
-  manip_warnings(test_allocation)
-  manip_unity(test_allocation)
-  target_include_directories(test_allocation PRIVATE control learning)
-  target_link_libraries(test_allocation PRIVATE manip manip_test_support manip_test_models
-                                                manip_counting_allocator)
-  gtest_discover_tests(test_allocation PROPERTIES LABELS "unit;allocation" DISCOVERY_TIMEOUT 60)
+  add_executable(test_release ${release_tree_sources} control/test_support.cpp)
+  manip_warnings(test_release)
+  manip_unity(test_release)
+  target_include_directories(test_release PRIVATE control learning)
+  target_link_libraries(test_release PRIVATE manip manip_test_support manip_test_models manip_counting_allocator)
+  gtest_discover_tests(test_release PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
 file(GLOB suites LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
@@ -75,6 +79,9 @@ foreach(suite IN LISTS suites)
     continue()
   endif()
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(MANIP_SANITIZE)
+    list(REMOVE_ITEM sources ${release_tree_sources})
+  endif()
   if(NOT sources)
     continue()
   endif()
@@ -90,8 +97,7 @@ foreach(suite IN LISTS suites)
   if(suite IN_LIST suites_using_test_models)
     target_link_libraries(test_${suite} PRIVATE manip_test_models)
   endif()
-  file(GLOB allocation_tests ${dir}/test_allocation*.cpp)
-  if(allocation_tests)
+  if(NOT MANIP_SANITIZE)  # a suite with allocation tests (release_tree_sources) counts allocations
     target_link_libraries(test_${suite} PRIVATE manip_counting_allocator)
   endif()
   gtest_discover_tests(test_${suite} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -1,6 +1,7 @@
 #pragma once
 // Seeded data sets for the learning tests and benchmarks: samples of a known mixture on a product
-// manifold, a single geodesic demonstration, and time-driven demonstrations of rotating ellipsoids.
+// manifold (and one such mixture), a single geodesic demonstration, and time-driven demonstrations of
+// rotating ellipsoids (also stretched to high condition numbers).
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include "manip/learning/gmm.hpp"
 #include "manip/spd/geometry.hpp"
+#include "random_spd.hpp"
 
 namespace manip::testing {
 
@@ -66,6 +68,35 @@ inline Eigen::MatrixXd ellipsoid_demos(int demos, int steps, int d, std::mt19937
     }
   }
   return points;
+}
+
+// A "time x SPD(2)" mixture of three components at t = 0, 1, 2 with correlated time and SPD parts.
+inline learning::Gmm known_mixture() {
+  std::mt19937 rng(7);
+  const spd::ProductManifold m({spd::Factor::euclidean(1), spd::Factor::spd(2)});
+  learning::Gmm g{m, Eigen::VectorXd::Constant(3, 1.0 / 3.0), {}, {}};
+  for (int k = 0; k < 3; ++k) {
+    Eigen::VectorXd mean(5);
+    mean(0) = k;
+    m.set_spd_part(mean, 1, random_spd(rng, 2, 5.0));
+    g.means.push_back(mean);
+    std::normal_distribution<double> n01;
+    const Eigen::MatrixXd a = Eigen::MatrixXd::NullaryExpr(4, 4, [&] { return n01(rng); });
+    Eigen::MatrixXd cov = 0.004 * a * a.transpose() + 0.002 * Eigen::MatrixXd::Identity(4, 4);
+    const double time_scale = 0.1 / std::sqrt(cov(0, 0));  // time standard deviation 0.1
+    cov.row(0) *= time_scale;
+    cov.col(0) *= time_scale;
+    g.covariances.push_back(cov);
+  }
+  return g;
+}
+
+// Demonstrations of ellipsoid_demos with first eigenvalue 1 + stretch t, all ellipsoids times scale.
+inline Eigen::MatrixXd stretched_demos(int d, double stretch, double scale) {
+  std::mt19937 rng(1);
+  Eigen::MatrixXd x = ellipsoid_demos(4, 100, d, rng, stretch);
+  x.bottomRows(d * d) *= scale;
+  return x;
 }
 
 }  // namespace manip::testing

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
-#include <optional>
 #include <random>
 
 #include "learning_data.hpp"
@@ -16,7 +15,6 @@
 #include "manip/learning/gmr.hpp"
 #include "manip/learning/overrelaxation.hpp"
 #include "manip/spd/geometry.hpp"
-#include "random_spd.hpp"
 
 namespace manip::learning {
 namespace {
@@ -26,41 +24,12 @@ using Eigen::VectorXd;
 using spd::Factor;
 using spd::ProductManifold;
 
-// A "time x SPD(2)" mixture of three components at t = 0, 1, 2 with correlated time and SPD parts.
-Gmm known_mixture() {
-  std::mt19937 rng(7);
-  const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
-  Gmm g{m, VectorXd::Constant(3, 1.0 / 3.0), {}, {}};
-  for (int k = 0; k < 3; ++k) {
-    VectorXd mean(5);
-    mean(0) = k;
-    m.set_spd_part(mean, 1, testing::random_spd(rng, 2, 5.0));
-    g.means.push_back(mean);
-    std::normal_distribution<double> n01;
-    const MatrixXd a = MatrixXd::NullaryExpr(4, 4, [&] { return n01(rng); });
-    MatrixXd cov = 0.004 * a * a.transpose() + 0.002 * MatrixXd::Identity(4, 4);
-    const double time_scale = 0.1 / std::sqrt(cov(0, 0));  // time standard deviation 0.1
-    cov.row(0) *= time_scale;
-    cov.col(0) *= time_scale;
-    g.covariances.push_back(cov);
-  }
-  return g;
-}
-
 // Indices of the fitted components sorted by their time mean.
 std::vector<int> by_time(const Gmm& g) {
   std::vector<int> order(g.components());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&g](int a, int b) { return g.means[a](0) < g.means[b](0); });
   return order;
-}
-
-// From iteration `from` on (the end of the paper's EM phase), the log-likelihood never decreases.
-void expect_non_decreasing(const std::vector<double>& ll, std::size_t from = 0) {
-  ASSERT_GE(ll.size(), from + 1);
-  for (std::size_t i = from + 1; i < ll.size(); ++i) {
-    EXPECT_GE(ll[i], ll[i - 1] - 1e-10 * std::abs(ll[i - 1])) << "EM step " << i;
-  }
 }
 
 // The M-step's Q_k from the weighted scatter equals the weighted sum of log densities over the points.
@@ -95,7 +64,7 @@ TEST(TangentGaussian, FactorizeRefusesWhatCholeskyCannotFactor) {
 }
 
 TEST(FitGmm, RecoversKnownSpdMixture) {
-  const Gmm truth = known_mixture();
+  const Gmm truth = testing::known_mixture();
   std::mt19937 rng(11);
   const int n = 2000;  // per component
   const MatrixXd points = testing::sample_mixture(truth, n, rng);
@@ -124,45 +93,10 @@ TEST(FitGmm, RecoversKnownSpdMixture) {
   }
 }
 
-// The default EM's second phase (generalised, overrelaxed EM from the paper's EM's result) never lowers
-// the log-likelihood; the paper's EM alone can (PaperEm.DefaultEmNeverEndsBelowThePapersEm).
-TEST(FitGmm, LogLikelihoodNeverDecreasesAfterThePapersEm) {
-  std::mt19937 rng(5);
-  const MatrixXd spd_points = testing::sample_mixture(known_mixture(), 150, rng);
-  const ProductManifold spd_m({Factor::euclidean(1), Factor::spd(2)});
-  const MatrixXd demos = testing::ellipsoid_demos(4, 60, 3, rng);
-  std::mt19937 rng_near_singular(5);  // nearly singular covariances: a regularised M-step could lower LL
-  const MatrixXd near_singular = testing::ellipsoid_demos(4, 60, 3, rng_near_singular);
-  const ProductManifold demo_m({Factor::euclidean(1), Factor::spd(3)});
-  MatrixXd euclid = MatrixXd::Random(3, 400);
-  euclid.row(2) = euclid.row(0).array().square() + 0.1 * euclid.row(1).array();
-  const ProductManifold euclid_m({Factor::euclidean(1), Factor::euclidean(2)});
-  GmmFitOptions options;
-  options.tolerance = 1e-12;
-  options.max_iterations = 2000;  // the paper's EM phase alone needs more than 200 on some of these
-  for (int k : {2, 4, 6}) {
-    options.components = k;
-    for (GmmInit init : {GmmInit::TimeBins, GmmInit::KMeansPlusPlus}) {
-      options.init = init;
-      for (const auto& [m, x] : {std::pair{&spd_m, &spd_points},
-                                 {&demo_m, &demos},
-                                 {&demo_m, &near_singular},
-                                 {&euclid_m, &euclid}}) {
-        const GmmFitResult fit = fit_gmm(*m, *x, options);
-        ASSERT_EQ(fit.log_likelihood.size(), static_cast<std::size_t>(fit.iterations) + 1);
-        ASSERT_LT(fit.paper_iterations, fit.iterations) << "K " << k;
-        expect_non_decreasing(fit.log_likelihood, static_cast<std::size_t>(fit.paper_iterations));
-        EXPECT_NEAR(log_likelihood(fit.model, *x), fit.log_likelihood.back(),
-                    1e-9 * std::abs(fit.log_likelihood.back()));
-      }
-    }
-  }
-}
-
 // overrelax(from, to, eta) follows the line of overrelaxation.hpp: geodesic means, Cholesky factors moving
 // linearly, log-priors moving linearly.
 TEST(Overrelax, WalksTheLineFromOneMixtureToTheOther) {
-  const Gmm from = known_mixture();
+  const Gmm from = testing::known_mixture();
   Gmm to = from;
   std::mt19937 rng(3);
   std::normal_distribution<double> n01;
@@ -214,45 +148,13 @@ TEST(FitGmm, StopsAtTheDocumentedLogLikelihoodChange) {
   }
 }
 
-// Demonstrations of ellipsoid_demos with first eigenvalue 1 + stretch t, all ellipsoids times scale.
-MatrixXd stretched_demos(int d, double stretch, double scale) {
-  std::mt19937 rng(1);
-  MatrixXd x = testing::ellipsoid_demos(4, 100, d, rng, stretch);
-  x.bottomRows(d * d) *= scale;
-  return x;
-}
-
-// Ellipsoids of condition 1e6 to 2e8 at scales 1e-6 to 1e6: the covariance in the Mandel coordinates at an
-// ill-conditioned mean is positive definite but not in double precision (the fit threw), and choices made
-// on the scatter's Q lowered LL. The fit must give a valid model with a LL non-decreasing after the
-// paper's EM.
-TEST(FitGmm, FitsHighlyAnisotropicEllipsoidsAtAnyScale) {
-  for (int d : {2, 3}) {
-    const ProductManifold m({Factor::euclidean(1), Factor::spd(d)});
-    for (double stretch : {1e6, 1e8}) {
-      for (double scale : {1e-6, 1.0, 1e6}) {
-        SCOPED_TRACE("d " + std::to_string(d) + ", stretch " + std::to_string(stretch) + ", scale " +
-                     std::to_string(scale));
-        const MatrixXd x = stretched_demos(d, stretch, scale);
-        std::optional<GmmFitResult> fit;
-        ASSERT_NO_THROW(fit.emplace(fit_gmm(m, x)));
-        EXPECT_NO_THROW(validate(fit->model));
-        expect_non_decreasing(fit->log_likelihood, static_cast<std::size_t>(fit->paper_iterations));
-        ASSERT_TRUE(std::isfinite(fit->log_likelihood.back()));
-        EXPECT_NEAR(log_likelihood(fit->model, x), fit->log_likelihood.back(),
-                    1e-9 * std::abs(fit->log_likelihood.back()));
-      }
-    }
-  }
-}
-
 // From condition about 1e12 a whitened point can lose positive definiteness in double precision (here at
 // 1e16, where eps times the condition reaches 1): the fit then names the component and the cause (Log at
 // an initial mean), not the SPD module's bare message.
 TEST(FitGmm, BeyondDoublePrecisionNamesTheComponent) {
   const ProductManifold m({Factor::euclidean(1), Factor::spd(2)});
   try {
-    const GmmFitResult fit = fit_gmm(m, stretched_demos(2, 1e16, 1.0));
+    const GmmFitResult fit = fit_gmm(m, testing::stretched_demos(2, 1e16, 1.0));
     FAIL() << "expected ComputationError; LL " << fit.log_likelihood.back();
   } catch (const ComputationError& e) {
     EXPECT_NE(std::string(e.what()).find("fit_gmm: component "), std::string::npos) << e.what();
@@ -277,20 +179,20 @@ TEST(FitGmm, SingleEuclideanComponentIsSampleMeanAndCovariance) {
 
 TEST(FitGmm, KMeansPlusPlusIsSeeded) {
   std::mt19937 rng(2);
-  const MatrixXd x = testing::sample_mixture(known_mixture(), 100, rng);
+  const MatrixXd x = testing::sample_mixture(testing::known_mixture(), 100, rng);
   GmmFitOptions options;
   options.components = 4;
   options.init = GmmInit::KMeansPlusPlus;
   options.seed = 42;
-  const GmmFitResult a = fit_gmm(known_mixture().manifold, x, options);
-  const GmmFitResult b = fit_gmm(known_mixture().manifold, x, options);
+  const GmmFitResult a = fit_gmm(testing::known_mixture().manifold, x, options);
+  const GmmFitResult b = fit_gmm(testing::known_mixture().manifold, x, options);
   ASSERT_EQ(a.log_likelihood.size(), b.log_likelihood.size());
   for (int k = 0; k < 4; ++k) EXPECT_EQ(a.model.means[k], b.model.means[k]);
 }
 
 TEST(FitGmm, BicChoosesTheTrueNumberOfComponents) {
   std::mt19937 rng(9);
-  const Gmm truth = known_mixture();
+  const Gmm truth = testing::known_mixture();
   const MatrixXd x = testing::sample_mixture(truth, 300, rng);
   const GmmSelection sel = fit_gmm_bic(truth.manifold, x, 1, 5);
   ASSERT_EQ(sel.components, (std::vector<int>{1, 2, 3, 4, 5}));
@@ -365,7 +267,7 @@ TEST(FitGmm, BadInputIsInvalid) {
 }
 
 TEST(Gmm, ValidateRejectsInconsistentModels) {
-  Gmm g = known_mixture();
+  Gmm g = testing::known_mixture();
   EXPECT_NO_THROW(validate(g));
   Gmm bad = g;
   bad.priors(0) = 0.5;
