@@ -294,7 +294,7 @@ int main(int argc, char** argv) {
         if (spec.gain_x) o.gain_x = *spec.gain_x;
         problems.push_back(manip::tool::resolve(o, ctx));
       }
-      per_source = problems.front().cases.size();
+      per_source = problems.front().batch.cases.size();
       for (std::size_t k = 0; k < problems.size(); ++k) {
         sources.push_back({specs[k].label, manip::tool::settings_text(problems[k]),
                            [&, k](manip::formats::CaseRange range) {

@@ -149,7 +149,8 @@ int main(int argc, char** argv) {
       step.push_back(&r.trajectory.step_change);
       time.push_back(&r.trajectory.t);
     }
-    const auto warnings = manip::tool::divergence_warnings(options, speed, step, time, problem.first_case);
+    const auto warnings =
+        manip::tool::divergence_warnings(options, speed, step, time, problem.batch.first_case);
     const auto trajectory = manip::tool::to_trajectory(problem, results, ctx.command_line(), output);
     manip::formats::write_trajectory(out.file(), trajectory, write_options(file));
     out.commit();

@@ -1,12 +1,6 @@
 #include "common/track_config.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/global_control.h>
-#include <tbb/info.h>
-#include <tbb/parallel_for.h>
-
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -34,13 +28,6 @@ using formats::number_text;
 namespace {
 
 constexpr double kMaxResultBytes = 4e9;
-
-const std::pair<const char*, ControllerKind> kControllers[] = {
-    {"geometric", ControllerKind::Geometric},  {"euclidean", ControllerKind::Euclidean},
-    {"cholesky", ControllerKind::Cholesky},    {"cholesky-jacobian", ControllerKind::CholeskyJacobian},
-    {"stein", ControllerKind::Stein},          {"volume", ControllerKind::Volume},
-    {"log-volume", ControllerKind::LogVolume}, {"compatibility", ControllerKind::Compatibility},
-    {"position", ControllerKind::Position}};
 
 std::string trim(std::string_view s) {
   const auto begin = s.find_first_not_of(" \t\r");
@@ -90,30 +77,6 @@ Eigen::VectorXd parse_list(const std::string& text, const std::string& what) {
   return v;
 }
 
-Eigen::VectorXd parse_sized(const std::string& text, const std::string& what, Eigen::Index size,
-                            const std::string& expected) {
-  Eigen::VectorXd v = parse_list(text, what);
-  if (v.size() != size)
-    throw InvalidInput(what + ": expected " + std::to_string(size) + " " + expected + ", got " +
-                       std::to_string(v.size()));
-  return v;
-}
-
-// "m11,m12;m21,m22" -> D x D SPD matrix.
-SymMatrix parse_matrix(const std::string& text, const std::string& what, int dim) {
-  const auto rows = split(text, ';');
-  if (static_cast<int>(rows.size()) != dim)
-    throw InvalidInput(what + ": expected a " + std::to_string(dim) + " x " + std::to_string(dim) +
-                       " matrix (rows separated by ';'), got " + std::to_string(rows.size()) + " rows");
-  SymMatrix m(dim, dim);
-  for (int i = 0; i < dim; ++i)
-    m.row(i) =
-        parse_sized(rows[static_cast<std::size_t>(i)], what + " row " + std::to_string(i + 1), dim, "entries")
-            .transpose();
-  spd::require_spd(m, what.c_str());
-  return m;
-}
-
 template <class T>
 T pick(const std::string& value, const std::string& what, const std::map<std::string, T>& choices) {
   const auto it = choices.find(value);
@@ -121,82 +84,10 @@ T pick(const std::string& value, const std::string& what, const std::map<std::st
   return it->second;
 }
 
-// Feed-forward velocities of a sampled path: (x_{k+1} - x_k) / (t_{k+1} - t_k), 0 for the last sample.
-std::vector<Eigen::VectorXd> finite_differences(const std::vector<Eigen::VectorXd>& x,
-                                                const Eigen::VectorXd& t) {
-  std::vector<Eigen::VectorXd> v(x.size(), Eigen::VectorXd::Zero(x.empty() ? 0 : x.front().size()));
-  for (std::size_t k = 0; k + 1 < x.size(); ++k) {
-    const auto i = static_cast<Eigen::Index>(k);
-    v[k] = (x[k + 1] - x[k]) / (t(i + 1) - t(i));
-  }
-  return v;
-}
-
 std::string run_label(std::size_t i) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "/runs/%04zu", i);
   return buffer;
-}
-
-/// Wall-clock time of the control steps of one simulation (diagnostics/step_time): the state update
-/// at sample t plus the controller's command from it form the step into sample t + 1; sample 0 has no
-/// step (0). The provider and controller below wrap the real ones and report to the clock.
-class StepClock {
- public:
-  explicit StepClock(int steps) : times_(Eigen::VectorXd::Zero(steps + 1)) {}
-  using Clock = std::chrono::steady_clock;
-  void updated(Clock::duration d) { pending_ = d; }
-  void computed(Clock::duration d) {
-    if (next_ < times_.size()) times_(next_++) = std::chrono::duration<double>(pending_ + d).count();
-  }
-  const Eigen::VectorXd& times() const { return times_; }
-
- private:
-  Eigen::VectorXd times_;
-  Eigen::Index next_ = 1;
-  Clock::duration pending_{};
-};
-
-class TimedProvider final : public control::StateProvider {
- public:
-  TimedProvider(control::StateProvider& inner, StepClock& clock) : inner_(inner), clock_(clock) {}
-  control::Dimensions dimensions() const override { return inner_.dimensions(); }
-  void update(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qdot,
-              bool derivatives, control::TrackingState& state) override {
-    const auto start = StepClock::Clock::now();
-    inner_.update(q, qdot, derivatives, state);
-    clock_.updated(StepClock::Clock::now() - start);
-  }
-
- private:
-  control::StateProvider& inner_;
-  StepClock& clock_;
-};
-
-class TimedController final : public control::Controller {
- public:
-  TimedController(control::Controller& inner, StepClock& clock) : inner_(inner), clock_(clock) {}
-  Order order() const override { return inner_.order(); }
-  void compute(const control::TrackingState& state, const control::Target& target,
-               Eigen::Ref<Eigen::VectorXd> command) override {
-    const auto start = StepClock::Clock::now();
-    inner_.compute(state, target, command);
-    clock_.computed(StepClock::Clock::now() - start);
-  }
-
- private:
-  control::Controller& inner_;
-  StepClock& clock_;
-};
-
-bool needs_ellipsoid(ControllerKind kind) {
-  return kind != ControllerKind::Position && kind != ControllerKind::Volume &&
-         kind != ControllerKind::LogVolume && kind != ControllerKind::Compatibility;
-}
-
-bool gradient(ControllerKind kind) {
-  return kind == ControllerKind::Stein || kind == ControllerKind::Volume ||
-         kind == ControllerKind::LogVolume || kind == ControllerKind::Compatibility;
 }
 
 // --q0-sample uniform:N | grid:K | around:N:SPREAD.
@@ -259,9 +150,45 @@ std::vector<std::string> config_inputs(const nlohmann::json& value, const std::s
 const std::vector<std::string>& controller_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const auto& entry : kControllers) v.emplace_back(entry.first);
+    for (const auto& entry : control::track_controllers()) v.push_back(entry.first);
     return v;
   }();
+  return names;
+}
+
+const control::FieldNames& flag_names() {
+  static const control::FieldNames names = {{"robot", "--robot"},
+                                            {"tip", "--tip"},
+                                            {"type", "--manipulability"},
+                                            {"task_rows", "--task-rows"},
+                                            {"weights", "--actuator-limits"},
+                                            {"q0", "--q0"},
+                                            {"q0 or q0_sampling", "--q0, --q0-file or --q0-sample"},
+                                            {"q0_sampling", "--q0-sample"},
+                                            {"q0_seed", "--q0-seed"},
+                                            {"path", "--path"},
+                                            {"reference", "--reference"},
+                                            {"target_M", "--target-M"},
+                                            {"target_q", "--target-q"},
+                                            {"direction", "--direction"},
+                                            {"hold_position", "--hold-position"},
+                                            {"pair", "--pair"},
+                                            {"controller", "--controller"},
+                                            {"priority", "--priority"},
+                                            {"order", "--order"},
+                                            {"gain_M", "--gain-M"},
+                                            {"gain_M_diagonal", "--gain-M-diag"},
+                                            {"gain_M_precision", "--gain-M-precision"},
+                                            {"nullspace_law", "--nullspace-law"},
+                                            {"nullspace_damping", "--nullspace-damping"},
+                                            {"posture", "--posture"},
+                                            {"posture_gain", "--posture-gain"},
+                                            {"q_min", "--q-min"},
+                                            {"q_max", "--q-max"},
+                                            {"qdot_max", "--qdot-max"},
+                                            {"model_limits", "--no-model-limits"},
+                                            {"dt", "--dt"},
+                                            {"steps", "--steps"}};
   return names;
 }
 
@@ -431,98 +358,79 @@ void apply_config(CLI::App& app, const std::string& path, const std::set<std::st
 }
 
 TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
+  const control::FieldNames& names = flag_names();
+  control::TrackScenario s;
+  s.gain_M = o.gain_M;
+  if (!o.gain_M_diag.empty()) s.gain_M_diagonal = parse_list(o.gain_M_diag, "--gain-M-diag");
+  if (o.robot.empty()) {  // lib refuses it (after the rules before the robot's): add where it can be given
+    try {
+      s.validate(names);
+    } catch (const InvalidInput& e) {
+      if (std::string(e.what()) != "--robot is required") throw;
+    }
+    throw InvalidInput("--robot is required (or the task file's key 'robot')");
+  }
+
   TrackProblem p;
-  const double gain_M = o.gain_M.value_or(1.0);
-  if (o.gain_M && !o.gain_M_diag.empty())
-    throw InvalidInput("--gain-M and --gain-M-diag: give one of them (--gain-M-diag is the whole K_M)");
-  if (o.robot.empty()) throw InvalidInput("--robot is required (or the task file's key 'robot')");
   const bool planar = formats::is_planar_spec(o.robot);
   if (!planar) ctx.add_input(o.robot);
-  p.robot = std::make_unique<Robot>(formats::load_robot(o.robot));
-  const Robot& robot = *p.robot;
-  p.robot_name = o.robot;
-  const int n = robot.num_joints();
-  for (int j = 0; j < n; ++j) p.joint_names.push_back(robot.body(robot.joint_body(j)).joint_name);
-
-  const std::string tip = formats::tip_or_only_leaf(robot, o.robot, o.tip);
-  robot.body_index(tip);
-  p.spec.type = pick<ManipulabilityType>(o.manipulability, "--manipulability",
-                                         {{"velocity", ManipulabilityType::Velocity},
-                                          {"force", ManipulabilityType::Force},
-                                          {"dynamic", ManipulabilityType::Dynamic}});
-  p.spec.tips = {tip};
-  p.spec.rows = planar ? task_rows::planar : task_rows::full;
-  if (!o.actuator_limits.empty()) {
-    p.spec.weights = parse_sized(o.actuator_limits, "--actuator-limits", n, "entries");
-    if (!(p.spec.weights.minCoeff() > 0.0))
-      throw InvalidInput("--actuator-limits: expected positive limits, got " + list_text(p.spec.weights));
-  }
-  if (!o.task_rows.empty()) {
-    const Eigen::VectorXd rows = parse_list(o.task_rows, "--task-rows");
-    p.spec.rows.clear();
-    for (const double r : rows) {
-      if (r != std::floor(r) || r < 0 || r > 5)
-        throw InvalidInput("--task-rows: expected row indices in 0..5, got " + number_text(r));
-      p.spec.rows.push_back(static_cast<int>(r));
-    }
-  }
-  const control::RobotStateProvider probe(robot, p.spec);
-  const control::Dimensions dims = probe.dimensions();
-  const std::string task_text =
-      "--task-rows " + list_text(Eigen::Map<const Eigen::VectorXi>(
-                                     p.spec.rows.data(), static_cast<Eigen::Index>(p.spec.rows.size()))
-                                     .cast<double>());
+  const auto robot = std::make_shared<const Robot>(formats::load_robot(o.robot));
+  s.robot = robot;
+  s.robot_name = p.robot_name = o.robot;
+  const int n = robot->num_joints();
+  for (int j = 0; j < n; ++j) p.joint_names.push_back(robot->body(robot->joint_body(j)).joint_name);
+  s.tip = formats::tip_or_only_leaf(*robot, o.robot, o.tip);
+  s.type = pick<ManipulabilityType>(o.manipulability, "--manipulability",
+                                    {{"velocity", ManipulabilityType::Velocity},
+                                     {"force", ManipulabilityType::Force},
+                                     {"dynamic", ManipulabilityType::Dynamic}});
+  const std::vector<int>& default_rows = planar ? task_rows::planar : task_rows::full;
+  s.task_rows = o.task_rows.empty() ? Eigen::Map<const Eigen::VectorXi>(
+                                          default_rows.data(), static_cast<Eigen::Index>(default_rows.size()))
+                                          .cast<double>()
+                                          .eval()
+                                    : parse_list(o.task_rows, "--task-rows");
+  if (!o.actuator_limits.empty()) s.weights = parse_list(o.actuator_limits, "--actuator-limits");
 
   // Initial configurations.
-  std::vector<Eigen::VectorXd> q0s;
-  const std::string joints = "joint positions (" + o.robot + " has " + std::to_string(n) + " joints)";
   for (std::size_t i = 0; i < o.q0.size(); ++i)
-    q0s.push_back(parse_sized(o.q0[i], "--q0 #" + std::to_string(i + 1), n, joints));
+    s.q0.push_back(parse_list(o.q0[i], "--q0 #" + std::to_string(i + 1)));
   if (!o.q0_file.empty()) {
     ctx.add_input(o.q0_file);
     const formats::CsvTable table = formats::read_csv_table(o.q0_file);
     if (static_cast<int>(table.header.size()) != n)
-      throw InvalidInput(o.q0_file + ":1: expected " + std::to_string(n) + " columns of " + joints +
-                         ", got " + std::to_string(table.header.size()));
-    q0s.insert(q0s.end(), table.rows.begin(), table.rows.end());
+      throw InvalidInput(o.q0_file + ":1: expected " + std::to_string(n) + " columns of joint positions (" +
+                         o.robot + " has " + std::to_string(n) + " joints), got " +
+                         std::to_string(table.header.size()));
+    s.q0.insert(s.q0.end(), table.rows.begin(), table.rows.end());
   }
-  if (q0s.empty() && o.q0_sample.empty()) throw InvalidInput("--q0, --q0-file or --q0-sample is required");
-  if (o.q0_seed && o.q0_sample.empty()) throw InvalidInput("--q0-seed: needs --q0-sample");
+  if (!o.q0_sample.empty()) {
+    s.q0_sampling = parse_sampling(o.q0_sample, o.q0_seed.value_or(0));
+    s.q0_sampling_label = o.q0_sample;
+  }
+  s.q0_seed = o.q0_seed.has_value();
 
-  // Targets: paths, reference runs, or one fixed target.
-  struct Source {
-    control::Reference reference;
-    double t0 = 0.0, dt = 0.01;
-    int steps = 100;
-    nlohmann::ordered_json settings = nlohmann::ordered_json::object();
-  };
-  std::vector<Source> sources;
-  const auto take_times = [](Source& s, const Eigen::VectorXd& t, const std::string& where) {
-    s.t0 = t(0);
-    s.steps = static_cast<int>(t.size()) - 1;
-    if (t.size() >= 2) s.dt = formats::uniform_time_step(t, where);
-  };
-  if (!o.path.empty() && !o.reference.empty()) throw InvalidInput("--path and --reference: give one of them");
+  // Targets: paths or reference runs (each with the keys that record it in the case's settings).
+  std::vector<nlohmann::ordered_json> target_settings;
   for (const auto& file : o.path) {
     ctx.add_input(file);
     const formats::CsvTable table = formats::read_csv_table(file, formats::time_series_header("coordinate"));
     formats::require_increasing_time(table);
-    const int columns = static_cast<int>(table.header.size()) - 1;
-    if (columns != dims.task_rows)
-      throw InvalidInput(file + ": " + std::to_string(columns) + " position columns, but the task (" +
-                         task_text + ") has " + std::to_string(dims.task_rows) + " position rows");
-    Source s;
-    Eigen::VectorXd t(static_cast<Eigen::Index>(table.rows.size()));
+    const auto columns = static_cast<Eigen::Index>(table.header.size()) - 1;
+    control::TrackTarget target;
+    target.kind = control::TrackTarget::Kind::Path;
+    target.label = file;
+    target.t.resize(static_cast<Eigen::Index>(table.rows.size()));
     for (std::size_t k = 0; k < table.rows.size(); ++k) {
-      t(static_cast<Eigen::Index>(k)) = table.rows[k](0);
-      s.reference.x.push_back(table.rows[k].tail(columns));
+      target.t(static_cast<Eigen::Index>(k)) = table.rows[k](0);
+      target.x.push_back(table.rows[k].tail(columns));
     }
-    s.reference.x_dot = finite_differences(s.reference.x, t);
-    take_times(s, t, file + ": column 't'");
-    s.settings["path"] = file;
-    sources.push_back(std::move(s));
+    if (target.t.size() >= 2) target.dt = formats::uniform_time_step(target.t, file + ": column 't'");
+    s.targets.push_back(std::move(target));
+    target_settings.push_back({{"path", file}});
   }
   if (!o.reference.empty()) {
+    s.reference = true;
     ctx.add_input(o.reference);
     const formats::Trajectory ref = formats::read_trajectory(o.reference);
     std::vector<int> runs = o.reference_run;
@@ -533,198 +441,83 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
         throw InvalidInput("--reference-run " + std::to_string(index) + ": " + o.reference + " has " +
                            std::to_string(ref.runs.size()) + " run(s)");
       const formats::Run& run = ref.runs[static_cast<std::size_t>(index)];
-      const std::string where = o.reference + ": " + run_label(static_cast<std::size_t>(index));
-      if (!run.M && !run.x) throw InvalidInput(where + ": expected an x or M channel to track");
-      Source s;
-      if (run.M) {
-        const auto got = run.M->front().rows();
-        if (got != dims.dim)
-          throw InvalidInput(where + "/M: " + std::to_string(got) + " x " + std::to_string(got) +
-                             " ellipsoids, but the task of " + o.robot + " (" + task_text + ") gives " +
-                             std::to_string(dims.dim) + " x " + std::to_string(dims.dim));
-        s.reference.M = *run.M;
-      }
-      if (run.x) {
-        if (run.x->cols() != dims.task_rows)
-          throw InvalidInput(where + "/x: " + std::to_string(run.x->cols()) + " columns, but the task (" +
-                             task_text + ") has " + std::to_string(dims.task_rows) + " position rows");
-        for (Eigen::Index k = 0; k < run.x->rows(); ++k) s.reference.x.push_back(run.x->row(k).transpose());
-        s.reference.x_dot = finite_differences(s.reference.x, run.t);
-      }
-      if (!o.gain_M_precision.empty()) {
-        if (!run.M_cov) throw InvalidInput(where + "/M_cov: missing, needed by --gain-M-precision");
-        for (std::size_t k = 0; k < run.M_cov->size(); ++k) {
-          try {
-            s.reference.gain_M.push_back(
-                control::Gain::precision((*run.M_cov)[k], gain_M, o.gain_M_precision == "diagonal"));
-          } catch (const InvalidInput& e) {
-            throw InvalidInput(where + "/M_cov[" + std::to_string(k) + "]: " + e.what());
-          }
-        }
-      }
-      take_times(s, run.t, where + "/t");
-      s.settings["reference"] = o.reference;
-      s.settings["reference-run"] = index;
-      sources.push_back(std::move(s));
+      control::TrackTarget target;
+      target.label = o.reference + ": " + run_label(static_cast<std::size_t>(index));
+      target.t = run.t;
+      if (run.M) target.M = *run.M;
+      if (run.x)
+        for (Eigen::Index k = 0; k < run.x->rows(); ++k) target.x.push_back(run.x->row(k).transpose());
+      target.M_cov = run.M_cov;
+      if (run.t.size() >= 2) target.dt = formats::uniform_time_step(run.t, target.label + "/t");
+      s.targets.push_back(std::move(target));
+      target_settings.push_back({{"reference", o.reference}, {"reference-run", index}});
     }
-  } else if (!o.gain_M_precision.empty()) {
-    throw InvalidInput("--gain-M-precision: needs a --reference with M_cov");
   }
-  if (sources.empty()) sources.emplace_back();
-
-  // Fixed targets, added to every source.
-  if (!o.target_M.empty() && !o.target_q.empty()) throw InvalidInput("--target-M and --target-q: give one");
-  std::optional<SymMatrix> fixed_M;
-  if (!o.target_M.empty()) fixed_M = parse_matrix(o.target_M, "--target-M", dims.dim);
-  if (!o.target_q.empty()) {
-    const Eigen::VectorXd qd = parse_sized(o.target_q, "--target-q", n, joints);
-    fixed_M = manipulability(robot, p.spec, qd);
-    spd::require_spd(*fixed_M, "--target-q: the ellipsoid of this configuration");
-  }
-  Eigen::VectorXd direction;
-  if (!o.direction.empty()) direction = parse_sized(o.direction, "--direction", dims.dim, "entries");
-  for (auto& s : sources) {
-    if (fixed_M) {
-      if (!s.reference.M.empty())
-        throw InvalidInput("--target-M/--target-q: the reference already gives the ellipsoids");
-      s.reference.M = {*fixed_M};
-      s.settings[o.target_M.empty() ? "target-q" : "target-M"] = o.target_M.empty() ? o.target_q : o.target_M;
-    }
-    if (o.hold_position && !s.reference.x.empty())
-      throw InvalidInput("--hold-position: the reference already gives the positions");
-    if (direction.size() > 0) s.reference.direction = {direction};
-  }
-  const bool has_M = !sources.front().reference.M.empty();
-  const bool has_x = !sources.front().reference.x.empty() || o.hold_position;
-  if (!has_M && !has_x)
-    throw InvalidInput("no target: give --reference, --path, --target-M, --target-q or --hold-position");
-  if (has_x && dims.task_rows == 0)
-    throw InvalidInput("position target: the task (" + task_text + ") has no position rows (0..2)");
+  if (target_settings.empty()) target_settings.emplace_back(nlohmann::ordered_json::object());
+  if (!o.target_M.empty())
+    for (const auto& row : split(o.target_M, ';'))
+      s.target_M.push_back(parse_list(row, "--target-M row " + std::to_string(s.target_M.size() + 1)));
+  if (!o.target_q.empty()) s.target_q = parse_list(o.target_q, "--target-q");
+  if (!o.direction.empty()) s.direction = parse_list(o.direction, "--direction");
+  s.hold_position = o.hold_position;
+  s.pair = o.pair;
 
   // Controller.
-  const std::string controller = o.controller.empty() ? (has_M ? "geometric" : "position") : o.controller;
-  p.controller = pick<ControllerKind>(
-      controller, "--controller",
-      std::map<std::string, ControllerKind>(std::begin(kControllers), std::end(kControllers)));
-  p.priority = o.priority == "nullspace" ? control::Priority::Secondary : control::Priority::Main;
-  p.acceleration = o.order == "acceleration";
-  if (needs_ellipsoid(p.controller) && !has_M)
-    throw InvalidInput("--controller " + controller +
-                       ": needs a target ellipsoid (--reference with M, --target-M or --target-q)");
-  if ((p.controller == ControllerKind::Position || p.priority == control::Priority::Secondary) && !has_x)
-    throw InvalidInput(std::string(p.controller == ControllerKind::Position ? "--controller position"
-                                                                            : "--priority nullspace") +
-                       ": needs a position target (--reference with x, --path or --hold-position)");
-  if (p.controller == ControllerKind::Compatibility && direction.size() == 0)
-    throw InvalidInput("--controller compatibility: needs --direction");
-  if (p.acceleration && p.controller != ControllerKind::Geometric)
-    throw InvalidInput("--order acceleration: only with --controller geometric");
-  if (gradient(p.controller) && (!o.gain_M_diag.empty() || !o.gain_M_precision.empty()))
-    throw InvalidInput("--controller " + controller +
-                       ": a gradient baseline takes a scalar --gain-M (alpha)");
-  p.gain_M =
-      o.gain_M_diag.empty()
-          ? control::Gain::scalar(gain_M)
-          : control::Gain::diagonal(parse_sized(o.gain_M_diag, "--gain-M-diag", dims.mandel(), "entries"));
-  p.alpha = gain_M;
-  p.gain_x = control::Gain::scalar(o.gain_x);
-  p.gain_Md = control::Gain::scalar(o.gain_Md);
-  p.gain_xd = control::Gain::scalar(o.gain_xd);
-  p.nullspace_law = o.nullspace_law == "task-priority" ? control::NullspaceLaw::TaskPriority
+  if (!o.controller.empty())
+    s.controller = pick<control::TrackController>(
+        o.controller, "--controller",
+        std::map<std::string, control::TrackController>(control::track_controllers().begin(),
+                                                        control::track_controllers().end()));
+  s.priority = o.priority == "nullspace" ? control::Priority::Secondary : control::Priority::Main;
+  s.acceleration = o.order == "acceleration";
+  s.gain_M_precision = o.gain_M_precision.empty()         ? control::PrecisionGain::None
+                       : o.gain_M_precision == "diagonal" ? control::PrecisionGain::Diagonal
+                                                          : control::PrecisionGain::Full;
+  s.gain_x = o.gain_x;
+  s.gain_Md = o.gain_Md;
+  s.gain_xd = o.gain_xd;
+  s.nullspace_law = o.nullspace_law == "task-priority" ? control::NullspaceLaw::TaskPriority
                                                        : control::NullspaceLaw::Projected;
-  p.nullspace_damping = o.nullspace_damping;
-  if (!(o.nullspace_damping >= 0.0) || !std::isfinite(o.nullspace_damping))
-    throw InvalidInput("--nullspace-damping: must be finite and >= 0, got " +
-                       std::to_string(o.nullspace_damping));
-  if (o.nullspace_law != "projected" && (p.priority != control::Priority::Secondary ||
-                                         gradient(p.controller) || p.controller == ControllerKind::Position))
-    throw InvalidInput("--nullspace-law " + o.nullspace_law +
-                       ": only with --priority nullspace and a manipulability tracking controller");
-  p.damping.rule = pick<control::Damping::Rule>(o.damping, "--damping",
-                                                {{"none", control::Damping::Rule::None},
-                                                 {"constant", control::Damping::Rule::Constant},
-                                                 {"adaptive", control::Damping::Rule::Adaptive},
-                                                 {"relative", control::Damping::Rule::Relative}});
-  const control::Damping defaults =
-      p.damping.rule == control::Damping::Rule::Relative ? control::Damping::relative() : control::Damping{};
-  p.damping.lambda = o.damping_lambda.value_or(defaults.lambda);
-  p.damping.threshold = o.damping_threshold.value_or(defaults.threshold);
-  control::validate(p.damping);
-  if (!o.posture.empty()) {
-    const bool tracking = !gradient(p.controller) && p.controller != ControllerKind::Position;
-    if (!tracking || p.acceleration || p.priority != control::Priority::Main)
-      throw InvalidInput(
-          "--posture: only with a manipulability controller, --priority main, --order velocity");
-    p.posture = parse_sized(o.posture, "--posture", n, joints);
-    const Eigen::VectorXd gain = parse_list(o.posture_gain.empty() ? "1" : o.posture_gain, "--posture-gain");
-    if (gain.size() != 1 && gain.size() != n)
-      throw InvalidInput("--posture-gain: expected 1 or " + std::to_string(n) + " entries, got " +
-                         std::to_string(gain.size()));
-    p.posture_gain = gain.size() == 1 ? Eigen::VectorXd::Constant(n, gain(0)) : gain;
-  } else if (!o.posture_gain.empty()) {
-    throw InvalidInput("--posture-gain: needs --posture");
-  }
-  control::JointLimits limits;
-  if (!o.q_min.empty()) limits.lower = parse_sized(o.q_min, "--q-min", n, "entries");
-  if (!o.q_max.empty()) limits.upper = parse_sized(o.q_max, "--q-max", n, "entries");
-  if (!o.qdot_max.empty()) limits.velocity = parse_sized(o.qdot_max, "--qdot-max", n, "entries");
-  if (!o.no_model_limits) {  // the model's limits for the kinds not given
-    const auto bounded = [](const Eigen::VectorXd& v) {
-      return (v.array().abs() < std::numeric_limits<double>::infinity()).any();
-    };
-    if (limits.lower.size() == 0 && limits.upper.size() == 0 &&
-        (bounded(robot.q_min()) || bounded(robot.q_max()))) {
-      limits.lower = robot.q_min();
-      limits.upper = robot.q_max();
-    }
-    if (limits.velocity.size() == 0 && bounded(robot.qdot_max())) limits.velocity = robot.qdot_max();
-  }
-  control::validate(limits, n);
-  if (!o.q0_sample.empty()) {
-    const control::PostureSampling sampling = parse_sampling(o.q0_sample, o.q0_seed.value_or(0));
-    if (sampling.kind == control::PostureSampling::Kind::Around && q0s.empty())
-      throw InvalidInput("--q0-sample around: needs --q0 (the configuration sampled around)");
-    if (sampling.kind != control::PostureSampling::Kind::Around && limits.lower.size() == 0)
-      throw InvalidInput("--q0-sample '" + o.q0_sample + "': " + o.robot +
-                         " has no position limits; give --q-min and --q-max");
-    try {
-      const auto sampled =
-          control::sample_postures(sampling, limits, q0s.empty() ? Eigen::VectorXd() : q0s.front());
-      q0s.insert(q0s.end(), sampled.begin(), sampled.end());
-    } catch (const InvalidInput& e) {
-      throw InvalidInput("--q0-sample '" + o.q0_sample + "': " + e.what());
-    }
-  }
-  if (limits.lower.size() > 0)
-    for (std::size_t k = 0; k < q0s.size(); ++k)
-      for (int j = 0; j < n; ++j)
-        if (q0s[k](j) < limits.lower(j) || q0s[k](j) > limits.upper(j))
-          throw InvalidInput("initial configuration #" + std::to_string(k + 1) + ": joint '" +
-                             p.joint_names[static_cast<std::size_t>(j)] + "' at " + number_text(q0s[k](j)) +
-                             " is outside its limits [" + number_text(limits.lower(j)) + ", " +
-                             number_text(limits.upper(j)) + "]" +
-                             (o.no_model_limits ? "" : " (--no-model-limits ignores the model's)"));
-  if (o.dt && (!(*o.dt > 0.0) || !std::isfinite(*o.dt)))
-    throw InvalidInput("--dt: expected a period > 0 s, got " + number_text(*o.dt));
-  if (o.steps && *o.steps < 0)
-    throw InvalidInput("--steps: expected N >= 0, got " + std::to_string(*o.steps));
+  s.nullspace_damping = o.nullspace_damping;
+  s.damping = pick<control::Damping::Rule>(o.damping, "--damping",
+                                           {{"none", control::Damping::Rule::None},
+                                            {"constant", control::Damping::Rule::Constant},
+                                            {"adaptive", control::Damping::Rule::Adaptive},
+                                            {"relative", control::Damping::Rule::Relative}});
+  s.damping_lambda = o.damping_lambda;
+  s.damping_threshold = o.damping_threshold;
+  if (!o.posture.empty()) s.posture = parse_list(o.posture, "--posture");
+  if (!o.posture_gain.empty()) s.posture_gain = parse_list(o.posture_gain, "--posture-gain");
+  if (!o.q_min.empty()) s.limits.lower = parse_list(o.q_min, "--q-min");
+  if (!o.q_max.empty()) s.limits.upper = parse_list(o.q_max, "--q-max");
+  if (!o.qdot_max.empty()) s.limits.velocity = parse_list(o.qdot_max, "--qdot-max");
+  s.model_limits = !o.no_model_limits;
+  s.dt = o.dt;
+  s.steps = o.steps;
+
+  p.batch = control::resolve(s, names);
+  const control::TrackBatch& b = p.batch;
 
   // Resolved settings shared by every case (a valid task file once q0 and the target are added).
-  nlohmann::ordered_json base = {{"robot", o.robot},
-                                 {"tip", tip},
-                                 {"manipulability", o.manipulability},
-                                 {"task-rows", task_text.substr(std::string("--task-rows ").size())},
-                                 {"controller", controller},
-                                 {"priority", o.priority},
-                                 {"order", o.order},
-                                 {"gain-M", gain_M},
-                                 {"gain-x", o.gain_x}};
-  if (p.acceleration) {
+  const std::string controller = control::controller_name(b.controller);
+  nlohmann::ordered_json base = {
+      {"robot", o.robot},
+      {"tip", s.tip},
+      {"manipulability", o.manipulability},
+      {"task-rows", list_text(Eigen::Map<const Eigen::VectorXi>(b.spec.rows.data(),
+                                                                static_cast<Eigen::Index>(b.spec.rows.size()))
+                                  .cast<double>())},
+      {"controller", controller},
+      {"priority", o.priority},
+      {"order", o.order},
+      {"gain-M", b.alpha},
+      {"gain-x", o.gain_x}};
+  if (b.acceleration) {
     base["gain-Md"] = o.gain_Md;
     base["gain-xd"] = o.gain_xd;
-    if (p.priority == control::Priority::Secondary) base["nullspace-damping"] = o.nullspace_damping;
+    if (b.priority == control::Priority::Secondary) base["nullspace-damping"] = o.nullspace_damping;
   }
-  if (p.nullspace_law != control::NullspaceLaw::Projected) base["nullspace-law"] = o.nullspace_law;
+  if (b.nullspace_law != control::NullspaceLaw::Projected) base["nullspace-law"] = o.nullspace_law;
   const std::pair<const char*, const std::string*> optional_lists[] = {
       {"gain-M-diag", &o.gain_M_diag},
       {"gain-M-precision", &o.gain_M_precision},
@@ -735,137 +528,48 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
       {"actuator-limits", &o.actuator_limits}};
   for (const auto& [key, value] : optional_lists)
     if (!value->empty()) base[key] = *value;
-  if (p.posture.size() > 0) {
-    base["posture"] = list_text(p.posture);
-    base["posture-gain"] = list_text(p.posture_gain);
+  if (b.posture.size() > 0) {
+    base["posture"] = list_text(b.posture);
+    base["posture-gain"] = list_text(b.posture_gain);
   }
   base["damping"] = o.damping;
-  base["damping-lambda"] = p.damping.lambda;
-  base["damping-threshold"] = p.damping.threshold;
+  base["damping-lambda"] = b.damping.lambda;
+  base["damping-threshold"] = b.damping.threshold;
   if (o.hold_position) base["hold-position"] = true;
   if (o.no_model_limits) base["no-model-limits"] = true;
-
-  // Cases: every q0 with every source (q0 outer), or pairwise.
-  if (o.pair && q0s.size() != sources.size())
-    throw InvalidInput("--pair: " + std::to_string(q0s.size()) + " initial configurations but " +
-                       std::to_string(sources.size()) + " targets");
-  const auto add_case = [&](const Eigen::VectorXd& q0, const Source& s) {
-    TrackCase c;
-    c.q0 = q0;
-    c.reference = s.reference;
-    c.t0 = s.t0;
-    c.simulation.dt = o.dt.value_or(s.dt);
-    c.simulation.steps = o.steps.value_or(s.steps);
-    c.simulation.limits = limits;
-    c.simulation.hold_initial_position = o.hold_position;
-    c.settings = base;
-    c.settings["q0"] = list_text(q0);
-    c.settings.update(s.settings);
-    c.settings["dt"] = c.simulation.dt;
-    c.settings["steps"] = c.simulation.steps;
-    p.cases.push_back(std::move(c));
-  };
-  if (o.pair) {
-    for (std::size_t i = 0; i < q0s.size(); ++i) add_case(q0s[i], sources[i]);
-  } else {
-    for (const auto& q0 : q0s)
-      for (const auto& s : sources) add_case(q0, s);
+  // A fixed target is recorded with every target.
+  if (!o.target_M.empty() || !o.target_q.empty())
+    for (auto& t : target_settings)
+      t[o.target_M.empty() ? "target-q" : "target-M"] = o.target_M.empty() ? o.target_q : o.target_M;
+  for (const control::TrackCase& c : b.cases) {
+    nlohmann::ordered_json settings = base;
+    settings["q0"] = list_text(c.q0);
+    settings.update(target_settings[c.target_index]);
+    settings["dt"] = c.simulation.dt;
+    settings["steps"] = c.simulation.steps;
+    p.settings.push_back(std::move(settings));
   }
   if (!o.shard.empty()) {
     const formats::Shard shard = formats::parse_shard(o.shard, "--shard");
-    const formats::CaseRange range = formats::shard_range(p.cases.size(), shard);
-    p.shard = formats::ShardInfo{shard, p.cases.size(), formats::batch_digest(settings_text(p))};
+    const formats::CaseRange range = formats::shard_range(b.cases.size(), shard);
+    p.shard = formats::ShardInfo{shard, b.cases.size(), formats::batch_digest(settings_text(p))};
     keep_cases(p, range);
   }
   // The results are held in memory until written: refuse a batch that cannot fit (issue 18.8).
-  double bytes = 0.0;
-  for (const TrackCase& c : p.cases)
-    bytes += 8.0 * (c.simulation.steps + 1.0) * (2.0 * n + dims.task_rows + dims.dim * dims.dim + 6.0);
-  if (bytes > kMaxResultBytes)
-    throw InvalidInput("the batch's results would take " + number_text(std::round(bytes / 1e8) / 10.0) +
-                       " GB (" + std::to_string(p.cases.size()) + " runs of up to " +
-                       std::to_string(p.cases.front().simulation.steps + 1) +
-                       " samples), more than 4 GB: lower --steps or split the batch");
+  p.batch.require_fits(kMaxResultBytes, names);
   return p;
 }
 
 std::string settings_text(const TrackProblem& p) {
   nlohmann::ordered_json all = nlohmann::ordered_json::array();
-  for (const TrackCase& c : p.cases) all.push_back(c.settings);
+  for (const auto& settings : p.settings) all.push_back(settings);
   return all.dump();
 }
 
 void keep_cases(TrackProblem& p, formats::CaseRange range) {
-  p.cases.erase(p.cases.begin() + static_cast<std::ptrdiff_t>(range.end), p.cases.end());
-  p.cases.erase(p.cases.begin(), p.cases.begin() + static_cast<std::ptrdiff_t>(range.begin));
-  p.first_case += range.begin;
-}
-
-namespace {
-
-// The members the velocity settings share, set by name (not positionally: the settings structs grow).
-template <class Settings>
-Settings velocity_settings(const TrackProblem& p) {
-  Settings s;
-  s.priority = p.priority;
-  s.gain_x = p.gain_x;
-  s.damping = p.damping;
-  return s;
-}
-
-}  // namespace
-
-std::unique_ptr<control::Controller> make_controller(const TrackProblem& p, const control::Dimensions& dims) {
-  using K = ControllerKind;
-  switch (p.controller) {
-    case K::Position:
-      return std::make_unique<control::PositionTracking>(dims,
-                                                         control::PositionSettings{p.gain_x, p.damping});
-    case K::Geometric:
-    case K::Euclidean:
-    case K::Cholesky:
-    case K::CholeskyJacobian: {
-      if (p.acceleration) {
-        control::AccelerationSettings s;
-        s.priority = p.priority;
-        s.stiffness_M = *p.gain_M;
-        s.damping_M = p.gain_Md;
-        s.stiffness_x = p.gain_x;
-        s.damping_x = p.gain_xd;
-        s.nullspace_damping = p.nullspace_damping;
-        s.nullspace = p.nullspace_law;
-        s.damping = p.damping;
-        return std::make_unique<control::AccelerationTracking>(dims, std::move(s));
-      }
-      const std::map<K, control::Formulation> formulation = {
-          {K::Geometric, control::Formulation::Geometric},
-          {K::Euclidean, control::Formulation::Euclidean},
-          {K::Cholesky, control::Formulation::Cholesky},
-          {K::CholeskyJacobian, control::Formulation::CholeskyJacobian}};
-      auto s = velocity_settings<control::TrackingSettings>(p);
-      s.formulation = formulation.at(p.controller);
-      s.gain_M = *p.gain_M;
-      s.nullspace = p.nullspace_law;
-      s.posture = p.posture;
-      s.posture_gain = p.posture_gain;
-      return std::make_unique<control::ManipulabilityTracking>(dims, std::move(s));
-    }
-    case K::Stein:
-    case K::Volume:
-    case K::LogVolume:
-    case K::Compatibility: {
-      const std::map<K, control::Objective> objective = {
-          {K::Stein, control::Objective::SteinDivergence},
-          {K::Volume, control::Objective::Volume},
-          {K::LogVolume, control::Objective::LogVolume},
-          {K::Compatibility, control::Objective::CompatibilityIndex}};
-      auto s = velocity_settings<control::GradientSettings>(p);
-      s.objective = objective.at(p.controller);
-      s.alpha = p.alpha;
-      return std::make_unique<control::GradientTracking>(dims, std::move(s));
-    }
-  }
-  throw InvalidInput("unknown controller");
+  p.batch.keep(range.begin, range.end);
+  p.settings.erase(p.settings.begin() + static_cast<std::ptrdiff_t>(range.end), p.settings.end());
+  p.settings.erase(p.settings.begin(), p.settings.begin() + static_cast<std::ptrdiff_t>(range.begin));
 }
 
 void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first) {
@@ -885,46 +589,22 @@ void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t fi
 }
 
 std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const ToolContext* ctx) {
-  const std::size_t count = p.cases.size();
   std::optional<Progress> progress;
-  if (ctx != nullptr) progress.emplace(*ctx, "simulating", count, "runs");
-  std::vector<TrackResult> results(count);
-  std::vector<std::exception_ptr> errors(count);
-  const int parallelism = threads > 0 ? threads : tbb::info::default_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                            static_cast<std::size_t>(parallelism));
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, count), [&](const tbb::blocked_range<std::size_t>& range) {
-        for (std::size_t i = range.begin(); i != range.end(); ++i) {
-          try {
-            control::RobotStateProvider provider(*p.robot, p.spec);
-            const auto controller = make_controller(p, provider.dimensions());
-            const TrackCase& c = p.cases[i];
-            StepClock clock(c.simulation.steps);
-            TimedProvider timed_provider(provider, clock);
-            TimedController timed_controller(*controller, clock);
-            results[i].trajectory =
-                control::simulate(timed_provider, timed_controller, c.reference, c.q0, c.simulation);
-            results[i].step_time = clock.times();
-          } catch (...) {
-            errors[i] = std::current_exception();
-          }
-          if (progress) progress->advance();
-        }
-      });
-  rethrow_first(errors, p.first_case);
-  return results;
+  if (ctx != nullptr) progress.emplace(*ctx, "simulating", p.batch.cases.size(), "runs");
+  if (!progress) return p.batch.simulate_all(threads);
+  return p.batch.simulate_all(threads, [&] { progress->advance(); });
 }
 
 formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<TrackResult>& results,
                                   const std::string& command, const std::string& output) {
   formats::Trajectory out;
   out.meta.robot = p.robot_name;
-  out.meta.tip = p.spec.tips.front();
-  out.meta.manipulability = p.spec.type == ManipulabilityType::Velocity ? "velocity"
-                            : p.spec.type == ManipulabilityType::Force  ? "force"
+  const control::TrackBatch& b = p.batch;
+  out.meta.tip = b.spec.tips.front();
+  out.meta.manipulability = b.spec.type == ManipulabilityType::Velocity ? "velocity"
+                            : b.spec.type == ManipulabilityType::Force  ? "force"
                                                                         : "dynamic";
-  out.meta.task_rows = p.spec.rows;
+  out.meta.task_rows = b.spec.rows;
   out.meta.units = "SI";
   out.meta.command = command;
   out.shard = p.shard;
@@ -933,7 +613,8 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
   if (named) out.meta.joint_names = p.joint_names;
   for (std::size_t i = 0; i < results.size(); ++i) {
     const control::Trajectory& r = results[i].trajectory;
-    const TrackCase& c = p.cases[i];
+    const control::TrackCase& c = b.cases[i];
+    const nlohmann::ordered_json& settings = p.settings[i];
     formats::Run run;
     run.t = r.t.array() + c.t0;
     run.q = r.q.transpose();
@@ -951,7 +632,7 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
     run.diagnostics["limited"] = r.limited.cast<double>();
     run.diagnostics["step_time"] = results[i].step_time;
     std::vector<std::string> args = {"manip-track"};
-    for (const auto& [key, value] : c.settings.items()) {
+    for (const auto& [key, value] : settings.items()) {
       args.push_back("--" + key);
       if (value.is_boolean()) continue;
       args.push_back(value.is_string()         ? value.get<std::string>()
@@ -963,8 +644,8 @@ formats::Trajectory to_trajectory(const TrackProblem& p, const std::vector<Track
     for (const auto& a : args) argv.push_back(a.c_str());
     run.meta.command = quote_command_line(static_cast<int>(argv.size()), argv.data());
     // The run's label and resolved settings as attributes of their own (issue 19, format version 2).
-    run.meta.label = "case " + std::to_string(p.first_case + i);
-    run.meta.settings = c.settings.dump();
+    run.meta.label = "case " + std::to_string(b.first_case + i);
+    run.meta.settings = settings.dump();
     out.runs.push_back(std::move(run));
   }
   return out;

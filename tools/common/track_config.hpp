@@ -1,8 +1,8 @@
 #pragma once
 // The tracking task shared by manip-track and manip-compare: its options (flags, or keys of a JSON task
-// file given with --config: key = long flag name without "--", flags override the file), their
-// resolution into robot, ellipsoid spec, initial configurations, references and controller settings, and
-// the batch simulation (tbb::parallel_for over the cases, results in input order).
+// file given with --config: key = long flag name without "--", flags override the file) and their parsing
+// into lib's typed description (control::TrackScenario, lib/manip/control/track_scenario.hpp), whose
+// validate() holds the rules of which values go together and whose batch simulates the cases.
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
@@ -19,6 +19,7 @@
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/simulation.hpp"
 #include "manip/control/state.hpp"
+#include "manip/control/track_scenario.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/formats/shard.hpp"
 #include "manip/formats/trajectory_file.hpp"
@@ -69,80 +70,38 @@ void add_track_options(CLI::App& app, TrackOptions& options);
 /// the file and key.
 void apply_config(CLI::App& app, const std::string& path, const std::set<std::string>& ignored = {});
 
-/// Which law produces the joint command.
-enum class ControllerKind {
-  Geometric,
-  Euclidean,
-  Cholesky,
-  CholeskyJacobian,
-  Stein,
-  Volume,
-  LogVolume,
-  Compatibility,
-  Position
-};
-
-/// The values of --controller, in the order of its help.
+/// The values of --controller, in the order of its help (control::track_controllers()).
 const std::vector<std::string>& controller_names();
 
-/// One simulated case: an initial configuration and a reference (with its own steps and time origin).
-struct TrackCase {
-  Eigen::VectorXd q0;
-  control::Reference reference;
-  control::SimulationSettings simulation;
-  double t0 = 0.0;
-  nlohmann::ordered_json settings;  ///< the fully resolved options of this case (a valid --config task file)
-};
-
-/// A resolved tracking task: an immutable robot and spec shared by all cases.
+/// A resolved tracking task: the batch of lib (control::TrackBatch: robot, spec, controller settings,
+/// cases) and what the tool records about it.
 struct TrackProblem {
-  std::unique_ptr<Robot> robot;
-  ManipulabilitySpec spec;
+  control::TrackBatch batch;
   std::string robot_name;  ///< --robot as given
   std::vector<std::string> joint_names;
-  ControllerKind controller = ControllerKind::Geometric;
-  control::Priority priority = control::Priority::Main;
-  bool acceleration = false;
-  std::optional<control::Gain> gain_M;  ///< K_M for the manipulability controllers
-  double alpha = 1.0;                   ///< step gain of the gradient baselines (--gain-M)
-  control::Gain gain_x = control::Gain::scalar(1.0);
-  control::Gain gain_Md = control::Gain::scalar(2.0), gain_xd = control::Gain::scalar(2.0);
-  control::NullspaceLaw nullspace_law = control::NullspaceLaw::Projected;  ///< --priority nullspace
-  double nullspace_damping = 2.0;  ///< acceleration, --priority nullspace: K_d,null (1/s)
-  control::Damping damping;
-  Eigen::VectorXd posture, posture_gain;
-  std::vector<TrackCase> cases;  ///< in input order
-  std::size_t first_case = 0;    ///< index of cases.front() in the whole batch (non-zero in a shard)
-  std::optional<formats::ShardInfo> shard;  ///< set by --shard: the cases are that block of the batch
+  std::vector<nlohmann::ordered_json> settings;  ///< per case: its fully resolved options (a valid --config)
+  std::optional<formats::ShardInfo> shard;       ///< set by --shard: the cases are that block of the batch
 };
 
-/// Reads the inputs and checks every dimension (robot against q0, reference, targets); registers input
-/// files on ctx. With options.shard, keeps that shard's cases (keep_cases) and records it, the batch
-/// digest taken over the resolved settings of all cases. Throws InvalidInput / FileError / ModelError
-/// naming the option, file, field and index.
+/// The flag of each field of control::TrackScenario, for lib's messages ("gain_M" -> "--gain-M").
+const control::FieldNames& flag_names();
+
+/// Parses the options and reads their files into a control::TrackScenario (registering input files on
+/// ctx) and resolves it by lib, whose rules name the options. With options.shard, keeps that shard's
+/// cases (keep_cases) and records it, the batch digest taken over the resolved settings of all cases.
+/// Throws InvalidInput / FileError / ModelError naming the option, file, field and index.
 TrackProblem resolve(const TrackOptions& options, ToolContext& ctx);
 
 /// The resolved settings of every case of `problem`, as one JSON text (what identifies a batch).
 std::string settings_text(const TrackProblem& problem);
 
-/// Keeps the cases `range` of problem.cases (indices relative to the current first case).
+/// Keeps the cases `range` of problem's cases (indices relative to the current first case).
 void keep_cases(TrackProblem& problem, formats::CaseRange range);
 
-/// The controller of `problem` for its dimensions (one per case: controllers hold workspaces).
-std::unique_ptr<control::Controller> make_controller(const TrackProblem& problem,
-                                                     const control::Dimensions& dims);
+using TrackResult = control::TrackResult;
 
-/// One simulated case and the wall-clock seconds of each of its control steps (N + 1 entries: entry t is
-/// the state update and controller command of the step into sample t; 0 for t = 0). The times are the
-/// only part of a result that depends on the machine and the thread count.
-struct TrackResult {
-  control::Trajectory trajectory;
-  Eigen::VectorXd step_time;
-};
-
-/// Simulates every case on `threads` threads (0: all cores); results in case order, trajectories
-/// independent of the thread count. The first failing case (in case order) is rethrown, its message
-/// prefixed "run <i>: ". With a context, shows the runs done as progress (on a terminal only).
+/// Simulates every case (control::TrackBatch::simulate_all) on `threads` threads (0: all cores). With a
+/// context, shows the runs done as progress (on a terminal only).
 std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads,
                                       const ToolContext* ctx = nullptr);
 
