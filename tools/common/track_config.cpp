@@ -5,21 +5,16 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <sstream>
 
-#include "manip/control/acceleration.hpp"
-#include "manip/control/position.hpp"
 #include "manip/control/posture_sampling.hpp"
 #include "manip/control/pseudo_inverse.hpp"
-#include "manip/control/robot_state.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
 #include "manip/formats/csv_table.hpp"
 #include "manip/formats/robot_spec.hpp"
 #include "manip/formats/validation.hpp"
-#include "manip/spd/geometry.hpp"
 
 namespace manip::tool {
 
