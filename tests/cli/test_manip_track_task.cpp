@@ -66,22 +66,24 @@ TEST_F(ManipTrackTask, FloatingBaseHoldsFeetAndCentreOfMassWhileItsEllipsoidAppr
   EXPECT_GT((run.q->row(run.q->rows() - 1).head(6) - run.q->row(0).head(6)).norm(), 1e-4);
 }
 
-// "damping": "relative" (the scale-aware rule) on the Allegro hand of scripts/paper/allegro_hand.sh: the
-// thumb's ellipsoid (~1e-3 (m/s)^2) converges while the followers hold; the default absolute rule damps it
-// at every step, and the hand barely moves.
-TEST_F(ManipTrackTask, RelativeDampingMovesTheAllegroHandWhereTheAbsoluteRuleDoesNot) {
+// The default damping ("by-level": each level of one unit by the scale-aware rule) on the Allegro hand of
+// scripts/paper/allegro_hand.sh: the thumb's ellipsoid (~1e-3 (m/s)^2) converges while the followers hold;
+// the absolute rule ("adaptive") damps it at every step, and the hand barely moves.
+TEST_F(ManipTrackTask, DefaultDampingMovesTheAllegroHandWhereTheAbsoluteRuleDoesNot) {
   std::string text = manip::testing::read_text(std::string(MANIP_SOURCE_DIR) +
                                                "/data/paper/allegro_hand/allegro_hand.task.json");
   const std::string robot = R"("../../robots/allegro_right.urdf")";
   text.replace(text.find(robot), robot.size(),
                "\"" + std::string(MANIP_SOURCE_DIR) + "/data/robots/allegro_right.urdf\"");
-  write("relative.json", text);
-  const std::string relative = R"("damping": "relative")";
-  text.replace(text.find(relative), relative.size(), R"("damping": "adaptive")");
+  write("default.json", text);
+  const std::string solver = R"("solver": {"law": "task-priority"})";
+  ASSERT_NE(text.find(solver), std::string::npos);
+  text.replace(text.find(solver), solver.size(),
+               R"("solver": {"law": "task-priority", "damping": "adaptive"})");
   write("adaptive.json", text);
-  ASSERT_EQ(track("--task relative.json -o relative.h5 --quiet").code, 0);
+  ASSERT_EQ(track("--task default.json -o default.h5 --quiet").code, 0);
   ASSERT_EQ(track("--task adaptive.json -o adaptive.h5 --quiet").code, 0);
-  const auto fast = read_trajectory(work("relative.h5")).runs.front();
+  const auto fast = read_trajectory(work("default.h5")).runs.front();
   const auto slow = read_trajectory(work("adaptive.h5")).runs.front();
   const Eigen::VectorXd& d = fast.diagnostics.at("error.system");
   EXPECT_LT(final(fast, "system"), 0.75 * d(0));
@@ -109,6 +111,7 @@ TEST_F(ManipTrackTask, BadTaskFilesAreRefusedNamingTheField) {
   write("none.json", with(R"({"name": "tip", "type": "position", "link": "panda_hand_tcp"})"));
   write("twice.json", with(hold + "," + hold));
   write("q0.json", with(hold, "", "[0, 0]"));
+  write("bylevel.json", with(hold, R"( "solver": {"damping": "by-level", "damping_lambda": 0.1},)"));
   const std::pair<const char*, const char*> cases[] = {
       {"version.json", "version.json: /version: expected 1"},
       {"key.json", "key.json: /colour: unknown key"},
@@ -118,7 +121,8 @@ TEST_F(ManipTrackTask, BadTaskFilesAreRefusedNamingTheField) {
        "tasks[0] 'tip': reference sample 0: task 'tip': expected a finite target value of size 3"},
       {"none.json", "none.json: /tasks/0: expected one of 'target', 'reference' and \"hold\": true"},
       {"twice.json", "tasks[1] 'tip': name: given twice"},
-      {"q0.json", "q0[0]: expected 7 finite joint positions"}};
+      {"q0.json", "q0[0]: expected 7 finite joint positions"},
+      {"bylevel.json", "bylevel.json: /solver/damping: the by-level rule takes no damping_lambda"}};
   for (const auto& [file, message] : cases) {
     const auto r = refused("manip-track", std::string("--task ") + file + " -o out.h5");
     EXPECT_NE(r.err.find(message), std::string::npos) << file << ": " << r.err;

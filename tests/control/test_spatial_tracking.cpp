@@ -1,7 +1,8 @@
 // Spatial manipulability tracking under the scale-aware damping (issue 16, "Spatial tracking that
 // converges"): the Panda's tip ellipsoid (velocity, translation rows, in m^2) tracks the ellipsoid of
 // another configuration as the main task (Eq:ManipTrackFirstTask) under Damping::relative(), the absolute
-// Adaptive rule (0.05 / 0.05) and no damping.
+// Adaptive rule (0.05 / 0.05), no damping, and Damping::by_level() (a task file's default), which damps a
+// lone ellipsoid level as relative() does.
 
 #include <gtest/gtest.h>
 
@@ -49,6 +50,9 @@ TEST(SpatialTracking, PandaConvergesFurtherAtALowerJointSpeedUnderTheScaleAwareR
   const Outcome relative = track_panda(Damping::relative());
   const Outcome absolute = track_panda(Damping{Damping::Rule::Adaptive, 0.05, 0.05});
   const Outcome none = track_panda(Damping{Damping::Rule::None});
+  const Outcome by_level = track_panda(Damping::by_level());  // a task file's default: one ellipsoid level
+  EXPECT_EQ(by_level.last, relative.last);
+  EXPECT_EQ(by_level.max_speed, relative.max_speed);
   EXPECT_LT(relative.last, 0.01 * relative.first);
   EXPECT_LT(relative.last, 0.3 * absolute.last);
   EXPECT_LT(relative.max_speed, 5.0);

@@ -477,6 +477,47 @@ Robot biped() {
   return Robot(std::move(bodies), true, "biped");
 }
 
+// Damping::ByLevel: a level whose tasks share a unit gets the scale-aware rule, a level that mixes units
+// (positions in m with an orientation in rad) the absolute one; a lone ellipsoid level is damped as under
+// Damping::relative() itself.
+TEST(Stack, ByLevelDampingJudgesEachLevelInItsOwnUnit) {
+  const Robot robot = biped();
+  StackSettings settings;
+  settings.damping = Damping::by_level();
+  Stack stack(robot, settings);
+  const int foot = robot.body_index("lleg_end");
+  stack.add(
+      std::make_unique<PositionTask>("foot/x", robot, foot, std::vector<int>{0, 1, 2}, Gain::scalar(1.0)), 0);
+  stack.add(std::make_unique<OrientationTask>("foot/R", robot, foot, Gain::scalar(1.0)), 0);
+  stack.add(
+      std::make_unique<PositionTask>("com", robot, kCenterOfMass, std::vector<int>{0, 1}, Gain::scalar(1.0)),
+      1);
+  stack.add(std::make_unique<RelativePositionTask>("hands", robot, robot.body_index("larm_end"),
+                                                   robot.body_index("rarm_end"), std::vector<int>{0, 1, 2},
+                                                   Gain::scalar(1.0)),
+            1);
+  ManipulabilitySpec spec;
+  spec.center_of_mass = true;
+  spec.rows = task_rows::translation;
+  stack.add(
+      std::make_unique<ManipulabilityTask>("com/M", robot, spec, Formulation::Geometric, Gain::scalar(1.0)),
+      2);
+  const Damping relative = Damping::relative();
+  const Damping absolute;
+  ASSERT_EQ(stack.num_levels(), 0);  // formed at the first solve or level_damping
+  EXPECT_EQ(stack.level_damping(0).rule, Damping::Rule::Adaptive);
+  EXPECT_EQ(stack.level_damping(0).threshold, absolute.threshold);
+  for (const int l : {1, 2}) {
+    EXPECT_EQ(stack.level_damping(l).rule, Damping::Rule::Relative) << l;
+    EXPECT_EQ(stack.level_damping(l).lambda, relative.lambda) << l;
+    EXPECT_EQ(stack.level_damping(l).threshold, relative.threshold) << l;
+  }
+  EXPECT_THROW(stack.level_damping(3), InvalidInput);
+  // Only a stack resolves the rule: a pseudo-inverse refuses it.
+  PseudoInverse pinv(2, 3);
+  EXPECT_THROW(pinv.compute(Eigen::MatrixXd::Identity(2, 3), Damping::by_level()), InvalidInput);
+}
+
 TEST(Stack, FloatingBaseKeepsFeetAndCentreOfMassWhileTrackingTheCentreOfMassEllipsoid) {
   const Robot robot = biped();
   ASSERT_EQ(robot.num_joints(), 6 + 16);

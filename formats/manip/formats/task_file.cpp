@@ -401,8 +401,16 @@ TaskFile parse_task_file(std::string_view text, const std::string& source,
                                                         {{"none", control::Damping::Rule::None},
                                                          {"constant", control::Damping::Rule::Constant},
                                                          {"adaptive", control::Damping::Rule::Adaptive},
-                                                         {"relative", control::Damping::Rule::Relative}});
+                                                         {"relative", control::Damping::Rule::Relative},
+                                                         {"by-level", control::Damping::Rule::ByLevel}});
+    else if (sol.contains("damping_lambda") || sol.contains("damping_threshold"))
+      s.damping.rule = control::Damping::Rule::Adaptive;  // the parameters of the rule before by-level
     if (s.damping.rule == control::Damping::Rule::Relative) s.damping = control::Damping::relative();
+    if (s.damping.rule == control::Damping::Rule::ByLevel &&
+        (sol.contains("damping_lambda") || sol.contains("damping_threshold")))
+      r.fail("/solver/damping",
+             "the by-level rule takes no damping_lambda or damping_threshold (each level's "
+             "rule has its own); name the rule: adaptive, relative or constant");
     if (sol.contains("damping_lambda"))
       s.damping.lambda = r.number(sol["damping_lambda"], "/solver/damping_lambda");
     if (sol.contains("damping_threshold"))

@@ -40,6 +40,8 @@ double rule_lambda(const Damping& damping, double sigma_min, double sigma_max) {
       if (!(sigma_max > 0.0)) return 0.0;
       scale = sigma_max;
       break;
+    case Damping::Rule::ByLevel:
+      throw InvalidInput("damping: the by-level rule is a stack's, resolved per level (stack.hpp)");
   }
   const double ratio = sigma_min / (damping.threshold * scale);
   return ratio < 1.0 ? damping.lambda * scale * std::sqrt(1.0 - ratio * ratio) : 0.0;

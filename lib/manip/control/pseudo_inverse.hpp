@@ -16,11 +16,15 @@
 //             r < threshold, else 0; sigma_min is the smallest singular value above the rank cutoff,
 //             structural zeros excluded (below). Scaling J by c > 0 leaves the decision unchanged and
 //             scales lambda by c, so that (c J)^+ = J^+ / c: the ellipsoid of a 1 m arm and of a 4 m arm
-//             are damped alike. Not the default: a level that stacks rows of other units (a foot's
-//             orientation in rad with the CoM's position in m) is ill-conditioned without being near a
-//             singularity, and Relative damps it (the floating-base biped of test_stack: primary errors
-//             of 0.01 to 0.06 m at thresholds 1e-3 to 0.05, instead of < 1e-5). On the Panda's tip
-//             ellipsoid it converges further than Adaptive at a lower joint speed (test_spatial_tracking).
+//             are damped alike. Not the default alone (ByLevel uses it where it fits): a level that stacks
+//             rows of other units (a foot's orientation in rad with the CoM's position in m) is
+//             ill-conditioned without being near a singularity, and Relative damps it (the floating-base
+//             biped of test_stack: primary errors of 0.01 to 0.06 m at thresholds 1e-3 to 0.05, instead of <
+//             1e-5). On the Panda's tip ellipsoid it converges further than Adaptive at a lower joint speed
+//             (test_spatial_tracking).
+//   ByLevel   a Stack's rule (stack.hpp), resolved per level before any pseudo-inverse sees it: Relative
+//             (its defaults) for a level whose rows share one unit, Adaptive (its defaults) for a level
+//             that mixes units (a foot's orientation with the CoM's position). The default of a task file.
 // The singular values come from the symmetric eigendecomposition of the smaller Gram matrix (J J^T or
 // J^T J), so singular values below ~1e-8 sigma_max are not resolved; min(m, n) must be <= 21.
 // A workspace may be told that its matrices have rank at most k (e.g. J N with a nullspace projector N
@@ -47,7 +51,7 @@ namespace manip::control {
 
 /// How the pseudo-inverse is damped near singular configurations (see the file comment).
 struct Damping {
-  enum class Rule { None, Constant, Adaptive, Relative };
+  enum class Rule { None, Constant, Adaptive, Relative, ByLevel };
   Rule rule = Rule::Adaptive;
   /// Constant: the damping; Adaptive: the largest damping, at sigma_min = 0; Relative: the same in units
   /// of sigma_max
@@ -58,6 +62,8 @@ struct Damping {
 
   /// The scale-aware rule with its defaults (file comment).
   static Damping relative() { return {Rule::Relative, 0.1, 0.01}; }
+  /// A stack's rule by level (file comment); lambda and threshold are those of the rule chosen.
+  static Damping by_level() { return {Rule::ByLevel, 0.05, 0.05}; }
 };
 
 /// Throws InvalidInput unless the damping parameters are finite and non-negative (threshold > 0 when

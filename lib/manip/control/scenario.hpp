@@ -61,12 +61,12 @@ struct Scenario {
   std::shared_ptr<const Robot> robot;
   std::vector<TaskSpec> tasks;
   NullspaceLaw law = NullspaceLaw::Projected;
-  Damping damping;
-  bool model_limits = true;         ///< honour the model's position and velocity limits
-  JointLimits limits;               ///< extra limits (override the model's where given); empty = none
-  std::vector<Eigen::VectorXd> q0;  ///< one case per initial configuration
-  double dt = 0.01;                 ///< s
-  int steps = 100;                  ///< control updates; N + 1 samples
+  Damping damping = Damping::by_level();  ///< ByLevel: each level in its own scale (stack.hpp)
+  bool model_limits = true;               ///< honour the model's position and velocity limits
+  JointLimits limits;                     ///< extra limits (override the model's where given); empty = none
+  std::vector<Eigen::VectorXd> q0;        ///< one case per initial configuration
+  double dt = 0.01;                       ///< s
+  int steps = 100;                        ///< control updates; N + 1 samples
 
   /// Throws InvalidInput naming the field ("tasks[2] 'grip': rows: ...") of the first violation: names,
   /// links, rows, grasp sizes, gains, reference sizes, q0 sizes and limits, dt > 0, steps >= 0.

@@ -77,7 +77,15 @@ void Stack::build_levels() {
     // ellipsoid's 6 Mandel rows).
     const int movable = static_cast<int>(std::count(moved.begin(), moved.end(), true));
     const int rank = std::min(movable, std::min(rows, n));
-    levels_.emplace_back(std::move(members), rows, n, rank, std::clamp(n - rows_above, 0, rank));
+    Level& level = levels_.emplace_back(members, rows, n, rank, std::clamp(n - rows_above, 0, rank));
+    level.damping = settings_.damping;
+    if (settings_.damping.rule == Damping::Rule::ByLevel) {
+      const TaskUnit unit = tasks_[static_cast<std::size_t>(members.front())].task->unit();
+      const bool one_unit = std::all_of(members.begin(), members.end(), [&](int i) {
+        return tasks_[static_cast<std::size_t>(i)].task->unit() == unit;
+      });
+      level.damping = one_unit ? Damping::relative() : Damping{};
+    }
     rows_above += rows;
   }
   null_ = Eigen::MatrixXd::Identity(n, n);
@@ -85,6 +93,12 @@ void Stack::build_levels() {
   w_ = Eigen::VectorXd::Zero(n);
   z_ = Eigen::VectorXd::Zero(n);
   built_ = true;
+}
+
+const Damping& Stack::level_damping(int l) {
+  if (!built_) build_levels();
+  if (l < 0 || l >= num_levels()) throw InvalidInput("stack: no level " + std::to_string(l));
+  return levels_[static_cast<std::size_t>(l)].damping;
 }
 
 void Stack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -104,10 +118,10 @@ bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
   if (qdot.size() != robot_->num_joints())
     throw InvalidInput("stack: expected a command of size " + std::to_string(robot_->num_joints()));
   evaluate(q, qdot_previous, targets);
-  const Damping& damping = settings_.damping;
   const std::size_t last = levels_.size() - 1;
   for (std::size_t l = 0; l < levels_.size(); ++l) {
     Level& level = levels_[l];
+    const Damping& damping = level.damping;
     Eigen::Index offset = 0;
     for (const int i : level.tasks) {
       const Entry& entry = tasks_[static_cast<std::size_t>(i)];

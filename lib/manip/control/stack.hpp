@@ -17,8 +17,10 @@
 // virtual joints included, and the actuated command is qdot without the six virtual entries.
 // A level's J_l has rank at most the number of joints its tasks move, and J_l N_{l-1} at most n - (rows of
 // the levels above): the pseudo-inverses treat the singular values beyond as structural zeros.
-// Pseudo-inverses are damped by StackSettings::damping (pseudo_inverse.hpp); where the damping acts, the
-// projectors are approximate and a lower level can disturb a higher one by the damping's residual.
+// Pseudo-inverses are damped by StackSettings::damping (pseudo_inverse.hpp); with Damping::ByLevel each
+// level by the Relative rule if its tasks share one unit (Task::unit), else by the Adaptive rule. Where the
+// damping acts, the projectors are approximate and a lower level can disturb a higher one by the damping's
+// residual.
 // Joint limits (JointLimits, state.hpp) are honoured after the levels: enforce_limits.
 
 #include <Eigen/Core>
@@ -34,7 +36,7 @@ namespace manip::control {
 
 struct StackSettings {
   NullspaceLaw law = NullspaceLaw::Projected;  ///< how levels below the first enter
-  Damping damping;                             ///< of every pseudo-inverse
+  Damping damping;                             ///< of every pseudo-inverse (ByLevel: per level)
   JointLimits limits;                          ///< honoured by every step; empty = none
   double dt = 0.01;                            ///< s, > 0: the period over which position limits hold
 };
@@ -50,6 +52,9 @@ class Stack {
   /// in the solve (e.g. one arm of a dual-arm system tracks, the other keeps a relative position).
   /// Throws InvalidInput for a task of another joint count, a name already in the stack or a bad joint.
   void add(std::unique_ptr<Task> task, int priority, std::vector<int> joints = {});
+  /// The damping of level l (0 is the highest), StackSettings::damping resolved (ByLevel); the levels are
+  /// formed at the first solve() after an add, or here.
+  const Damping& level_damping(int l);
 
   int num_tasks() const { return static_cast<int>(tasks_.size()); }
   Task& task(int i) { return *tasks_[static_cast<std::size_t>(i)].task; }
@@ -85,6 +90,7 @@ class Stack {
     std::vector<int> tasks;              // indices into tasks_
     Eigen::MatrixXd full, jacobian, jn;  // J_l, J_l with the frozen joints' columns zero, J_l N_{l-1}
     Eigen::VectorXd command, residual;
+    Damping damping;  // of pinv and pinv_jn
     PseudoInverse pinv, pinv_jn;
   };
 

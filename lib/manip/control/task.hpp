@@ -46,6 +46,9 @@ struct StackState {
   Data data;                      ///< forward kinematics at q
 };
 
+/// The unit of a task's rows: a level whose tasks share one is damped in its own scale (Damping::ByLevel).
+enum class TaskUnit { Length, Angle, Ellipsoid, Joint };
+
 /// One task: error, Jacobian and gain at a state (see the file comment). measure() and compare() allocate
 /// nothing.
 class Task {
@@ -69,6 +72,9 @@ class Task {
   }
   /// The target that holds the task's measured value (value, M), after measure().
   virtual TaskTarget hold() const = 0;
+  /// The unit of its rows (m for positions, rad for orientations, the ellipsoid's for vec(M), the joints'
+  /// for postures and gradients).
+  virtual TaskUnit unit() const = 0;
 
   const Eigen::VectorXd& value() const { return value_; }        ///< y(q), after compute
   const Eigen::VectorXd& error() const { return error_; }        ///< e, after compute

@@ -28,6 +28,7 @@ class PositionTask final : public Task {
   void measure(StackState& state) override;
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
+  TaskUnit unit() const override { return TaskUnit::Length; }
 
  private:
   int body_;
@@ -43,6 +44,7 @@ class OrientationTask final : public Task {
   void measure(StackState& state) override;
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
+  TaskUnit unit() const override { return TaskUnit::Angle; }
 
  private:
   int body_;
@@ -59,6 +61,7 @@ class RelativePositionTask final : public Task {
   void measure(StackState& state) override;
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
+  TaskUnit unit() const override { return TaskUnit::Length; }
 
  private:
   int body_a_, body_b_;
@@ -78,6 +81,7 @@ class ManipulabilityTask final : public Task {
   void measure(StackState& state) override;
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
+  TaskUnit unit() const override { return TaskUnit::Ellipsoid; }
   /// The affine-invariant distance d(M, M_hat) (Eq:SPDdist) of the last compute, whatever the formulation
   /// (computed on demand: the control step does not need it).
   double error_norm() const override;
@@ -106,6 +110,7 @@ class PostureTask final : public Task {
   void measure(StackState& state) override;
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
+  TaskUnit unit() const override { return TaskUnit::Joint; }
   void command(const StackState& state, const TaskTarget& target,
                Eigen::Ref<Eigen::VectorXd> command) const override;
 
@@ -125,6 +130,7 @@ class GradientTask final : public Task {
   void measure(StackState& state) override;
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
+  TaskUnit unit() const override { return TaskUnit::Joint; }
   double error_norm() const override { return value_(0); }  ///< the objective f(q)
 
  private:
