@@ -216,6 +216,23 @@ TEST_F(ManipTrackChecks, DivergenceIsReportedAndStrictFails) {
   EXPECT_FALSE(std::filesystem::exists(work("strict.h5")));
 }
 
+// The default, --damping by-level, is recorded as the rule it chose: relative for the velocity controllers,
+// adaptive for the acceleration-based one and when a damping parameter is given without a rule.
+TEST_F(ManipTrackChecks, ByLevelDampingIsRecordedAsTheRuleItChose) {
+  const std::string task =
+      "--robot 'planar:n=3;length=1' --target-M '2.5,0;0,0.5' --q0 0.3,0.5,0.2 --steps 5 -o out.h5";
+  const std::pair<const char*, const char*> cases[] = {
+      {"", "--damping relative --damping-lambda 0.1 --damping-threshold 0.01"},
+      {" --order acceleration", "--damping adaptive --damping-lambda 0.05 --damping-threshold 0.05"},
+      {" --damping-lambda 0.2", "--damping adaptive --damping-lambda 0.2 --damping-threshold 0.05"}};
+  for (const auto& [extra, recorded] : cases) {
+    const auto r = run("manip-track", task + extra);
+    ASSERT_EQ(r.code, 0) << extra << ": " << r.err;
+    const std::string command = read_trajectory(work("out.h5")).runs.front().meta.command;
+    EXPECT_NE(command.find(recorded), std::string::npos) << extra << ": " << command;
+  }
+}
+
 TEST_F(ManipTrackChecks, RelativeDampingTakesItsOwnDefaults) {
   // --damping relative without --damping-lambda/-threshold resolves to Damping::relative()'s (0.1, 0.01),
   // not the absolute rule's 0.05: the run's command line records them.

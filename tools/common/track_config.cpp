@@ -117,6 +117,17 @@ control::PostureSampling parse_sampling(const std::string& text, std::uint64_t s
 }
 
 // JSON value of a task file -> the option's inputs (see apply_config).
+// The values of --damping.
+const std::map<std::string, control::Damping::Rule>& damping_rules() {
+  static const std::map<std::string, control::Damping::Rule> rules = {
+      {"none", control::Damping::Rule::None},
+      {"constant", control::Damping::Rule::Constant},
+      {"adaptive", control::Damping::Rule::Adaptive},
+      {"relative", control::Damping::Rule::Relative},
+      {"by-level", control::Damping::Rule::ByLevel}};
+  return rules;
+}
+
 std::vector<std::string> config_inputs(const nlohmann::json& value, const std::string& where) {
   const auto scalar = [&](const nlohmann::json& v) -> std::string {
     if (v.is_string()) return v.get<std::string>();
@@ -282,9 +293,10 @@ void add_track_options(CLI::App& app, TrackOptions& o) {
                  "path's length - 1, else 100)");
   app.add_option("--damping", o.damping,
                  "Pseudo-inverse damping rule (lib/manip/control/pseudo_inverse.hpp): adaptive (absolute "
-                 "threshold) or relative (in the scale of the Jacobian, for small robots such as a hand) "
-                 "(default: adaptive)")
-      ->check(CLI::IsMember({"none", "constant", "adaptive", "relative"}));
+                 "threshold), relative (in the scale of the Jacobian, for small robots such as a hand), or "
+                 "by-level: relative for the velocity controllers, adaptive for --order acceleration and "
+                 "when --damping-lambda or --damping-threshold is given (default: by-level)")
+      ->check(CLI::IsMember(damping_rules()));
   app.add_option("--damping-lambda", o.damping_lambda,
                  "Largest damping lambda, in the units of the Jacobian's singular values; relative: times "
                  "sigma_max (default: 0.05; relative 0.1)");
@@ -474,11 +486,7 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   s.nullspace_law = o.nullspace_law == "task-priority" ? control::NullspaceLaw::TaskPriority
                                                        : control::NullspaceLaw::Projected;
   s.nullspace_damping = o.nullspace_damping;
-  s.damping = pick<control::Damping::Rule>(o.damping, "--damping",
-                                           {{"none", control::Damping::Rule::None},
-                                            {"constant", control::Damping::Rule::Constant},
-                                            {"adaptive", control::Damping::Rule::Adaptive},
-                                            {"relative", control::Damping::Rule::Relative}});
+  s.damping = pick<control::Damping::Rule>(o.damping, "--damping", damping_rules());
   s.damping_lambda = o.damping_lambda;
   s.damping_threshold = o.damping_threshold;
   if (!o.posture.empty()) s.posture = parse_list(o.posture, "--posture");
@@ -527,7 +535,9 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
     base["posture"] = list_text(b.posture);
     base["posture-gain"] = list_text(b.posture_gain);
   }
-  base["damping"] = o.damping;
+  // The resolved rule (by-level becomes the rule it chose), so that the settings reproduce the run.
+  for (const auto& [rule_name, rule] : damping_rules())
+    if (rule == b.damping.rule) base["damping"] = rule_name;
   base["damping-lambda"] = b.damping.lambda;
   base["damping-threshold"] = b.damping.threshold;
   if (o.hold_position) base["hold-position"] = true;

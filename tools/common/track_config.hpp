@@ -48,7 +48,7 @@ struct TrackOptions {
   std::string gain_M_diag, gain_M_precision;
   std::optional<double> dt;  ///< not given: the reference's time step
   std::optional<int> steps;  ///< not given: the reference's length - 1
-  std::string damping = "adaptive";
+  std::string damping = "by-level";
   std::optional<double> damping_lambda, damping_threshold;  ///< not given: the rule's defaults
   std::string q_min, q_max, qdot_max, posture, posture_gain;
   std::string actuator_limits;  ///< weights of the ellipsoid (Eq:WeightedFK); empty = unweighted

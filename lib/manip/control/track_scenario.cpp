@@ -271,8 +271,12 @@ Checked check(const TrackScenario& s, const FieldNames& field_names) {
       (!secondary || gradient(c.controller) || c.controller == TrackController::Position))
     throw InvalidInput(name("nullspace_law") + " task-priority: only with " + name("priority") +
                        " nullspace and a manipulability tracking controller");
-  const Damping defaults = s.damping == Damping::Rule::Relative ? Damping::relative() : Damping{};
-  c.damping.rule = s.damping;
+  Damping::Rule rule = s.damping;
+  if (rule == Damping::Rule::ByLevel)
+    rule = s.acceleration || s.damping_lambda || s.damping_threshold ? Damping::Rule::Adaptive
+                                                                     : Damping::Rule::Relative;
+  const Damping defaults = rule == Damping::Rule::Relative ? Damping::relative() : Damping{};
+  c.damping.rule = rule;
   c.damping.lambda = s.damping_lambda.value_or(defaults.lambda);
   c.damping.threshold = s.damping_threshold.value_or(defaults.threshold);
   validate(c.damping);

@@ -104,7 +104,10 @@ struct TrackScenario {
   double gain_x = 1.0, gain_Md = 2.0, gain_xd = 2.0;
   NullspaceLaw nullspace_law = NullspaceLaw::Projected;
   double nullspace_damping = 2.0;  ///< 1/s, >= 0
-  Damping::Rule damping = Damping::Rule::Adaptive;
+  /// ByLevel: the velocity controllers' levels (a position task, a manipulability task) each have one unit,
+  /// so Relative; the acceleration-based controller has no levels: Adaptive. With damping_lambda or
+  /// damping_threshold and no other rule named: Adaptive (the default before ByLevel).
+  Damping::Rule damping = Damping::Rule::ByLevel;
   std::optional<double> damping_lambda, damping_threshold;  ///< empty: the rule's defaults
   Eigen::VectorXd posture;                                  ///< nullspace posture, n entries, or empty
   Eigen::VectorXd posture_gain;                             ///< 1 or n entries, or empty (1)
