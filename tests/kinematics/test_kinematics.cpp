@@ -237,6 +237,42 @@ TEST(FiniteDifferences, CenterOfMassAndInertia) {
   }
 }
 
+/// Eq:InertiaMat written plainly: sum over the massive bodies of J_b^T diag(m_b I, R_b I_b R_b^T) J_b with
+/// J_b the (mimic-contracted) Jacobian at b's CoM; the peer of the composite-rigid-body inertia_matrix.
+MatrixXd inertia_by_jacobians(const Robot& robot, const VectorXd& q) {
+  Data data(robot);
+  forward_kinematics(robot, data, q);
+  MatrixXd inertia = MatrixXd::Zero(robot.num_joints(), robot.num_joints());
+  for (int b = 0; b < robot.num_bodies(); ++b) {
+    const LinkInertia& link = robot.body(b).inertia;
+    if (link.mass == 0.0) continue;
+    const Eigen::Isometry3d& pose = data.pose[static_cast<std::size_t>(b)];
+    Jacobian jac;
+    frame_jacobian(robot, data, b, pose * link.com, jac);
+    Eigen::Matrix<double, 6, 6> m = Eigen::Matrix<double, 6, 6>::Zero();
+    m.topLeftCorner<3, 3>() = link.mass * Eigen::Matrix3d::Identity();
+    m.bottomRightCorner<3, 3>() = pose.linear() * link.inertia * pose.linear().transpose();
+    inertia += jac.transpose() * m * jac;
+  }
+  return inertia;
+}
+
+TEST(CompositeRigidBody, InertiaEqualsTheSumOverBodiesOfTheirJacobians) {
+  for (const test::TestModel& model : test::test_models()) {
+    SCOPED_TRACE(model.name);
+    std::mt19937 rng(5);
+    for (int trial = 0; trial < 3; ++trial) {
+      VectorXd q = test::random_configuration(model.robot, rng);
+      // Far from the world origin (the composite inertias are taken about it), on the floating base.
+      if (model.name == "panda_floating") q.head<3>() << 40.0, -25.0, 10.0;
+      Data data(model.robot);
+      forward_kinematics(model.robot, data, q);
+      inertia_matrix(model.robot, data);
+      EXPECT_LT(relative_error(data.inertia, inertia_by_jacobians(model.robot, q)), 1e-12);
+    }
+  }
+}
+
 TEST(FloatingBase, VirtualJointsMoveTheWholeRobot) {
   const Robot fixed = Robot::from_urdf_file(test::robot_path("panda.urdf"));
   const Robot floating = Robot::from_urdf_file(test::robot_path("panda.urdf"), true);

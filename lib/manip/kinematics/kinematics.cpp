@@ -4,10 +4,15 @@
 #include <string>
 
 #include "manip/error.hpp"
+#include "manip/kinematics/motion_space.hpp"
 
 namespace manip {
 namespace {
 
+using detail::check_velocity;
+using detail::finish;
+using detail::motion_qdot;
+using detail::motion_target;
 using Eigen::Vector3d;
 
 /// Computes the CoM Jacobian of every massive body into data.body_jacobian (after forward_kinematics).
@@ -24,16 +29,31 @@ void update_body_jacobian_derivatives(Data& data) {
     jacobian_joint_derivative(data.body_jacobian[m], data.body_jacobian_derivative[m]);
 }
 
-/// World-aligned rotational inertia R I R^T of body b about its CoM.
-Eigen::Matrix3d world_inertia(const Robot& robot, const Data& data, int b) {
-  const Eigen::Matrix3d& r = data.pose[static_cast<std::size_t>(b)].linear();
-  return r * robot.body(b).inertia.inertia * r.transpose();
-}
-
-/// y = M_b J_b with M_b = diag(m I, I_w): the body's momentum map (6 x n).
-void momentum_map(double mass, const Eigen::Matrix3d& inertia_w, const Jacobian& jac, Jacobian& y) {
-  y.topRows<3>() = mass * jac.topRows<3>();
-  y.bottomRows<3>().noalias() = inertia_w * jac.bottomRows<3>();
+/// The tree in motion coordinates and the composite-rigid-body buffers, sized.
+void init_composite(const Robot& robot, Data::Composite& c) {
+  const int m = robot.num_motions(), bodies = robot.num_bodies();
+  c.parent.assign(static_cast<std::size_t>(m), -1);
+  c.subtree_begin.assign(1, 0);
+  for (int k = 0; k < m; ++k) {
+    for (int b = robot.body(robot.motion_body(k)).parent; b >= 0; b = robot.body(b).parent)
+      if (robot.body(b).motion >= 0) {
+        c.parent[static_cast<std::size_t>(k)] = robot.body(b).motion;
+        break;
+      }
+    for (int j = k; j < m; ++j)
+      if (robot.supports(robot.motion_body(k), robot.motion_body(j))) c.subtree.push_back(j);
+    c.subtree_begin.push_back(static_cast<int>(c.subtree.size()));
+  }
+  c.path.assign(static_cast<std::size_t>(m), -1);
+  c.mass.setZero(bodies);
+  c.moment.setZero(3, bodies);
+  c.moment_dot.setZero(3, bodies);
+  c.rotational.assign(static_cast<std::size_t>(bodies), Eigen::Matrix3d::Zero());
+  c.rotational_dot.assign(static_cast<std::size_t>(bodies), Eigen::Matrix3d::Zero());
+  c.velocity.setZero(6, bodies);
+  for (auto* x : {&c.axis, &c.axis_dot, &c.force, &c.force_dot, &c.cross, &c.cross_dot, &c.moment_axis,
+                  &c.moment_axis_dot})
+    x->setZero(6, m);
 }
 
 }  // namespace
@@ -73,10 +93,7 @@ Data::Data(const Robot& robot) {
   body_jacobian_derivative.assign(count, Eigen::MatrixXd::Zero(6, m * m));
   body_jacobian_dot.assign(count, Jacobian::Zero(6, m));
   body_jacobian_derivative_dot.assign(count, Eigen::MatrixXd::Zero(6, m * m));
-  scratch_y.setZero(6, m);
-  scratch_ydot.setZero(6, m);
-  scratch_cross.setZero(6, m);
-  scratch_nn.setZero(m, m);
+  init_composite(robot, composite);
 }
 
 void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
@@ -254,34 +271,6 @@ void jacobian_joint_derivative_time_derivative(const Eigen::Ref<const Jacobian>&
 
 namespace {
 
-void check_velocity(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& qdot, const char* where) {
-  if (qdot.size() != robot.num_joints())
-    throw InvalidInput(std::string(where) + ": qdot has " + std::to_string(qdot.size()) +
-                       " entries, the robot has " + std::to_string(robot.num_joints()) + " joints");
-  if (!qdot.allFinite()) throw InvalidInput(std::string(where) + ": qdot is not finite");
-}
-
-/// The joint velocity in motion coordinates: qdot itself without mimic joints, else data.motion.qdot.
-Eigen::Ref<const Eigen::VectorXd> motion_qdot(const Robot& robot, Data& data,
-                                              const Eigen::Ref<const Eigen::VectorXd>& qdot) {
-  if (!robot.has_mimic()) return qdot;
-  motion_velocity(robot, qdot, data.motion.qdot);
-  return data.motion.qdot;
-}
-
-/// Where a function writes an output computed in motion coordinates: the output itself without mimic
-/// joints, else its motion-space buffer (then contracted into the output by `finish`).
-template <class Output>
-Eigen::Ref<Eigen::MatrixXd> motion_target(const Robot& robot, Output& output, Eigen::MatrixXd& buffer) {
-  if (robot.has_mimic()) return buffer;
-  return output;
-}
-
-template <class Output>
-void finish(const Robot& robot, const Eigen::MatrixXd& buffer, int column_order, bool rows, Output& output) {
-  if (robot.has_mimic()) contract_to_joints(robot, buffer, column_order, rows, output);
-}
-
 /// Per massive body: dJ_b/dt and d/dt(dJ_b/dq), after the body Jacobians and their joint derivatives.
 void update_body_time_derivatives(Data& data, const Eigen::Ref<const Eigen::VectorXd>& qdot) {
   for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
@@ -374,105 +363,6 @@ void center_of_mass_time_derivatives(const Robot& robot, Data& data,
   }
   finish(robot, data.motion.com_jacobian_dot, 1, false, data.com_jacobian_dot);
   finish(robot, data.motion.com_jacobian_derivative_dot, 2, false, data.com_jacobian_derivative_dot);
-}
-
-void inertia_matrix(const Robot& robot, Data& data) {
-  robot.require_dynamics();
-  update_body_jacobians(robot, data);
-  auto inertia = motion_target(robot, data.inertia, data.motion.inertia);
-  inertia.setZero();
-  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
-    const int b = data.mass_bodies[m];
-    const Jacobian& jac = data.body_jacobian[m];
-    momentum_map(robot.body(b).inertia.mass, world_inertia(robot, data, b), jac, data.scratch_y);
-    inertia.noalias() += jac.transpose() * data.scratch_y;
-  }
-  finish(robot, data.motion.inertia, 1, true, data.inertia);
-}
-
-namespace {
-
-/// z = Y^T dJ_k + J_w^T (w_k x Y_w): half of body b's contribution to dLambda/dq_k (the other half is z^T).
-template <class Out>
-void inertia_derivative_half(const Jacobian& jac, const Jacobian& y, const Eigen::MatrixXd& djac,
-                             Eigen::Index k, Jacobian& cross, Out&& z) {
-  const Eigen::Index n = jac.cols();
-  const Vector3d wk = jac.col(k).tail<3>();
-  for (Eigen::Index i = 0; i < n; ++i) cross.col(i).head<3>() = wk.cross(Vector3d(y.col(i).tail<3>()));
-  z.noalias() = y.transpose() * djac.middleCols(k * n, n);
-  z.noalias() += jac.bottomRows<3>().transpose() * cross.topRows<3>();
-}
-
-}  // namespace
-
-void inertia_matrix_derivative(const Robot& robot, Data& data) {
-  inertia_matrix(robot, data);
-  update_body_jacobian_derivatives(data);
-  const Eigen::Index n = robot.num_motions();
-  auto derivative = motion_target(robot, data.inertia_derivative, data.motion.inertia_derivative);
-  derivative.setZero();
-  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
-    const int b = data.mass_bodies[m];
-    const Jacobian& jac = data.body_jacobian[m];
-    momentum_map(robot.body(b).inertia.mass, world_inertia(robot, data, b), jac, data.scratch_y);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      auto block = derivative.middleCols(k * n, n);
-      inertia_derivative_half(jac, data.scratch_y, data.body_jacobian_derivative[m], k, data.scratch_cross,
-                              data.scratch_nn);
-      block += data.scratch_nn + data.scratch_nn.transpose();
-    }
-  }
-  finish(robot, data.motion.inertia_derivative, 2, true, data.inertia_derivative);
-}
-
-void inertia_matrix_time_derivatives(const Robot& robot, Data& data,
-                                     const Eigen::Ref<const Eigen::VectorXd>& qdot_joints) {
-  check_velocity(robot, qdot_joints, "inertia_matrix_time_derivatives");
-  inertia_matrix_derivative(robot, data);
-  const Eigen::Ref<const Eigen::VectorXd> qdot = motion_qdot(robot, data, qdot_joints);
-  update_body_time_derivatives(data, qdot);
-  const Eigen::Index n = robot.num_motions();
-  auto derivative_dot = motion_target(robot, data.inertia_derivative_dot, data.motion.inertia_derivative_dot);
-  derivative_dot.setZero();
-  for (std::size_t m = 0; m < data.mass_bodies.size(); ++m) {
-    const int b = data.mass_bodies[m];
-    const double mass = robot.body(b).inertia.mass;
-    const Eigen::Matrix3d inertia_w = world_inertia(robot, data, b);
-    const Jacobian& jac = data.body_jacobian[m];
-    const Jacobian& jac_dot = data.body_jacobian_dot[m];
-    const Eigen::MatrixXd& djac = data.body_jacobian_derivative[m];
-    const Eigen::MatrixXd& djac_dot = data.body_jacobian_derivative_dot[m];
-    Jacobian& y = data.scratch_y;
-    Jacobian& ydot = data.scratch_ydot;
-    Jacobian& cross = data.scratch_cross;
-    momentum_map(mass, inertia_w, jac, y);
-    // ydot = d/dt (M_b J_b): dI_w/dt = [omega x] I_w - I_w [omega x], omega = J_w qdot.
-    const Vector3d omega = jac.bottomRows<3>() * qdot;
-    ydot.topRows<3>() = mass * jac_dot.topRows<3>();
-    for (Eigen::Index i = 0; i < n; ++i) cross.col(i).head<3>() = omega.cross(Vector3d(jac.col(i).tail<3>()));
-    cross.topRows<3>() = jac_dot.bottomRows<3>() - cross.topRows<3>();
-    ydot.bottomRows<3>().noalias() = inertia_w * cross.topRows<3>();
-    for (Eigen::Index i = 0; i < n; ++i) ydot.col(i).tail<3>() += omega.cross(Vector3d(y.col(i).tail<3>()));
-    for (Eigen::Index k = 0; k < n; ++k) {
-      // d/dt [Y^T dJ_k + J_w^T (w_k x Y_w)]
-      const Vector3d wk = jac.col(k).tail<3>(), wk_dot = jac_dot.col(k).tail<3>();
-      Eigen::MatrixXd& z = data.scratch_nn;
-      z.noalias() = ydot.transpose() * djac.middleCols(k * n, n);
-      z.noalias() += y.transpose() * djac_dot.middleCols(k * n, n);
-      for (Eigen::Index i = 0; i < n; ++i) cross.col(i).head<3>() = wk.cross(Vector3d(y.col(i).tail<3>()));
-      z.noalias() += jac_dot.bottomRows<3>().transpose() * cross.topRows<3>();
-      for (Eigen::Index i = 0; i < n; ++i)
-        cross.col(i).head<3>() =
-            wk_dot.cross(Vector3d(y.col(i).tail<3>())) + wk.cross(Vector3d(ydot.col(i).tail<3>()));
-      z.noalias() += jac.bottomRows<3>().transpose() * cross.topRows<3>();
-      derivative_dot.middleCols(k * n, n) += z + z.transpose();
-    }
-  }
-  finish(robot, data.motion.inertia_derivative_dot, 2, true, data.inertia_derivative_dot);
-  const Eigen::Index joints = robot.num_joints();
-  data.inertia_dot.setZero();
-  for (Eigen::Index k = 0; k < joints; ++k)
-    data.inertia_dot += qdot_joints(k) * data.inertia_derivative.middleCols(k * joints, joints);
 }
 
 }  // namespace manip

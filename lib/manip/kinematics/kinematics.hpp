@@ -68,8 +68,26 @@ struct Data {
   std::vector<Eigen::MatrixXd> body_jacobian_derivative;
   std::vector<Jacobian> body_jacobian_dot;
   std::vector<Eigen::MatrixXd> body_jacobian_derivative_dot;
-  Jacobian scratch_y, scratch_ydot, scratch_cross;
-  Eigen::MatrixXd scratch_nn;
+
+  /// Buffers of the composite-rigid-body algorithm (inertia_matrix*), internal. Spatial vectors are
+  /// linear part first, world axes, about the world origin: a motion (v; w), a force (f; n).
+  struct Composite {
+    std::vector<int> parent;         ///< per motion: the motion of the nearest moving ancestor, or -1
+    std::vector<int> subtree_begin;  ///< per motion k: subtree[subtree_begin[k] .. subtree_begin[k+1]]
+    std::vector<int> subtree;        ///< the motions of k's subtree, k first
+    std::vector<int> path;           ///< scratch: the strict moving ancestors of one motion
+    /// Per body: the composite spatial inertia of its subtree (mass, first moment sum m c, rotational
+    /// inertia about the world origin) and the time derivatives of the last two.
+    Eigen::VectorXd mass;
+    Eigen::Matrix3Xd moment, moment_dot;
+    std::vector<Eigen::Matrix3d> rotational, rotational_dot;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> velocity;  ///< per body: its spatial velocity
+    /// Per motion: the spatial axis S, its time derivative, F = I^c S with I^c the composite inertia of
+    /// the joint's body, and its time derivative.
+    Eigen::Matrix<double, 6, Eigen::Dynamic> axis, axis_dot, force, force_dot;
+    /// Scratch per motion k along its path: S_a x S_k, I^c_k S_a and their time derivatives.
+    Eigen::Matrix<double, 6, Eigen::Dynamic> cross, cross_dot, moment_axis, moment_axis_dot;
+  } composite;
 };
 
 /// Computes the world pose of every body and the world axis/origin of every joint for q (size n).
@@ -145,17 +163,21 @@ void center_of_mass_time_derivatives(const Robot& robot, Data& data,
                                      const Eigen::Ref<const Eigen::VectorXd>& qdot);
 
 /// Joint-space inertia matrix Lambda(q) = sum_b J_b^T diag(m_b I, R_b I_b R_b^T) J_b (Eq:InertiaMat with
-/// linear-first J_b, the Jacobian at body b's CoM) into data.inertia, after forward_kinematics.
-/// Throws ModelError (Robot::require_dynamics) for missing, zero or negative masses.
+/// linear-first J_b, the Jacobian at body b's CoM) into data.inertia, after forward_kinematics. Computed
+/// by the composite-rigid-body algorithm (inertia.cpp): Lambda_ij = S_i^T I^c_j S_j for i an ancestor of
+/// j (or j itself), S the joints' spatial axes and I^c_j the summed spatial inertia of j's subtree;
+/// bodies of zero mass contribute nothing. Throws ModelError (Robot::require_dynamics) for missing, zero
+/// or negative masses.
 void inertia_matrix(const Robot& robot, Data& data);
 
-/// inertia_matrix plus dLambda/dq (n x n*n) into data.inertia_derivative. Eq:InertiaMatJointDer plus the
-/// term the paper omits: the world-aligned link inertia R_b I_b R_b^T also depends on q, with
-/// d/dq_k = [w_k x] I - I [w_k x] for every revolute joint k moving body b.
+/// inertia_matrix plus dLambda/dq (n x n*n) into data.inertia_derivative: Eq:InertiaMatJointDer
+/// including the term the paper omits (the world-aligned link inertia R_b I_b R_b^T also depends on q),
+/// computed from the composite inertias in O(1) per entry (inertia.cpp).
 void inertia_matrix_derivative(const Robot& robot, Data& data);
 
 /// inertia_matrix_derivative plus dLambda/dt (n x n) and d/dt(dLambda/dq) (n x n*n) for joint velocity
-/// qdot into data.inertia_dot / data.inertia_derivative_dot (for Appendix D's dynamic case).
+/// qdot into data.inertia_dot / data.inertia_derivative_dot (for Appendix D's dynamic case), by the
+/// product rule on inertia_matrix_derivative's terms.
 void inertia_matrix_time_derivatives(const Robot& robot, Data& data,
                                      const Eigen::Ref<const Eigen::VectorXd>& qdot);
 
