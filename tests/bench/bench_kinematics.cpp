@@ -1,6 +1,7 @@
 // Kinematics and manipulability Jacobians on the hot path (GUIDE section 7). Each iteration computes, from
 // q: forward kinematics, the tip Jacobian, dJ/dq, M and its Mandel manipulability Jacobian J_m
-// (ManipulabilityWorkspace::compute). Goals: 4-DoF planar (2x2) < 0.3 us, Panda 6x6 velocity < 2 us.
+// (ManipulabilityWorkspace::compute; the WithTimeDerivative ones compute_derivative, adding dM/dt and
+// d/dt J_m). Goals: 4-DoF planar (2x2) < 0.3 us, Panda 6x6 velocity < 2 us, dynamic < 8 us (issue 20).
 
 #include <benchmark/benchmark.h>
 
@@ -73,5 +74,19 @@ void BM_PandaVelocityFullWithTimeDerivative(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PandaVelocityFullWithTimeDerivative);
+
+void BM_PandaDynamicFullWithTimeDerivative(benchmark::State& state) {
+  const manip::Robot robot = manip::Robot::from_urdf_file(robot_file("panda.urdf"));
+  manip::ManipulabilityWorkspace ws(
+      robot, spec(ManipulabilityType::Dynamic, "panda_hand_tcp", manip::task_rows::full));
+  Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(7, 0.3, 1.2);
+  const Eigen::VectorXd qdot = Eigen::VectorXd::LinSpaced(7, -0.5, 0.5);
+  for (auto _ : state) {
+    ws.compute_derivative(q, qdot);
+    benchmark::DoNotOptimize(ws.manipulability_jacobian_dot().data());
+    q(0) += 1e-9;
+  }
+}
+BENCHMARK(BM_PandaDynamicFullWithTimeDerivative);
 
 }  // namespace

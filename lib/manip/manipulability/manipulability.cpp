@@ -76,8 +76,8 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   for (Eigen::MatrixXd* m : {&jt_, &jt_dot_}) m->setZero(stacked, n_);
   for (Eigen::MatrixXd* m : {&djt_, &djt_dot_}) m->setZero(stacked, n_ * n_);
   for (Eigen::MatrixXd* m : {&a0_, &a0_dot_, &a_, &a_dot_, &aw_, &aw_dot_}) m->setZero(dim_, n_);
-  for (Eigen::MatrixXd* m : {&da0_, &da0_dot_, &da_, &da_dot_}) m->setZero(dim_, n_ * n_);
-  for (Eigen::MatrixXd* m : {&inertia_inv_, &inertia_inv_dot_, &nn_, &nn2_}) m->setZero(n_, n_);
+  for (Eigen::MatrixXd* m : {&da0_, &da0_dot_, &side_}) m->setZero(dim_, n_ * n_);
+  for (Eigen::MatrixXd* m : {&inertia_inv_, &inertia_inv_dot_, &nn_}) m->setZero(n_, n_);
   for (SymMatrix* m : {&m_, &m_dot_, &b_, &x_, &y_}) m->setZero(dim_, dim_);
   // Size the factorisations by factorising identities: a constructed-but-not-computed Eigen::LLT has an
   // uninitialised info field, which copying the workspace would read (UBSan: invalid enum load).
@@ -85,7 +85,7 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   b_llt_.compute(SymMatrix::Identity(dim_, dim_));
   for (Eigen::MatrixXd* m : {&tensor_, &tensor_dot_, &db_}) m->setZero(dim_, dim_ * n_);
   for (Eigen::MatrixXd* m : {&jm_, &jm_dot_}) m->setZero(mandel::size(dim_), n_);
-  da_stack_.setZero(dim_ * n_, n_);
+  for (Eigen::MatrixXd* m : {&da_stack_, &da_dot_stack_, &stack_scratch_}) m->setZero(dim_ * n_, n_);
   x_stack_.setZero(dim_ * n_, dim_);
 }
 
@@ -150,39 +150,39 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   const Eigen::MatrixXd& a0_dot = mapped ? a0_dot_ : jt_dot_;
   const Eigen::MatrixXd& da0_dot = mapped ? da0_dot_ : djt_dot_;
   const Eigen::MatrixXd& a = dynamic ? a_ : a0;
-  const Eigen::MatrixXd& da = dynamic ? da_ : da0;
   const Eigen::MatrixXd& a_dot = dynamic ? a_dot_ : a0_dot;
-  const Eigen::MatrixXd& da_dot = dynamic ? da_dot_ : da0_dot;
   if (dynamic) {
-    // Upsilon = A_0 Lambda^-1 and its derivatives (Eq:DynManipJacobian).
+    // Upsilon = A_0 Lambda^-1 and its derivatives (Eq:DynManipJacobian), every k at once:
+    //   dA_k = (dA_0k - A dLambda_k) Lambda^-1,
+    //   d/dt dA_k = (d/dt dA_0k - A_dot dLambda_k - A d/dt dLambda_k) Lambda^-1 + (dA_0k - A dLambda_k) d/dt
+    //   Lambda^-1,
+    // with the n blocks side by side (D x n*n) for the products on the left and stacked (D n x n) for those
+    // on the right.
     inertia_llt_.compute(data.inertia);
     if (inertia_llt_.info() != Eigen::Success)
       throw ComputationError("dynamic manipulability: the joint-space inertia is not positive definite at q");
     inertia_inv_.setIdentity();
     inertia_llt_.solveInPlace(inertia_inv_);
     a_.noalias() = a0 * inertia_inv_;
+    side_.noalias() = -a_ * data.inertia_derivative;
+    side_ += da0;
+    stack(side_, stack_scratch_);
+    da_stack_.noalias() = stack_scratch_ * inertia_inv_;
     if (derivative) {
       nn_.noalias() = data.inertia_dot * inertia_inv_;
       inertia_inv_dot_.noalias() = -inertia_inv_ * nn_;
       a_dot_.noalias() = a0_dot * inertia_inv_;
       a_dot_.noalias() += a0 * inertia_inv_dot_;
+      da_dot_stack_.noalias() = stack_scratch_ * inertia_inv_dot_;
+      side_.noalias() = -a_dot_ * data.inertia_derivative;
+      side_.noalias() -= a_ * data.inertia_derivative_dot;
+      side_ += da0_dot;
+      stack(side_, stack_scratch_);
+      da_dot_stack_.noalias() += stack_scratch_ * inertia_inv_;
     }
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const auto dlambda = data.inertia_derivative.middleCols(k * n, n);
-      nn_.noalias() = dlambda * inertia_inv_;  // dLambda_k Lambda^-1
-      auto da_k = da_.middleCols(k * n, n);
-      da_k.noalias() = da0.middleCols(k * n, n) * inertia_inv_;
-      da_k.noalias() -= a_ * nn_;
-      if (derivative) {
-        auto da_dot_k = da_dot_.middleCols(k * n, n);
-        nn2_.noalias() = data.inertia_derivative_dot.middleCols(k * n, n) * inertia_inv_;
-        nn2_.noalias() += dlambda * inertia_inv_dot_;
-        da_dot_k.noalias() = da0_dot.middleCols(k * n, n) * inertia_inv_;
-        da_dot_k.noalias() += da0.middleCols(k * n, n) * inertia_inv_dot_;
-        da_dot_k.noalias() -= a_dot_ * nn_;
-        da_dot_k.noalias() -= a_ * nn2_;
-      }
-    }
+  } else {
+    stack(da0, da_stack_);
+    if (derivative) stack(da0_dot, da_dot_stack_);
   }
 
   aw_.noalias() = a * omega_.asDiagonal();
@@ -199,7 +199,6 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   }
   // dB_k = dA_k W A^T + (.)^T (Eq:VelocityManipJacobian and its weighted/dynamic twins).
   // All n products dA_k W A^T as one (D n x n) x (n x D) product of the vertically stacked dA_k.
-  stack(da, da_stack_);
   x_stack_.noalias() = da_stack_ * aw_.transpose();
   for (Eigen::Index k = 0; k < n; ++k) {
     x_ = x_stack_.middleRows(k * d, d);
@@ -222,8 +221,7 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   aw_dot_.noalias() = a_dot * omega_.asDiagonal();
   // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer), stacked over k.
   x_stack_.noalias() = da_stack_ * aw_dot_.transpose();
-  stack(da_dot, da_stack_);
-  x_stack_.noalias() += da_stack_ * aw_.transpose();
+  x_stack_.noalias() += da_dot_stack_ * aw_.transpose();
   for (Eigen::Index k = 0; k < n; ++k) {
     x_ = x_stack_.middleRows(k * d, d);
     auto block = tensor_dot_.middleCols(k * d, d);

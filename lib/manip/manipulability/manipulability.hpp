@@ -118,14 +118,15 @@ class ManipulabilityWorkspace {
   Eigen::MatrixXd djac_, djac_dot_;
   Eigen::MatrixXd jt_, djt_, jt_dot_, djt_dot_;  // stacked task rows
   Eigen::MatrixXd a0_, da0_, a0_dot_, da0_dot_;  // after the grasp map
-  Eigen::MatrixXd a_, da_, a_dot_, da_dot_;      // ellipsoid map A and its derivatives
+  Eigen::MatrixXd a_, a_dot_, side_;             // dynamic: Upsilon, its time derivative, D x n*n scratch
   Eigen::MatrixXd aw_, aw_dot_;                  // A W (W = diag(omega))
   Eigen::LLT<Eigen::MatrixXd> inertia_llt_;
-  Eigen::MatrixXd inertia_inv_, inertia_inv_dot_, nn_, nn2_;
+  Eigen::MatrixXd inertia_inv_, inertia_inv_dot_, nn_;
   Eigen::LLT<SymMatrix> b_llt_;
   SymMatrix m_, m_dot_, b_, x_, y_;
   Eigen::MatrixXd tensor_, tensor_dot_, db_, jm_, jm_dot_;
-  Eigen::MatrixXd da_stack_, x_stack_;  // dA_k stacked vertically (D n x n), and dA_k W A^T (D n x D)
+  // dA_k and d/dt dA_k stacked vertically (D n x n), scratch of that shape, and dA_k W A^T (D n x D).
+  Eigen::MatrixXd da_stack_, da_dot_stack_, stack_scratch_, x_stack_;
 };
 
 /// Convenience (allocating): M at q for spec.
