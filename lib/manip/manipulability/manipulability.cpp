@@ -76,7 +76,7 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   for (Eigen::MatrixXd* m : {&jt_, &jt_dot_}) m->setZero(stacked, n_);
   for (Eigen::MatrixXd* m : {&djt_, &djt_dot_}) m->setZero(stacked, n_ * n_);
   for (Eigen::MatrixXd* m : {&a0_, &a0_dot_, &a_, &a_dot_, &aw_, &aw_dot_}) m->setZero(dim_, n_);
-  for (Eigen::MatrixXd* m : {&da0_, &da0_dot_, &side_}) m->setZero(dim_, n_ * n_);
+  for (Eigen::MatrixXd* m : {&da0_, &da0_dot_}) m->setZero(dim_, n_ * n_);
   for (Eigen::MatrixXd* m : {&inertia_inv_, &inertia_inv_dot_, &nn_}) m->setZero(n_, n_);
   for (SymMatrix* m : {&m_, &m_dot_, &b_, &x_, &y_}) m->setZero(dim_, dim_);
   // Size the factorisations by factorising identities: a constructed-but-not-computed Eigen::LLT has an
@@ -85,8 +85,13 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   b_llt_.compute(SymMatrix::Identity(dim_, dim_));
   for (Eigen::MatrixXd* m : {&tensor_, &tensor_dot_, &db_}) m->setZero(dim_, dim_ * n_);
   for (Eigen::MatrixXd* m : {&jm_, &jm_dot_}) m->setZero(mandel::size(dim_), n_);
-  for (Eigen::MatrixXd* m : {&da_stack_, &da_dot_stack_, &stack_scratch_}) m->setZero(dim_ * n_, n_);
+  da_stack_.setZero(dim_ * n_, n_);
   x_stack_.setZero(dim_ * n_, dim_);
+  da_dot_stack_.setZero(dim_ * n_, n_);
+  if (spec_.type == ManipulabilityType::Dynamic) {
+    side_.setZero(dim_, n_ * n_);
+    stack_scratch_.setZero(dim_ * n_, n_);
+  }
 }
 
 void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot) {
