@@ -61,10 +61,10 @@ void BM_PandaDynamicFull(benchmark::State& state) {
 }
 BENCHMARK(BM_PandaDynamicFull);
 
-void BM_PandaVelocityFullWithTimeDerivative(benchmark::State& state) {
+// compute_derivative (J_m and its time derivative) of the Panda's full ellipsoid of `type`.
+void run_with_time_derivative(benchmark::State& state, ManipulabilityType type) {
   const manip::Robot robot = manip::Robot::from_urdf_file(robot_file("panda.urdf"));
-  manip::ManipulabilityWorkspace ws(
-      robot, spec(ManipulabilityType::Velocity, "panda_hand_tcp", manip::task_rows::full));
+  manip::ManipulabilityWorkspace ws(robot, spec(type, "panda_hand_tcp", manip::task_rows::full));
   Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(7, 0.3, 1.2);
   const Eigen::VectorXd qdot = Eigen::VectorXd::LinSpaced(7, -0.5, 0.5);
   for (auto _ : state) {
@@ -73,19 +73,14 @@ void BM_PandaVelocityFullWithTimeDerivative(benchmark::State& state) {
     q(0) += 1e-9;
   }
 }
+
+void BM_PandaVelocityFullWithTimeDerivative(benchmark::State& state) {
+  run_with_time_derivative(state, ManipulabilityType::Velocity);
+}
 BENCHMARK(BM_PandaVelocityFullWithTimeDerivative);
 
 void BM_PandaDynamicFullWithTimeDerivative(benchmark::State& state) {
-  const manip::Robot robot = manip::Robot::from_urdf_file(robot_file("panda.urdf"));
-  manip::ManipulabilityWorkspace ws(
-      robot, spec(ManipulabilityType::Dynamic, "panda_hand_tcp", manip::task_rows::full));
-  Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(7, 0.3, 1.2);
-  const Eigen::VectorXd qdot = Eigen::VectorXd::LinSpaced(7, -0.5, 0.5);
-  for (auto _ : state) {
-    ws.compute_derivative(q, qdot);
-    benchmark::DoNotOptimize(ws.manipulability_jacobian_dot().data());
-    q(0) += 1e-9;
-  }
+  run_with_time_derivative(state, ManipulabilityType::Dynamic);
 }
 BENCHMARK(BM_PandaDynamicFullWithTimeDerivative);
 

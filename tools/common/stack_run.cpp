@@ -35,7 +35,7 @@ std::vector<control::StackTrajectory> simulate_cases(const control::Scenario& sc
                         progress.advance();
                       }
                     });
-  rethrow_first(errors, first);
+  control::rethrow_first(errors, first);
   return results;
 }
 

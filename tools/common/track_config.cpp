@@ -577,22 +577,6 @@ void keep_cases(TrackProblem& p, formats::CaseRange range) {
   p.settings.erase(p.settings.begin(), p.settings.begin() + static_cast<std::ptrdiff_t>(range.begin));
 }
 
-void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first) {
-  for (std::size_t i = 0; i < errors.size(); ++i) {
-    if (!errors[i]) continue;
-    const std::string prefix = "run " + std::to_string(first + i) + ": ";
-    try {
-      std::rethrow_exception(errors[i]);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(prefix + e.what());
-    } catch (const ModelError& e) {
-      throw ModelError(prefix + e.what());
-    } catch (const ComputationError& e) {
-      throw ComputationError(prefix + e.what());
-    }
-  }
-}
-
 std::vector<TrackResult> simulate_all(const TrackProblem& p, int threads, const ToolContext* ctx) {
   std::optional<Progress> progress;
   if (ctx != nullptr) progress.emplace(*ctx, "simulating", p.batch.cases.size(), "runs");

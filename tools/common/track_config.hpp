@@ -105,9 +105,6 @@ using TrackResult = control::TrackResult;
 std::vector<TrackResult> simulate_all(const TrackProblem& problem, int threads,
                                       const ToolContext* ctx = nullptr);
 
-/// Rethrows the first error of a batch (in case order), its message prefixed "run <first + i>: ".
-void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first = 0);
-
 /// The trajectory file of the results: one run per case (t, q, x, M, diagnostics distance,
 /// position_error, joint_speed, step_change, limited, step_time), file metadata from the problem, each
 /// run's command the resolved command line reproducing it alone (output `output`).

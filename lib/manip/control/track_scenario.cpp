@@ -537,6 +537,22 @@ std::unique_ptr<Controller> TrackBatch::make_controller() const {
   throw InvalidInput("unknown controller");
 }
 
+void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first) {
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    if (!errors[i]) continue;
+    const std::string prefix = "run " + std::to_string(first + i) + ": ";
+    try {
+      std::rethrow_exception(errors[i]);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(prefix + e.what());
+    } catch (const ModelError& e) {
+      throw ModelError(prefix + e.what());
+    } catch (const ComputationError& e) {
+      throw ComputationError(prefix + e.what());
+    }
+  }
+}
+
 TrackResult TrackBatch::simulate(std::size_t i) const {
   RobotStateProvider provider(*robot, spec);
   const auto law = make_controller();
@@ -575,19 +591,7 @@ std::vector<TrackResult> TrackBatch::simulate_all(int threads, const std::functi
     for (std::size_t w = 0; w < workers; ++w) pool.emplace_back(work);
     for (auto& t : pool) t.join();
   }
-  for (std::size_t i = 0; i < count; ++i) {
-    if (!errors[i]) continue;
-    const std::string prefix = "run " + std::to_string(first_case + i) + ": ";
-    try {
-      std::rethrow_exception(errors[i]);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(prefix + e.what());
-    } catch (const ModelError& e) {
-      throw ModelError(prefix + e.what());
-    } catch (const ComputationError& e) {
-      throw ComputationError(prefix + e.what());
-    }
-  }
+  rethrow_first(errors, first_case);
   return results;
 }
 

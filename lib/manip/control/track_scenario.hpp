@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <exception>
 #include <functional>
 #include <map>
 #include <memory>
@@ -176,5 +177,9 @@ struct TrackBatch {
 
 /// Validates the scenario (names as in validate) and builds its batch.
 TrackBatch resolve(const TrackScenario& scenario, const FieldNames& names = {});
+
+/// Rethrows the first error of a batch (in case order), its message prefixed "run <first + i>: " (the
+/// error's class kept: InvalidInput, ModelError or ComputationError).
+void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first = 0);
 
 }  // namespace manip::control
