@@ -63,6 +63,7 @@ PseudoInverse::PseudoInverse(int rows, int cols, int rank)
       rank_(rank < 0 ? gram_size(rows, cols) : rank),
       full_(Gram::Identity(gram_size(rows, cols), gram_size(rows, cols))),
       gram_(full_),
+      chol_(full_),
       shifted_(full_),
       weighted_(full_),
       factor_(GramVector::Zero(full_.rows())),
@@ -84,10 +85,21 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   if (!j.allFinite()) throw InvalidInput("pseudo-inverse: the matrix has non-finite entries");
   lambda_ = 0.0;
   if (rows_ == 0 || cols_ == 0 || rank_ == 0) return false;
-  if (rows_ <= cols_)
-    gram_.noalias() = j.lazyProduct(j.transpose());
-  else
-    gram_.noalias() = j.transpose().lazyProduct(j);
+  // The lower triangle of J J^T (wide) or J^T J (tall); the upper one is never read (cholesky, the
+  // selfadjoint eigensolver and the kept block of a sorted index list read the lower one only).
+  const Eigen::Index size = std::min(rows_, cols_);
+  gram_.resize(size, size);
+  if (rows_ <= cols_) {
+    gram_.setZero();
+    for (Eigen::Index c = 0; c < cols_; ++c)
+      for (Eigen::Index k = 0; k < size; ++k) {
+        const double jk = j(k, c);
+        for (Eigen::Index i = k; i < size; ++i) gram_(i, k) += j(i, c) * jk;
+      }
+  } else {
+    for (Eigen::Index k = 0; k < size; ++k)
+      for (Eigen::Index i = k; i < size; ++i) gram_(i, k) = j.col(i).dot(j.col(k));
+  }
   // Gram diagonal = squared norms of J's rows (wide) or columns (tall): keep those above the structural
   // zeros, and factorise A's Gram matrix.
   const double zero2 = kStructuralZero * kStructuralZero * gram_.trace();
@@ -118,10 +130,7 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     const double root_trace = std::sqrt(gram_.trace());
     double floor = damping.rank_tolerance * root_trace;
     if (undamped_if_definite) floor = std::max(floor, damping.threshold * (relative ? root_trace : 1.0));
-    shifted_ = gram_;
-    shifted_.diagonal().array() -= floor * floor;
-    llt_.compute(shifted_);
-    if (llt_.info() == Eigen::Success) {
+    if (definite(-floor * floor)) {
       lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
       shifted_ = gram_;
       shifted_.diagonal().array() += lambda_ * lambda_;
@@ -145,6 +154,24 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   for (Eigen::Index i = 0; i < g; ++i) {
     const double s2 = std::max(values(i), 0.0);
     factor_(i) = (i >= dropped && sigma_max > 0.0 && std::sqrt(s2) > cutoff) ? 1.0 / (s2 + lambda2) : 0.0;
+  }
+  return true;
+}
+
+bool PseudoInverse::definite(double shift) {
+  const Eigen::Index n = gram_.rows();
+  chol_.resize(n, n);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double d = gram_(c, c) + shift;
+    for (Eigen::Index k = 0; k < c; ++k) d -= chol_(c, k) * chol_(c, k);
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    chol_(c, c) = d;
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double v = gram_(i, c);
+      for (Eigen::Index k = 0; k < c; ++k) v -= chol_(i, k) * chol_(c, k);
+      chol_(i, c) = v / d;
+    }
   }
   return true;
 }

@@ -100,12 +100,16 @@ class PseudoInverse {
   void apply_gram_inverse(GramVector& y);
   // The same on a vector of the kept indices only.
   void apply_kept_inverse(GramVector& y);
+  // Whether gram_ + shift I is positive definite: an unrolled Cholesky on the fixed-max-size storage
+  // (chol_; gram_'s upper triangle is not read), cheaper than Eigen's dynamic LLT on these small matrices.
+  // The factor that solves is Eigen's (llt_), whose rounding the callers' results keep.
+  bool definite(double shift);
 
   int rows_, cols_, rank_;
   bool fast_ = false;
   bool reduced_ = false;  // some structural zeros: gram_ is the kept part of full_
   GramIndex kept_;        // indices of the full Gram matrix that are not structural zeros
-  Gram full_, gram_, shifted_, weighted_;
+  Gram full_, gram_, chol_, shifted_, weighted_;
   GramVector factor_, y_, z_, r_;
   Eigen::LLT<Gram> llt_;
   Eigen::SelfAdjointEigenSolver<Gram> eigen_;

@@ -78,6 +78,8 @@ void Stack::build_levels() {
     const int movable = static_cast<int>(std::count(moved.begin(), moved.end(), true));
     const int rank = std::min(movable, std::min(rows, n));
     Level& level = levels_.emplace_back(members, rows, n, rank, std::clamp(n - rows_above, 0, rank));
+    level.frozen = std::any_of(level.tasks.begin(), level.tasks.end(),
+                               [&](int i) { return !tasks_[static_cast<std::size_t>(i)].frozen.empty(); });
     level.damping = settings_.damping;
     if (settings_.damping.rule == Damping::Rule::ByLevel) {
       const TaskUnit unit = tasks_[static_cast<std::size_t>(members.front())].task->unit();
@@ -111,6 +113,28 @@ void Stack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
   for (std::size_t i = 0; i < tasks_.size(); ++i) tasks_[i].task->compute(state_, targets[i]);
 }
 
+void Stack::assemble(Level& level, const std::vector<TaskTarget>& targets) {
+  if (level.tasks.size() == 1 && !level.frozen) {
+    const int i = level.tasks.front();
+    const Task& task = *tasks_[static_cast<std::size_t>(i)].task;
+    level.moved = level.whole = &task.jacobian();
+    task.command(state_, targets[static_cast<std::size_t>(i)], level.command);
+    return;
+  }
+  Eigen::Index offset = 0;
+  for (const int i : level.tasks) {
+    const Entry& entry = tasks_[static_cast<std::size_t>(i)];
+    const Task& task = *entry.task;
+    level.jacobian.middleRows(offset, task.rows()) = task.jacobian();
+    if (level.frozen) level.full.middleRows(offset, task.rows()) = task.jacobian();
+    for (const int j : entry.frozen) level.jacobian.col(j).segment(offset, task.rows()).setZero();
+    task.command(state_, targets[static_cast<std::size_t>(i)], level.command.segment(offset, task.rows()));
+    offset += task.rows();
+  }
+  level.moved = &level.jacobian;
+  level.whole = level.frozen ? &level.full : &level.jacobian;
+}
+
 bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
                   const Eigen::Ref<const Eigen::VectorXd>& qdot_previous,
                   const std::vector<TaskTarget>& targets, Eigen::Ref<Eigen::VectorXd> qdot) {
@@ -118,48 +142,52 @@ bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
   if (qdot.size() != robot_->num_joints())
     throw InvalidInput("stack: expected a command of size " + std::to_string(robot_->num_joints()));
   evaluate(q, qdot_previous, targets);
+  for (Level& level : levels_) assemble(level, targets);
   const std::size_t last = levels_.size() - 1;
-  for (std::size_t l = 0; l < levels_.size(); ++l) {
-    Level& level = levels_[l];
-    const Damping& damping = level.damping;
-    Eigen::Index offset = 0;
-    for (const int i : level.tasks) {
-      const Entry& entry = tasks_[static_cast<std::size_t>(i)];
-      const Task& task = *entry.task;
-      level.full.middleRows(offset, task.rows()) = task.jacobian();
-      level.jacobian.middleRows(offset, task.rows()) = task.jacobian();
-      for (const int j : entry.frozen) level.jacobian.col(j).segment(offset, task.rows()).setZero();
-      task.command(state_, targets[static_cast<std::size_t>(i)], level.command.segment(offset, task.rows()));
-      offset += task.rows();
-    }
-    if (l == 0) {
-      if (last == 0) {
-        level.pinv.solve(level.jacobian, damping, level.command, qdot);
-        break;
+  if (last == 1 && settings_.law == NullspaceLaw::Projected) {
+    // The common two-level case: J_0^+ v_0 + N_0 w = w + J_0^+ (v_0 - J_0 w), w = J_1^+ v_1: two solves,
+    // neither J_0^+ nor N_0 formed.
+    Level& top = levels_[0];
+    Level& below = levels_[1];
+    below.pinv.solve(*below.moved, below.damping, below.command, w_);
+    top.residual = top.command;
+    top.residual.noalias() -= *top.moved * w_;
+    top.pinv.solve(*top.moved, top.damping, top.residual, qdot);
+    qdot += w_;
+  } else {
+    for (std::size_t l = 0; l < levels_.size(); ++l) {
+      Level& level = levels_[l];
+      const Damping& damping = level.damping;
+      const Eigen::MatrixXd& jacobian = *level.moved;
+      if (l == 0) {
+        if (last == 0) {
+          level.pinv.solve(jacobian, damping, level.command, qdot);
+          break;
+        }
+        level.pinv.compute(jacobian, damping);
+        qdot.noalias() = level.pinv.matrix() * level.command;
+        null_.setIdentity();
+        null_.noalias() -= level.pinv.matrix() * jacobian;
+        continue;
       }
-      level.pinv.compute(level.jacobian, damping);
-      qdot.noalias() = level.pinv.matrix() * level.command;
-      null_.setIdentity();
-      null_.noalias() -= level.pinv.matrix() * level.jacobian;
-      continue;
-    }
-    if (settings_.law == NullspaceLaw::Projected) {
-      level.pinv.solve(level.jacobian, damping, level.command, w_);
-      qdot.noalias() += null_ * w_;
-      if (l == last) break;  // J_l N_{l-1} only shapes the projector of the levels below
-      level.jn.noalias() = level.jacobian * null_;
-      level.pinv_jn.compute(level.jn, damping);
-    } else {
-      level.jn.noalias() = level.jacobian * null_;
-      level.residual = level.command;
-      level.residual.noalias() -= level.full * qdot;
-      level.pinv_jn.compute(level.jn, damping);
-      z_.noalias() = level.pinv_jn.matrix() * level.residual;
-      qdot.noalias() += null_ * z_;
-    }
-    if (l < last) {
-      update_.noalias() = level.pinv_jn.matrix() * level.jn;
-      null_ -= update_;
+      if (settings_.law == NullspaceLaw::Projected) {
+        level.pinv.solve(jacobian, damping, level.command, w_);
+        qdot.noalias() += null_ * w_;
+        if (l == last) break;  // J_l N_{l-1} only shapes the projector of the levels below
+        level.jn.noalias() = jacobian * null_;
+        level.pinv_jn.compute(level.jn, damping);
+      } else {
+        level.jn.noalias() = jacobian * null_;
+        level.residual = level.command;
+        level.residual.noalias() -= *level.whole * qdot;
+        level.pinv_jn.compute(level.jn, damping);
+        z_.noalias() = level.pinv_jn.matrix() * level.residual;
+        qdot.noalias() += null_ * z_;
+      }
+      if (l < last) {
+        update_.noalias() = level.pinv_jn.matrix() * level.jn;
+        null_ -= update_;
+      }
     }
   }
   bool limited = false;

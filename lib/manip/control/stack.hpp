@@ -88,13 +88,20 @@ class Stack {
     // copy reads the unset state of its eigensolver.
     Level(std::vector<int> members, int rows, int n, int rank, int rank_jn);
     std::vector<int> tasks;              // indices into tasks_
+    bool frozen = false;                 // some task of the level may not move some joints
     Eigen::MatrixXd full, jacobian, jn;  // J_l, J_l with the frozen joints' columns zero, J_l N_{l-1}
+    // This step's J_l with and without the frozen columns: the task's own Jacobian for a level of one
+    // task that moves every joint (no copy), else full and jacobian (full only when frozen).
+    const Eigen::MatrixXd* moved = nullptr;
+    const Eigen::MatrixXd* whole = nullptr;
     Eigen::VectorXd command, residual;
     Damping damping;  // of pinv and pinv_jn
     PseudoInverse pinv, pinv_jn;
   };
 
   void build_levels();
+  // Stacks the Jacobians and commands of level l's tasks (after evaluate).
+  void assemble(Level& level, const std::vector<TaskTarget>& targets);
 
   const Robot* robot_;
   StackSettings settings_;

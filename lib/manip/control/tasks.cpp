@@ -38,11 +38,10 @@ void require_value(const std::string& task, const TaskTarget& target, Eigen::Ind
                        ", got size " + std::to_string(target.value.size()));
 }
 
-void require_target_ellipsoid(const std::string& task, const TaskTarget& target, int dim) {
+void require_target_size(const std::string& task, const TaskTarget& target, int dim) {
   if (target.M.rows() != dim || target.M.cols() != dim)
     throw InvalidInput("task '" + task + "': expected a desired ellipsoid of size " + std::to_string(dim) +
                        " x " + std::to_string(dim));
-  spd::require_spd(target.M, "desired manipulability ellipsoid");
 }
 
 // The position rows of a point: a body origin (with its Jacobian's linear rows) or the centre of mass.
@@ -177,10 +176,19 @@ void ManipulabilityTask::measure(StackState& state) {
 
 void ManipulabilityTask::compare(const TaskTarget& target) {
   const SymMatrix& m = workspace_.manipulability();
-  require_target_ellipsoid(name(), target, workspace_.dim());
+  require_target_size(name(), target, workspace_.dim());
+  const auto require_spd_target = [&] { spd::require_spd(target.M, "desired manipulability ellipsoid"); };
+  // The geometric error's spd::log checks the desired ellipsoid itself (the stack does not factorise it
+  // twice); its own message is replaced by the task's if that is what it refused (as tracking_error).
+  if (formulation_ != Formulation::Geometric) require_spd_target();
+  try {
+    formulation_error(formulation_, m, target.M, workspace_.manipulability_jacobian(), terms_, error_mandel_,
+                      jacobian_);
+  } catch (const InvalidInput&) {
+    require_spd_target();
+    throw;
+  }
   desired_ = target.M;
-  formulation_error(formulation_, m, target.M, workspace_.manipulability_jacobian(), terms_, error_mandel_,
-                    jacobian_);
   error_ = error_mandel_;
 }
 
