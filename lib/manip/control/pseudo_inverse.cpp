@@ -71,6 +71,9 @@ PseudoInverse::PseudoInverse(int rows, int cols, int rank)
       z_(factor_),
       r_(factor_),
       llt_(full_),  // factorised so that copies never read an uninitialised info field
+      small_gram_(SmallGram::Identity(std::min<Eigen::Index>(full_.rows(), kSmallGram),
+                                      std::min<Eigen::Index>(full_.rows(), kSmallGram))),
+      small_llt_(small_gram_),
       eigen_(static_cast<Eigen::Index>(full_.rows())),
       pinv_(Eigen::MatrixXd::Zero(cols, rows)) {
   if (rank_ > full_.rows())
@@ -132,10 +135,18 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     if (undamped_if_definite) floor = std::max(floor, damping.threshold * (relative ? root_trace : 1.0));
     if (definite(-floor * floor)) {
       lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
-      shifted_ = gram_;
-      shifted_.diagonal().array() += lambda_ * lambda_;
-      llt_.compute(shifted_);
-      fast_ = llt_.info() == Eigen::Success;
+      small_ = g <= kSmallGram;
+      if (small_) {
+        small_gram_ = gram_;
+        small_gram_.diagonal().array() += lambda_ * lambda_;
+        small_llt_.compute(small_gram_);
+        fast_ = small_llt_.info() == Eigen::Success;
+      } else {
+        shifted_ = gram_;
+        shifted_.diagonal().array() += lambda_ * lambda_;
+        llt_.compute(shifted_);
+        fast_ = llt_.info() == Eigen::Success;
+      }
     }
   }
   if (fast_) return true;
@@ -159,25 +170,28 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
 }
 
 bool PseudoInverse::definite(double shift) {
+  // L D L^T without square roots: chol_ holds D on its diagonal and L below it (unit diagonal implied).
   const Eigen::Index n = gram_.rows();
   chol_.resize(n, n);
   for (Eigen::Index c = 0; c < n; ++c) {
     double d = gram_(c, c) + shift;
-    for (Eigen::Index k = 0; k < c; ++k) d -= chol_(c, k) * chol_(c, k);
+    for (Eigen::Index k = 0; k < c; ++k) d -= chol_(c, k) * chol_(c, k) * chol_(k, k);
     if (!(d > 0.0)) return false;
-    d = std::sqrt(d);
     chol_(c, c) = d;
+    const double inverse = 1.0 / d;
     for (Eigen::Index i = c + 1; i < n; ++i) {
       double v = gram_(i, c);
-      for (Eigen::Index k = 0; k < c; ++k) v -= chol_(i, k) * chol_(c, k);
-      chol_(i, c) = v / d;
+      for (Eigen::Index k = 0; k < c; ++k) v -= chol_(i, k) * chol_(c, k) * chol_(k, k);
+      chol_(i, c) = v * inverse;
     }
   }
   return true;
 }
 
 void PseudoInverse::apply_kept_inverse(GramVector& y) {
-  if (fast_) {
+  if (fast_ && small_) {
+    small_llt_.solveInPlace(y);
+  } else if (fast_) {
     llt_.solveInPlace(y);
   } else {
     z_.noalias() = eigen_.eigenvectors().transpose() * y;
@@ -206,7 +220,10 @@ void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Da
   // the kept indices, 0 on the structural zeros.
   if (fast_) {
     shifted_.setIdentity(gram_.rows(), gram_.rows());
-    llt_.solveInPlace(shifted_);
+    if (small_)
+      small_llt_.solveInPlace(shifted_);
+    else
+      llt_.solveInPlace(shifted_);
   } else {
     shifted_.noalias() = eigen_.eigenvectors() * factor_.asDiagonal() * eigen_.eigenvectors().transpose();
   }

@@ -100,7 +100,8 @@ class PseudoInverse {
   void apply_gram_inverse(GramVector& y);
   // The same on a vector of the kept indices only.
   void apply_kept_inverse(GramVector& y);
-  // Whether gram_ + shift I is positive definite: an unrolled Cholesky on the fixed-max-size storage
+  // Whether gram_ + shift I is positive definite: a square-root-free L D L^T on the fixed-max-size
+  // storage
   // (chol_; gram_'s upper triangle is not read), cheaper than Eigen's dynamic LLT on these small matrices.
   // The factor that solves is Eigen's (llt_), whose rounding the callers' results keep.
   bool definite(double shift);
@@ -111,7 +112,14 @@ class PseudoInverse {
   GramIndex kept_;        // indices of the full Gram matrix that are not structural zeros
   Gram full_, gram_, chol_, shifted_, weighted_;
   GramVector factor_, y_, z_, r_;
+  // The factor of Gram + lambda^2 I: Eigen's LLT, on a max-6 type up to 6 x 6 (the same algorithm and
+  // rounding, without the dynamic matrix-vector kernel of the max-21 type) and on the max-21 one above.
+  static constexpr Eigen::Index kSmallGram = 6;
+  using SmallGram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallGram, kSmallGram>;
+  bool small_ = false;
   Eigen::LLT<Gram> llt_;
+  SmallGram small_gram_;
+  Eigen::LLT<SmallGram> small_llt_;
   Eigen::SelfAdjointEigenSolver<Gram> eigen_;
   Eigen::MatrixXd pinv_;
   double lambda_ = 0.0;
