@@ -63,6 +63,7 @@ PseudoInverse::PseudoInverse(int rows, int cols, int rank)
       rank_(rank < 0 ? gram_size(rows, cols) : rank),
       full_(Gram::Identity(gram_size(rows, cols), gram_size(rows, cols))),
       gram_(full_),
+      chol_(full_),
       shifted_(full_),
       weighted_(full_),
       factor_(GramVector::Zero(full_.rows())),
@@ -70,6 +71,9 @@ PseudoInverse::PseudoInverse(int rows, int cols, int rank)
       z_(factor_),
       r_(factor_),
       llt_(full_),  // factorised so that copies never read an uninitialised info field
+      small_gram_(SmallGram::Identity(std::min<Eigen::Index>(full_.rows(), kSmallGram),
+                                      std::min<Eigen::Index>(full_.rows(), kSmallGram))),
+      small_llt_(small_gram_),
       eigen_(static_cast<Eigen::Index>(full_.rows())),
       pinv_(Eigen::MatrixXd::Zero(cols, rows)) {
   if (rank_ > full_.rows())
@@ -84,10 +88,21 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   if (!j.allFinite()) throw InvalidInput("pseudo-inverse: the matrix has non-finite entries");
   lambda_ = 0.0;
   if (rows_ == 0 || cols_ == 0 || rank_ == 0) return false;
-  if (rows_ <= cols_)
-    gram_.noalias() = j.lazyProduct(j.transpose());
-  else
-    gram_.noalias() = j.transpose().lazyProduct(j);
+  // The lower triangle of J J^T (wide) or J^T J (tall); the upper one is never read (cholesky, the
+  // selfadjoint eigensolver and the kept block of a sorted index list read the lower one only).
+  const Eigen::Index size = std::min(rows_, cols_);
+  gram_.resize(size, size);
+  if (rows_ <= cols_) {
+    gram_.setZero();
+    for (Eigen::Index c = 0; c < cols_; ++c)
+      for (Eigen::Index k = 0; k < size; ++k) {
+        const double jk = j(k, c);
+        for (Eigen::Index i = k; i < size; ++i) gram_(i, k) += j(i, c) * jk;
+      }
+  } else {
+    for (Eigen::Index k = 0; k < size; ++k)
+      for (Eigen::Index i = k; i < size; ++i) gram_(i, k) = j.col(i).dot(j.col(k));
+  }
   // Gram diagonal = squared norms of J's rows (wide) or columns (tall): keep those above the structural
   // zeros, and factorise A's Gram matrix.
   const double zero2 = kStructuralZero * kStructuralZero * gram_.trace();
@@ -118,15 +133,20 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     const double root_trace = std::sqrt(gram_.trace());
     double floor = damping.rank_tolerance * root_trace;
     if (undamped_if_definite) floor = std::max(floor, damping.threshold * (relative ? root_trace : 1.0));
-    shifted_ = gram_;
-    shifted_.diagonal().array() -= floor * floor;
-    llt_.compute(shifted_);
-    if (llt_.info() == Eigen::Success) {
+    if (definite(-floor * floor)) {
       lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
-      shifted_ = gram_;
-      shifted_.diagonal().array() += lambda_ * lambda_;
-      llt_.compute(shifted_);
-      fast_ = llt_.info() == Eigen::Success;
+      small_ = g <= kSmallGram;
+      if (small_) {
+        small_gram_ = gram_;
+        small_gram_.diagonal().array() += lambda_ * lambda_;
+        small_llt_.compute(small_gram_);
+        fast_ = small_llt_.info() == Eigen::Success;
+      } else {
+        shifted_ = gram_;
+        shifted_.diagonal().array() += lambda_ * lambda_;
+        llt_.compute(shifted_);
+        fast_ = llt_.info() == Eigen::Success;
+      }
     }
   }
   if (fast_) return true;
@@ -149,8 +169,29 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   return true;
 }
 
+bool PseudoInverse::definite(double shift) {
+  // L D L^T without square roots: chol_ holds D on its diagonal and L below it (unit diagonal implied).
+  const Eigen::Index n = gram_.rows();
+  chol_.resize(n, n);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double d = gram_(c, c) + shift;
+    for (Eigen::Index k = 0; k < c; ++k) d -= chol_(c, k) * chol_(c, k) * chol_(k, k);
+    if (!(d > 0.0)) return false;
+    chol_(c, c) = d;
+    const double inverse = 1.0 / d;
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double v = gram_(i, c);
+      for (Eigen::Index k = 0; k < c; ++k) v -= chol_(i, k) * chol_(c, k) * chol_(k, k);
+      chol_(i, c) = v * inverse;
+    }
+  }
+  return true;
+}
+
 void PseudoInverse::apply_kept_inverse(GramVector& y) {
-  if (fast_) {
+  if (fast_ && small_) {
+    small_llt_.solveInPlace(y);
+  } else if (fast_) {
     llt_.solveInPlace(y);
   } else {
     z_.noalias() = eigen_.eigenvectors().transpose() * y;
@@ -179,7 +220,10 @@ void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Da
   // the kept indices, 0 on the structural zeros.
   if (fast_) {
     shifted_.setIdentity(gram_.rows(), gram_.rows());
-    llt_.solveInPlace(shifted_);
+    if (small_)
+      small_llt_.solveInPlace(shifted_);
+    else
+      llt_.solveInPlace(shifted_);
   } else {
     shifted_.noalias() = eigen_.eigenvectors() * factor_.asDiagonal() * eigen_.eigenvectors().transpose();
   }
