@@ -6,14 +6,12 @@
 #include <nlohmann/json.hpp>
 
 #include "manip/error.hpp"
-#include "manip/formats/validation.hpp"
+#include "manip/number_text.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::tool {
 
 namespace {
-
-using formats::number_text;
 
 /// Where time `time` falls among the reference's sample times: the sample i before it and the fraction s
 /// of the way to sample i + 1 (s = 0 at or after the last sample, which the reference holds as manip-track

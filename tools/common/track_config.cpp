@@ -15,10 +15,9 @@
 #include "manip/formats/csv_table.hpp"
 #include "manip/formats/robot_spec.hpp"
 #include "manip/formats/validation.hpp"
+#include "manip/number_text.hpp"
 
 namespace manip::tool {
-
-using formats::number_text;
 
 namespace {
 
@@ -47,15 +46,6 @@ std::optional<double> number(const std::string& text) {
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) return std::nullopt;
   return value;
-}
-
-std::string list_text(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  std::string text;
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (i > 0) text += ',';
-    text += number_text(v(i));
-  }
-  return text;
 }
 
 // "a,b,c" -> vector; `what` names the option in the message.

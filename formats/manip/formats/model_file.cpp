@@ -10,6 +10,7 @@
 #include "manip/error.hpp"
 #include "manip/formats/text_file.hpp"
 #include "manip/formats/validation.hpp"
+#include "manip/number_text.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::formats {

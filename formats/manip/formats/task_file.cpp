@@ -12,8 +12,8 @@
 #include "manip/formats/robot_spec.hpp"
 #include "manip/formats/text_file.hpp"
 #include "manip/formats/trajectory_file.hpp"
-#include "manip/formats/validation.hpp"
 #include "manip/kinematics/assembly.hpp"
+#include "manip/number_text.hpp"
 
 namespace manip::formats {
 namespace {

@@ -13,6 +13,7 @@
 #include "manip/error.hpp"
 #include "manip/formats/hdf5_util.hpp"
 #include "manip/formats/validation.hpp"
+#include "manip/number_text.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::formats {

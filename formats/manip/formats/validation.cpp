@@ -3,7 +3,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <charconv>
 
 namespace manip::formats {
 
@@ -24,12 +23,6 @@ bool is_covariance(const Eigen::MatrixXd& a) {
 bool is_positive_definite(const Eigen::MatrixXd& a) {
   return a.allFinite() && is_symmetric(a) && a.size() > 0 &&
          Eigen::LLT<Eigen::MatrixXd>(a).info() == Eigen::Success;
-}
-
-std::string number_text(double x) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
-  return std::string(buffer, result.ptr);
 }
 
 }  // namespace manip::formats

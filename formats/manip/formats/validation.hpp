@@ -1,5 +1,5 @@
 #pragma once
-// Numerical predicates and number printing the readers share (internal to manip_formats). Tolerances are
+// Numerical predicates the readers share (internal to manip_formats). Tolerances are
 // relative to the largest entry, so that values rounded by a text round-trip still pass.
 
 #include <Eigen/Core>
@@ -13,8 +13,5 @@ bool is_symmetric(const Eigen::MatrixXd& a);
 bool is_covariance(const Eigen::MatrixXd& a);
 /// Symmetric and positive definite (Cholesky succeeds).
 bool is_positive_definite(const Eigen::MatrixXd& a);
-
-/// Shortest text that reads back as x ("0.02", not "0.020000"), for messages.
-std::string number_text(double x);
 
 }  // namespace manip::formats

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -13,26 +12,11 @@
 #include "manip/control/position.hpp"
 #include "manip/control/robot_state.hpp"
 #include "manip/error.hpp"
+#include "manip/number_text.hpp"
 #include "manip/spd/geometry.hpp"
 
 namespace manip::control {
 namespace {
-
-// The shortest text that reads back as x (as formats::number_text, which lib does not include).
-std::string number_text(double x) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
-  return std::string(buffer, result.ptr);
-}
-
-std::string list_text(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  std::string text;
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (i > 0) text += ',';
-    text += number_text(v(i));
-  }
-  return text;
-}
 
 // The name of a field in messages: the caller's, else the field's own (or `neutral` where given).
 struct Names {
