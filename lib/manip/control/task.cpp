@@ -27,6 +27,8 @@ Task::Task(std::string name, int rows, int joints, int value_size, Gain gain)
     : value_(Eigen::VectorXd::Zero(value_size)),
       error_(Eigen::VectorXd::Zero(rows)),
       jacobian_(Eigen::MatrixXd::Zero(rows, joints)),
+      velocity_(Eigen::VectorXd::Zero(rows)),
+      drift_(Eigen::VectorXd::Zero(rows)),
       name_(std::move(name)),
       gain_(std::move(gain)) {
   if (name_.empty()) throw InvalidInput("task: expected a name");
@@ -44,5 +46,11 @@ void Task::command(const StackState& /*state*/, const TaskTarget& target,
                        std::to_string(rows()));
   command += target.velocity;
 }
+
+void Task::measure_rates(StackState& /*state*/) {
+  throw InvalidInput("task '" + name_ + "': no acceleration level (its Jacobian's time derivative)");
+}
+
+void Task::weigh(Eigen::Ref<Eigen::MatrixXd> /*rows*/) {}
 
 }  // namespace manip::control

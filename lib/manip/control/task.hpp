@@ -88,6 +88,20 @@ class Task {
   virtual void command(const StackState& state, const TaskTarget& target,
                        Eigen::Ref<Eigen::VectorXd> command) const;
 
+  /// The acceleration level (acceleration_stack.hpp), after measure(): the measured task velocity J qdot
+  /// and the drift Jdot qdot (m each) at q along qdot = state.qdot_previous, the joint velocity of the
+  /// state (ydd = J qddot + Jdot qdot, Eq:ManipSecDeriv for vec(M)). Tasks may refresh value and J from
+  /// the same computation. The default throws InvalidInput: a task that does not know its Jacobian's time
+  /// derivative has no acceleration level. Allocates nothing.
+  virtual void measure_rates(StackState& state);
+  const Eigen::VectorXd& task_velocity() const { return velocity_; }  ///< J qdot, after measure_rates
+  const Eigen::VectorXd& drift() const { return drift_; }             ///< Jdot qdot, after measure_rates
+  /// W applied in place to the columns of `rows` (m rows each, after measure()): the metric in which a
+  /// task-priority level solves its least squares W J N z = W r. The default is the identity (Euclidean);
+  /// a manipulability task's is that of Eq:SPDdist at M (W vec(U) = vec(L^-1 U L^-T), M = L L^T, so
+  /// |W vec(U)| = |U|_M). Allocates nothing.
+  virtual void weigh(Eigen::Ref<Eigen::MatrixXd> rows);
+
  protected:
   /// Buffers for m rows, n joints, the value's size and a gain; throws InvalidInput on an empty name or a
   /// diagonal or full gain whose size is not m.
@@ -95,6 +109,7 @@ class Task {
 
   Eigen::VectorXd value_, error_;
   Eigen::MatrixXd jacobian_;
+  Eigen::VectorXd velocity_, drift_;  // J qdot, Jdot qdot (measure_rates)
 
  private:
   std::string name_;

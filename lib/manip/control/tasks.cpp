@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "manip/control/state.hpp"
 #include "manip/error.hpp"
 #include "manip/spd/geometry.hpp"
 #include "manip/spd/mandel.hpp"
@@ -65,6 +66,13 @@ void point_terms(const Robot& robot, StackState& state, int body, const std::vec
   }
 }
 
+// dJ/dt (6 x n) of the origin of a body along qdot, mimic couplings applied; djac is dJ/dq's scratch.
+void tip_jacobian_dot(StackState& state, int body, Jacobian& jac, Eigen::MatrixXd& djac, Jacobian& jac_dot) {
+  frame_jacobian_derivative(*state.robot, state.data, body,
+                            state.data.pose[static_cast<std::size_t>(body)].translation(), jac, djac);
+  jacobian_time_derivative(djac, state.qdot_previous, jac_dot);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------------------
@@ -74,7 +82,9 @@ PositionTask::PositionTask(std::string name, const Robot& robot, int body, std::
            std::move(gain)),
       body_(body == kCenterOfMass ? body : checked_body(name, robot, body)),
       rows_(checked_rows(name, std::move(rows))),
-      jac_(Jacobian::Zero(6, robot.num_joints())) {
+      jac_(Jacobian::Zero(6, robot.num_joints())),
+      jac_dot_(jac_),
+      djac_(Eigen::MatrixXd::Zero(6, robot.num_joints() * robot.num_joints())) {
   if (body_ == kCenterOfMass && !(robot.total_mass() > 0.0))
     throw ModelError("task '" + name + "': the centre of mass needs link masses (" + robot.source() +
                      " has none)");
@@ -89,6 +99,20 @@ void PositionTask::compare(const TaskTarget& target) {
   error_ = target.value - value_;
 }
 
+void PositionTask::measure_rates(StackState& state) {
+  const Eigen::VectorXd& qdot = state.qdot_previous;
+  if (body_ == kCenterOfMass)
+    center_of_mass_time_derivatives(*state.robot, state.data, qdot);
+  else
+    tip_jacobian_dot(state, body_, jac_, djac_, jac_dot_);
+  for (std::size_t i = 0; i < rows_.size(); ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    drift_(r) = body_ == kCenterOfMass ? state.data.com_jacobian_dot.row(rows_[i]).dot(qdot)
+                                       : jac_dot_.row(rows_[i]).dot(qdot);
+  }
+  velocity_.noalias() = jacobian_ * qdot;
+}
+
 TaskTarget PositionTask::hold() const { return TaskTarget{value_, {}, {}, {}, nullptr}; }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -96,7 +120,9 @@ TaskTarget PositionTask::hold() const { return TaskTarget{value_, {}, {}, {}, nu
 OrientationTask::OrientationTask(std::string name, const Robot& robot, int body, Gain gain)
     : Task(name, 3, robot.num_joints(), 4, std::move(gain)),
       body_(checked_body(name, robot, body)),
-      jac_(Jacobian::Zero(6, robot.num_joints())) {}
+      jac_(Jacobian::Zero(6, robot.num_joints())),
+      jac_dot_(jac_),
+      djac_(Eigen::MatrixXd::Zero(6, robot.num_joints() * robot.num_joints())) {}
 
 void OrientationTask::measure(StackState& state) {
   tip_jacobian(*state.robot, state.data, body_, jac_);
@@ -115,6 +141,12 @@ void OrientationTask::compare(const TaskTarget& target) {
   error_ = rotation.angle() * rotation.axis();
 }
 
+void OrientationTask::measure_rates(StackState& state) {
+  tip_jacobian_dot(state, body_, jac_, djac_, jac_dot_);
+  drift_.noalias() = jac_dot_.bottomRows<3>() * state.qdot_previous;
+  velocity_.noalias() = jacobian_ * state.qdot_previous;
+}
+
 TaskTarget OrientationTask::hold() const { return TaskTarget{value_, {}, {}, {}, nullptr}; }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -127,7 +159,10 @@ RelativePositionTask::RelativePositionTask(std::string name, const Robot& robot,
       body_b_(checked_body(name, robot, body_b)),
       rows_(checked_rows(name, std::move(rows))),
       jac_a_(Jacobian::Zero(6, robot.num_joints())),
-      jac_b_(jac_a_) {
+      jac_b_(jac_a_),
+      jac_dot_a_(jac_a_),
+      jac_dot_b_(jac_a_),
+      djac_(Eigen::MatrixXd::Zero(6, robot.num_joints() * robot.num_joints())) {
   if (body_a_ == body_b_) throw InvalidInput("task '" + name + "': the two tips are the same body");
 }
 
@@ -148,6 +183,15 @@ void RelativePositionTask::compare(const TaskTarget& target) {
   error_ = target.value - value_;
 }
 
+void RelativePositionTask::measure_rates(StackState& state) {
+  const Eigen::VectorXd& qdot = state.qdot_previous;
+  tip_jacobian_dot(state, body_a_, jac_a_, djac_, jac_dot_a_);
+  tip_jacobian_dot(state, body_b_, jac_b_, djac_, jac_dot_b_);
+  for (std::size_t i = 0; i < rows_.size(); ++i)
+    drift_(static_cast<Eigen::Index>(i)) = (jac_dot_a_.row(rows_[i]) - jac_dot_b_.row(rows_[i])).dot(qdot);
+  velocity_.noalias() = jacobian_ * qdot;
+}
+
 TaskTarget RelativePositionTask::hold() const { return TaskTarget{value_, {}, {}, {}, nullptr}; }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -166,7 +210,9 @@ ManipulabilityTask::ManipulabilityTask(std::string name, const Robot& robot, Man
       formulation_(formulation),
       desired_(SymMatrix::Identity(workspace_.dim(), workspace_.dim())),
       terms_(workspace_.dim()),
-      error_mandel_(MandelVector::Zero(workspace_.mandel_dim())) {}
+      error_mandel_(MandelVector::Zero(workspace_.mandel_dim())),
+      llt_(SymMatrix::Identity(workspace_.dim(), workspace_.dim())),  // factorised: info() is set
+      u_(SymMatrix::Zero(workspace_.dim(), workspace_.dim())) {}
 
 void ManipulabilityTask::measure(StackState& state) {
   workspace_.compute(state.data);  // the stack's forward kinematics at q
@@ -190,6 +236,27 @@ void ManipulabilityTask::compare(const TaskTarget& target) {
   }
   desired_ = target.M;
   error_ = error_mandel_;
+}
+
+void ManipulabilityTask::measure_rates(StackState& state) {
+  if (formulation_ == Formulation::CholeskyJacobian)
+    throw InvalidInput("task '" + name() + "': no acceleration level for the Cholesky-Jacobian formulation");
+  workspace_.compute_derivative(state.q, state.qdot_previous);
+  value_ = mandel::vec(workspace_.manipulability());
+  jacobian_ = workspace_.manipulability_jacobian();
+  velocity_.noalias() = jacobian_ * state.qdot_previous;
+  drift_.noalias() = workspace_.manipulability_jacobian_dot() * state.qdot_previous;
+}
+
+void ManipulabilityTask::weigh(Eigen::Ref<Eigen::MatrixXd> rows) {
+  llt_.compute(workspace_.manipulability());
+  if (llt_.info() != Eigen::Success)
+    throw ComputationError("task '" + name() + "': the ellipsoid M is not positive definite");
+  for (Eigen::Index k = 0; k < rows.cols(); ++k) {
+    u_ = mandel::mat(rows.col(k));
+    whiten(llt_, u_);
+    rows.col(k) = mandel::vec(u_);
+  }
 }
 
 double ManipulabilityTask::error_norm() const { return spd::distance(workspace_.manipulability(), desired_); }
@@ -238,6 +305,12 @@ void PostureTask::command(const StackState& state, const TaskTarget& target,
   if (derivative_gain_ == 0.0) return;
   for (std::size_t i = 0; i < selected_.size(); ++i)
     command(static_cast<Eigen::Index>(i)) -= derivative_gain_ * state.qdot_previous(selected_[i]);
+}
+
+void PostureTask::measure_rates(StackState& state) {
+  for (std::size_t i = 0; i < selected_.size(); ++i)
+    velocity_(static_cast<Eigen::Index>(i)) = state.qdot_previous(selected_[i]);
+  drift_.setZero();
 }
 
 TaskTarget PostureTask::hold() const { return TaskTarget{value_, {}, {}, {}, nullptr}; }

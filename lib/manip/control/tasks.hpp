@@ -29,11 +29,14 @@ class PositionTask final : public Task {
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
   TaskUnit unit() const override { return TaskUnit::Length; }
+  /// Jdot qdot: the same rows of the tip's (or the centre of mass's) Jacobian time derivative.
+  void measure_rates(StackState& state) override;
 
  private:
   int body_;
   std::vector<int> rows_;
-  Jacobian jac_;
+  Jacobian jac_, jac_dot_;
+  Eigen::MatrixXd djac_;
 };
 
 /// Orientation of a tip: y = R (stored as the unit quaternion w, x, y, z), e = the rotation vector of
@@ -45,10 +48,13 @@ class OrientationTask final : public Task {
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
   TaskUnit unit() const override { return TaskUnit::Angle; }
+  /// J qdot is the angular velocity omega, Jdot qdot the angular rows of the tip's Jacobian derivative.
+  void measure_rates(StackState& state) override;
 
  private:
   int body_;
-  Jacobian jac_;
+  Jacobian jac_, jac_dot_;
+  Eigen::MatrixXd djac_;
   Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();  // R, after measure
 };
 
@@ -62,11 +68,14 @@ class RelativePositionTask final : public Task {
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
   TaskUnit unit() const override { return TaskUnit::Length; }
+  /// Jdot qdot = (Jdot_a - Jdot_b) qdot in the task's rows.
+  void measure_rates(StackState& state) override;
 
  private:
   int body_a_, body_b_;
   std::vector<int> rows_;
-  Jacobian jac_a_, jac_b_;
+  Jacobian jac_a_, jac_b_, jac_dot_a_, jac_dot_b_;
+  Eigen::MatrixXd djac_;
 };
 
 /// Manipulability ellipsoid of a ManipulabilitySpec (a tip, several tips with a grasp matrix,
@@ -85,6 +94,12 @@ class ManipulabilityTask final : public Task {
   /// The affine-invariant distance d(M, M_hat) (Eq:SPDdist) of the last compute, whatever the formulation
   /// (computed on demand: the control step does not need it).
   double error_norm() const override;
+  /// vec(Mdot) = Jm qdot and Jm_dot qdot (Eq:ManipSecDeriv), from the workspace's time derivative
+  /// (Appendix D), which also refreshes M and Jm; InvalidInput for Formulation::CholeskyJacobian (its
+  /// Jacobian is not Jm).
+  void measure_rates(StackState& state) override;
+  /// The affine-invariant metric at M (Task::weigh): columns U -> vec(L^-1 mat(U) L^-T), M = L L^T.
+  void weigh(Eigen::Ref<Eigen::MatrixXd> rows) override;
 
   const SymMatrix& manipulability() const { return workspace_.manipulability(); }  ///< M, after compute
   int dim() const { return workspace_.dim(); }
@@ -96,6 +111,8 @@ class ManipulabilityTask final : public Task {
   SymMatrix desired_;  // M_hat of the last compute
   ManipulabilityTermsWorkspace terms_;
   MandelVector error_mandel_;
+  Eigen::LLT<SymMatrix> llt_;  // of M (weigh)
+  SymMatrix u_;
 };
 
 /// Posture of some joints: y = q_S (S the selected joints, in order), e = q_hat_S - q_S, J = the rows S of
@@ -113,6 +130,8 @@ class PostureTask final : public Task {
   TaskUnit unit() const override { return TaskUnit::Joint; }
   void command(const StackState& state, const TaskTarget& target,
                Eigen::Ref<Eigen::VectorXd> command) const override;
+  /// J qdot = qdot_S, Jdot qdot = 0 (k_d, the velocity level's, does not enter).
+  void measure_rates(StackState& state) override;
 
  private:
   std::vector<int> selected_;

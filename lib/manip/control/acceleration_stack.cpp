@@ -1,0 +1,302 @@
+#include "manip/control/acceleration_stack.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "manip/control/tasks.hpp"
+#include "manip/error.hpp"
+
+namespace manip::control {
+
+AccelerationStack::AccelerationStack(const Robot& robot, AccelerationStackSettings settings)
+    : robot_(&robot), settings_(std::move(settings)), state_(robot) {
+  validate(settings_.damping);
+  validate(settings_.limits, robot.num_joints());
+  if (!std::isfinite(settings_.dt) || !(settings_.dt > 0.0))
+    throw InvalidInput("acceleration stack: expected a control period dt > 0 s");
+  if (!std::isfinite(settings_.nullspace_damping) || settings_.nullspace_damping < 0.0)
+    throw InvalidInput("acceleration stack: expected a finite nullspace damping >= 0");
+}
+
+void AccelerationStack::add(std::unique_ptr<Task> task, int priority, Gain damping) {
+  if (!task) throw InvalidInput("acceleration stack: no task");
+  const std::string what = "acceleration stack: task '" + task->name() + "'";
+  if (task->joints() != robot_->num_joints())
+    throw InvalidInput(what + " has " + std::to_string(task->joints()) + " joints, the robot " +
+                       std::to_string(robot_->num_joints()));
+  for (const Entry& e : tasks_)
+    if (e.task->name() == task->name()) throw InvalidInput(what + " is there twice");
+  if (priority < 0) throw InvalidInput(what + ": priority must be >= 0");
+  if (damping.size() != 0 && damping.size() != task->rows())
+    throw InvalidInput(what + ": a damping gain of size " + std::to_string(damping.size()) + " for " +
+                       std::to_string(task->rows()) + " rows");
+  tasks_.push_back({std::move(task), priority, std::move(damping), 0, 0});
+  built_ = false;
+}
+
+AccelerationStack::Level::Level(std::vector<int> members, int rows, int n, int rank, int rank_jn)
+    : tasks(std::move(members)),
+      jacobian(Eigen::MatrixXd::Zero(rows, n)),
+      jn(jacobian),
+      command(Eigen::VectorXd::Zero(rows)),
+      residual(command),
+      scratch(command),
+      pinv(rows, n, rank),
+      pinv_jn(rows, n, rank_jn) {}
+
+void AccelerationStack::build_levels() {
+  if (tasks_.empty()) throw InvalidInput("acceleration stack: no tasks");
+  std::set<int> priorities;
+  for (const Entry& e : tasks_) priorities.insert(e.priority);
+  const int n = robot_->num_joints();
+  levels_.clear();
+  levels_.reserve(priorities.size());
+  int rows_above = 0;
+  for (const int p : priorities) {
+    std::vector<int> members;
+    int rows = 0;
+    for (std::size_t i = 0; i < tasks_.size(); ++i) {
+      if (tasks_[i].priority != p) continue;
+      members.push_back(static_cast<int>(i));
+      tasks_[i].level = static_cast<int>(levels_.size());
+      tasks_[i].offset = rows;
+      rows += tasks_[i].task->rows();
+    }
+    // As the velocity stack: J_l has rank <= min(rows, n), J_l N_{l-1} <= n - (rows above) too.
+    const int rank = std::min(rows, n);
+    Level& level = levels_.emplace_back(members, rows, n, rank, std::clamp(n - rows_above, 0, rank));
+    level.damping = settings_.damping;
+    if (settings_.damping.rule == Damping::Rule::ByLevel) {
+      const TaskUnit unit = tasks_[static_cast<std::size_t>(members.front())].task->unit();
+      const bool one_unit = std::all_of(members.begin(), members.end(), [&](int i) {
+        return tasks_[static_cast<std::size_t>(i)].task->unit() == unit;
+      });
+      level.damping = one_unit ? Damping::relative() : Damping{};
+    }
+    rows_above += rows;
+  }
+  null_ = Eigen::MatrixXd::Identity(n, n);
+  update_ = Eigen::MatrixXd::Zero(n, n);
+  w_ = Eigen::VectorXd::Zero(n);
+  z_ = Eigen::VectorXd::Zero(n);
+  built_ = true;
+}
+
+void AccelerationStack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                 const std::vector<AccelerationTarget>& targets) {
+  if (targets.size() != tasks_.size())
+    throw InvalidInput("acceleration stack: expected " + std::to_string(tasks_.size()) + " targets, got " +
+                       std::to_string(targets.size()));
+  state_.update(q, qdot);
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    Task& task = *tasks_[i].task;
+    task.measure(state_);
+    task.measure_rates(state_);
+    task.compare(targets[i].task);
+  }
+}
+
+void AccelerationStack::assemble(Level& level, const std::vector<AccelerationTarget>& targets) {
+  for (const int i : level.tasks) {
+    const Entry& entry = tasks_[static_cast<std::size_t>(i)];
+    const Task& task = *entry.task;
+    const AccelerationTarget& target = targets[static_cast<std::size_t>(i)];
+    const int m = task.rows();
+    level.jacobian.middleRows(entry.offset, m) = task.jacobian();
+    auto a = level.command.segment(entry.offset, m);
+    auto scratch = level.scratch.segment(entry.offset, m);
+    const auto require = [&](const Eigen::VectorXd& v, const char* what) {
+      if (v.size() != m || !v.allFinite())
+        throw InvalidInput("task '" + task.name() + "': expected a finite target " + what + " of size " +
+                           std::to_string(m));
+    };
+    // a = K_p e + K_d (ydot_hat - J qdot) + yddot_hat - Jdot qdot
+    (target.task.gain != nullptr ? *target.task.gain : task.gain()).apply(task.error(), a);
+    scratch = -task.task_velocity();
+    if (target.task.velocity.size() > 0) {
+      require(target.task.velocity, "velocity");
+      scratch += target.task.velocity;
+    }
+    // a K_d's apply writes its own output: the residual's segment is free until the solve.
+    auto kd = level.residual.segment(entry.offset, m);
+    (target.damping != nullptr ? *target.damping : entry.damping).apply(scratch, kd);
+    a += kd;
+    if (target.acceleration.size() > 0) {
+      require(target.acceleration, "acceleration");
+      a += target.acceleration;
+    }
+    a -= task.drift();
+  }
+}
+
+Eigen::Ref<const Eigen::VectorXd> AccelerationStack::command(int i) const {
+  if (i < 0 || i >= num_tasks() || !built_)
+    throw InvalidInput("acceleration stack: no command of task " + std::to_string(i));
+  const Entry& entry = tasks_[static_cast<std::size_t>(i)];
+  return levels_[static_cast<std::size_t>(entry.level)].command.segment(entry.offset, entry.task->rows());
+}
+
+void AccelerationStack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                              const std::vector<AccelerationTarget>& targets,
+                              Eigen::Ref<Eigen::VectorXd> qddot) {
+  if (!built_) build_levels();
+  if (qddot.size() != robot_->num_joints())
+    throw InvalidInput("acceleration stack: expected a command of size " +
+                       std::to_string(robot_->num_joints()));
+  evaluate(q, qdot, targets);
+  for (Level& level : levels_) assemble(level, targets);
+  const std::size_t last = levels_.size() - 1;
+  const Eigen::VectorXd& v = state_.qdot_previous;  // the joint velocity of the state
+  for (std::size_t l = 0; l < levels_.size(); ++l) {
+    Level& level = levels_[l];
+    const Damping& damping = level.damping;
+    if (l == 0) {
+      if (last == 0) {
+        level.pinv.solve(level.jacobian, damping, level.command, qddot);
+        break;
+      }
+      level.pinv.compute(level.jacobian, damping);
+      qddot.noalias() = level.pinv.matrix() * level.command;
+      null_.setIdentity();
+      null_.noalias() -= level.pinv.matrix() * level.jacobian;
+      continue;
+    }
+    if (settings_.law == NullspaceLaw::Projected) {
+      level.pinv.solve(level.jacobian, damping, level.command, w_);
+      if (l == last) {
+        w_ -= settings_.nullspace_damping * v;
+        qddot.noalias() += null_ * w_;
+        break;
+      }
+      qddot.noalias() += null_ * w_;
+      level.jn.noalias() = level.jacobian * null_;
+      level.pinv_jn.compute(level.jn, damping);
+    } else {
+      level.jn.noalias() = level.jacobian * null_;
+      level.residual = level.command;
+      level.residual.noalias() -= level.jacobian * qddot;
+      if (settings_.task_metric) {
+        for (const int i : level.tasks) {
+          const Entry& entry = tasks_[static_cast<std::size_t>(i)];
+          const int m = entry.task->rows();
+          entry.task->weigh(level.jn.middleRows(entry.offset, m));
+          entry.task->weigh(level.residual.segment(entry.offset, m));
+        }
+      }
+      if (l == last) {
+        level.pinv_jn.solve(level.jn, damping, level.residual, z_);
+        z_ -= settings_.nullspace_damping * v;
+        qddot.noalias() += null_ * z_;
+        break;
+      }
+      level.pinv_jn.compute(level.jn, damping);
+      z_.noalias() = level.pinv_jn.matrix() * level.residual;
+      qddot.noalias() += null_ * z_;
+    }
+    update_.noalias() = level.pinv_jn.matrix() * level.jn;
+    null_ -= update_;
+  }
+  if (!qddot.allFinite()) throw ComputationError("acceleration stack: the joint acceleration is not finite");
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+StackTrajectory simulate(AccelerationStack& stack, const std::vector<AccelerationReference>& references,
+                         const Eigen::Ref<const Eigen::VectorXd>& q0, int steps,
+                         const Eigen::Ref<const Eigen::VectorXd>& qdot0) {
+  const int n = stack.robot().num_joints(), count = stack.num_tasks();
+  const AccelerationStackSettings& settings = stack.settings();
+  const double dt = settings.dt;
+  if (steps < 0) throw InvalidInput("simulation: expected steps >= 0");
+  if (q0.size() != n || !q0.allFinite())
+    throw InvalidInput("simulation: expected an initial configuration of " + std::to_string(n) +
+                       " finite entries");
+  if (qdot0.size() != 0 && (qdot0.size() != n || !qdot0.allFinite()))
+    throw InvalidInput("simulation: expected an initial velocity of " + std::to_string(n) +
+                       " finite entries");
+  if (static_cast<int>(references.size()) != count)
+    throw InvalidInput("simulation: expected " + std::to_string(count) + " task references, got " +
+                       std::to_string(references.size()));
+  Eigen::VectorXd q = q0, qdot = qdot0.size() == 0 ? Eigen::VectorXd::Zero(n) : Eigen::VectorXd(qdot0);
+
+  // Targets of step 0; a task without a reference holds its value at q0.
+  std::vector<AccelerationTarget> targets(static_cast<std::size_t>(count));
+  stack.state().update(q0, qdot);
+  for (int i = 0; i < count; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!references[k].samples.empty()) {
+      targets[k] = references[k].samples.front();
+    } else {
+      stack.task(i).measure(stack.state());
+      targets[k].task = stack.task(i).hold();
+    }
+  }
+
+  StackTrajectory out;
+  out.t.resize(steps + 1);
+  out.q.resize(n, steps + 1);
+  out.qdot.resize(n, steps + 1);
+  out.joint_speed.resize(steps + 1);
+  out.step_change.resize(steps + 1);
+  out.limited = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(steps + 1, false);
+  std::vector<const ManipulabilityTask*> manipulability(static_cast<std::size_t>(count), nullptr);
+  for (int i = 0; i < count; ++i) {
+    out.value.emplace_back(stack.task(i).value().size(), steps + 1);
+    out.error.emplace_back(steps + 1);
+    manipulability[static_cast<std::size_t>(i)] = dynamic_cast<const ManipulabilityTask*>(&stack.task(i));
+    out.M.emplace_back();
+    if (manipulability[static_cast<std::size_t>(i)] != nullptr)
+      out.M.back().reserve(static_cast<std::size_t>(steps) + 1);
+  }
+
+  const bool limits = settings.limits.lower.size() > 0 || settings.limits.velocity.size() > 0;
+  Eigen::VectorXd qddot = Eigen::VectorXd::Zero(n), next = Eigen::VectorXd::Zero(n);
+  for (int t = 0; t <= steps; ++t) {
+    try {
+      for (int i = 0; i < count; ++i) {
+        const AccelerationReference& reference = references[static_cast<std::size_t>(i)];
+        AccelerationTarget& target = targets[static_cast<std::size_t>(i)];
+        const auto at = [t](const auto& samples) {
+          return std::min<std::size_t>(static_cast<std::size_t>(t), samples.size() - 1);
+        };
+        if (!reference.samples.empty()) target = reference.samples[at(reference.samples)];
+        if (!reference.stiffness.empty()) target.task.gain = &reference.stiffness[at(reference.stiffness)];
+      }
+      const bool last = t == steps;
+      if (last)
+        stack.evaluate(q, qdot, targets);
+      else
+        stack.solve(q, qdot, targets, qddot);
+      out.t(t) = t * dt;
+      out.q.col(t) = q;
+      out.qdot.col(t) = qdot;
+      out.joint_speed(t) = qdot.norm();
+      if (!std::isfinite(out.joint_speed(t)))
+        throw ComputationError(
+            "non-finite joint speed |qdot| (it overflowed: a gain too high, or a diverging law)");
+      out.step_change(t) = t == 0 ? 0.0 : (out.q.col(t) - out.q.col(t - 1)).cwiseAbs().maxCoeff();
+      for (int i = 0; i < count; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        out.value[k].col(t) = stack.task(i).value();
+        out.error[k](t) = stack.task(i).error_norm();
+        if (manipulability[k] != nullptr) out.M[k].push_back(manipulability[k]->manipulability());
+      }
+      if (last) break;
+      next = qdot + dt * qddot;
+      if (limits) out.limited(t + 1) = enforce_limits(settings.limits, q, dt, next);
+      qdot = next;
+      q += dt * qdot;
+      if (!q.allFinite()) throw ComputationError("the configuration is not finite");
+    } catch (const ComputationError& e) {
+      throw ComputationError("simulation step " + std::to_string(t) + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+}  // namespace manip::control
