@@ -191,8 +191,11 @@ TEST(AccelerationStack, LowerLevelsDoNotDisturbHigherOnesInAcceleration) {
 }
 
 // AccelerationTracking's laws as stacks: Main = the ellipsoid alone; Secondary = the position task, then
-// the ellipsoid (Projected, or TaskPriority in the metric at M), K_d,null at the lower level. The settings
-// of the CLI's acceleration order: its default gains and the Adaptive damping (track_scenario.cpp).
+// the ellipsoid (Projected, or TaskPriority in the metric at M), K_d,null at the lower level. The class
+// solves through the same AccelerationLevels; what this compares is the tasks' J, J qdot, Jdot qdot, commands
+// and metric against the provider's state and the class's own (before the class used it, the stack matched
+// its former solver to 9e-15 in q and 4e-14 in qdot over these runs). The settings of the CLI's acceleration
+// order: its default gains and the Adaptive damping (track_scenario.cpp).
 struct Case {
   Priority priority;
   NullspaceLaw law;

@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "manip/control/acceleration_stack.hpp"
 #include "manip/control/gain.hpp"
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/state.hpp"
@@ -46,7 +47,9 @@ struct AccelerationSettings {
 /// N a_M, the Euclidean least squares in Mandel coordinates then projected, need not decrease d(M, M_hat)
 /// once M_hat is out of the nullspace's reach. z has no component the nullspace cannot produce, its
 /// least squares is that of d's metric, and the damping bounds it where W Jm N is near singular.
-/// Needs state.Jm_dot (and Jx_dot): providers are called with derivatives = true.
+/// Needs state.Jm_dot (and Jx_dot): providers are called with derivatives = true. The laws are solved by the
+/// acceleration stack's solver (AccelerationLevels; as a stack of tasks: AccelerationStack with a
+/// PositionTask above a ManipulabilityTask).
 class AccelerationTracking final : public Controller {
  public:
   /// Preallocates for dims; throws InvalidInput if Secondary has no task rows or nullspace_damping is not
@@ -62,19 +65,29 @@ class AccelerationTracking final : public Controller {
   const MandelVector& reference_acceleration() const { return reference_; }
 
  private:
-  // Secondary: a_x into ax_, the position task's acceleration (Eq:ManipTrackSecTask's first term).
-  void position_acceleration(const TrackingState& state, const Target& target);
-  // TaskPriority: z into a_ (class comment), pinv_x_ computed for Jx.
-  void task_priority_acceleration(const TrackingState& state);
+  // The metric at M on the ellipsoid's level (NullspaceLaw::TaskPriority): W U = vec(L^-1 mat(U) L^-T).
+  class EllipsoidMetric final : public AccelerationLevels::Metric {
+   public:
+    explicit EllipsoidMetric(int dim);
+    void weigh(int level, Eigen::Ref<Eigen::MatrixXd> jn, Eigen::Ref<Eigen::VectorXd> residual) override;
+    Eigen::LLT<SymMatrix> llt;  // of M
+
+   private:
+    SymMatrix u_;
+  };
+
+  // Secondary: a_x, the position task's acceleration (Eq:ManipTrackSecTask's first term), into ax.
+  void position_acceleration(const TrackingState& state, const Target& target,
+                             Eigen::Ref<Eigen::VectorXd> ax);
 
   AccelerationSettings settings_;
   Dimensions dims_;
-  PseudoInverse pinv_m_, pinv_x_, pinv_jn_;
+  // The solver of the acceleration stack (acceleration_stack.hpp): (Jx, a_x) then (Jm, a_M) with
+  // Priority::Secondary, (Jm, a_M) alone with Priority::Main.
+  AccelerationLevels levels_;
+  EllipsoidMetric metric_;
   MandelVector reference_, term_, work_;
-  Eigen::VectorXd a_, a0_, ax_, tx_, tx2_;
-  Eigen::MatrixXd null_, jn_;  // N, W Jm N (TaskPriority)
-  Eigen::LLT<SymMatrix> llt_;  // of M (TaskPriority)
-  SymMatrix u_;
+  Eigen::VectorXd tx_, tx2_;
 };
 
 }  // namespace manip::control

@@ -33,56 +33,122 @@ void AccelerationStack::add(std::unique_ptr<Task> task, int priority, Gain dampi
   if (damping.size() != 0 && damping.size() != task->rows())
     throw InvalidInput(what + ": a damping gain of size " + std::to_string(damping.size()) + " for " +
                        std::to_string(task->rows()) + " rows");
-  tasks_.push_back({std::move(task), priority, std::move(damping), 0, 0});
-  built_ = false;
+  const Eigen::VectorXd rows = Eigen::VectorXd::Zero(task->rows());
+  tasks_.push_back({std::move(task), priority, std::move(damping), 0, 0, rows, rows});
+  levels_.reset();
 }
 
-AccelerationStack::Level::Level(std::vector<int> members, int rows, int n, int rank, int rank_jn)
-    : tasks(std::move(members)),
-      jacobian(Eigen::MatrixXd::Zero(rows, n)),
+// ---------------------------------------------------------------------------------------------------------
+
+AccelerationLevels::Level::Level(int rows, int n, int rank, int rank_jn)
+    : jacobian(Eigen::MatrixXd::Zero(rows, n)),
       jn(jacobian),
       command(Eigen::VectorXd::Zero(rows)),
       residual(command),
-      scratch(command),
       pinv(rows, n, rank),
       pinv_jn(rows, n, rank_jn) {}
+
+AccelerationLevels::AccelerationLevels(int joints, const std::vector<int>& rows) {
+  if (rows.empty()) throw InvalidInput("acceleration levels: no level");
+  levels_.reserve(rows.size());
+  int rows_above = 0;
+  for (const int m : rows) {
+    if (m < 1) throw InvalidInput("acceleration levels: a level without rows");
+    const int rank = std::min(m, joints);
+    levels_.emplace_back(m, joints, rank, std::clamp(joints - rows_above, 0, rank));
+    rows_above += m;
+  }
+  null_ = Eigen::MatrixXd::Identity(joints, joints);
+  update_ = Eigen::MatrixXd::Zero(joints, joints);
+  w_ = Eigen::VectorXd::Zero(joints);
+  z_ = Eigen::VectorXd::Zero(joints);
+}
+
+AccelerationLevels::Level& AccelerationLevels::at(int l) {
+  if (l < 0 || l >= num_levels()) throw InvalidInput("acceleration levels: no level " + std::to_string(l));
+  return levels_[static_cast<std::size_t>(l)];
+}
+
+void AccelerationLevels::solve(NullspaceLaw law, double nullspace_damping,
+                               const Eigen::Ref<const Eigen::VectorXd>& qdot, Metric* metric,
+                               Eigen::Ref<Eigen::VectorXd> qddot) {
+  const std::size_t last = levels_.size() - 1;
+  for (std::size_t l = 0; l < levels_.size(); ++l) {
+    Level& level = levels_[l];
+    const Damping& damping = level.damping;
+    if (l == 0) {
+      if (last == 0) {
+        level.pinv.solve(level.jacobian, damping, level.command, qddot);
+        break;
+      }
+      level.pinv.compute(level.jacobian, damping);
+      qddot.noalias() = level.pinv.matrix() * level.command;
+      null_.setIdentity();
+      null_.noalias() -= level.pinv.matrix() * level.jacobian;
+      continue;
+    }
+    if (law == NullspaceLaw::Projected) {
+      level.pinv.solve(level.jacobian, damping, level.command, w_);
+      if (l == last) {
+        w_ -= nullspace_damping * qdot;
+        qddot.noalias() += null_ * w_;
+        break;
+      }
+      qddot.noalias() += null_ * w_;
+      level.jn.noalias() = level.jacobian * null_;
+      level.pinv_jn.compute(level.jn, damping);
+    } else {
+      level.jn.noalias() = level.jacobian * null_;
+      level.residual = level.command;
+      level.residual.noalias() -= level.jacobian * qddot;
+      if (metric != nullptr) metric->weigh(static_cast<int>(l), level.jn, level.residual);
+      if (l == last) {
+        level.pinv_jn.solve(level.jn, damping, level.residual, z_);
+        z_ -= nullspace_damping * qdot;
+        qddot.noalias() += null_ * z_;
+        break;
+      }
+      level.pinv_jn.compute(level.jn, damping);
+      z_.noalias() = level.pinv_jn.matrix() * level.residual;
+      qddot.noalias() += null_ * z_;
+    }
+    update_.noalias() = level.pinv_jn.matrix() * level.jn;
+    null_ -= update_;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------
 
 void AccelerationStack::build_levels() {
   if (tasks_.empty()) throw InvalidInput("acceleration stack: no tasks");
   std::set<int> priorities;
   for (const Entry& e : tasks_) priorities.insert(e.priority);
-  const int n = robot_->num_joints();
-  levels_.clear();
-  levels_.reserve(priorities.size());
-  int rows_above = 0;
+  std::vector<int> rows;
+  std::vector<std::vector<int>> members;
   for (const int p : priorities) {
-    std::vector<int> members;
-    int rows = 0;
+    rows.push_back(0);
+    members.emplace_back();
     for (std::size_t i = 0; i < tasks_.size(); ++i) {
       if (tasks_[i].priority != p) continue;
-      members.push_back(static_cast<int>(i));
-      tasks_[i].level = static_cast<int>(levels_.size());
-      tasks_[i].offset = rows;
-      rows += tasks_[i].task->rows();
+      members.back().push_back(static_cast<int>(i));
+      tasks_[i].level = static_cast<int>(rows.size()) - 1;
+      tasks_[i].offset = rows.back();
+      rows.back() += tasks_[i].task->rows();
     }
-    // As the velocity stack: J_l has rank <= min(rows, n), J_l N_{l-1} <= n - (rows above) too.
-    const int rank = std::min(rows, n);
-    Level& level = levels_.emplace_back(members, rows, n, rank, std::clamp(n - rows_above, 0, rank));
-    level.damping = settings_.damping;
-    if (settings_.damping.rule == Damping::Rule::ByLevel) {
-      const TaskUnit unit = tasks_[static_cast<std::size_t>(members.front())].task->unit();
-      const bool one_unit = std::all_of(members.begin(), members.end(), [&](int i) {
+  }
+  levels_ = std::make_unique<AccelerationLevels>(robot_->num_joints(), rows);
+  for (std::size_t l = 0; l < rows.size(); ++l) {
+    Damping& damping = levels_->damping(static_cast<int>(l));
+    damping = settings_.damping;
+    if (settings_.damping.rule == Damping::Rule::ByLevel) {  // as the velocity stack
+      const std::vector<int>& level = members[l];
+      const TaskUnit unit = tasks_[static_cast<std::size_t>(level.front())].task->unit();
+      const bool one_unit = std::all_of(level.begin(), level.end(), [&](int i) {
         return tasks_[static_cast<std::size_t>(i)].task->unit() == unit;
       });
-      level.damping = one_unit ? Damping::relative() : Damping{};
+      damping = one_unit ? Damping::relative() : Damping{};
     }
-    rows_above += rows;
   }
-  null_ = Eigen::MatrixXd::Identity(n, n);
-  update_ = Eigen::MatrixXd::Zero(n, n);
-  w_ = Eigen::VectorXd::Zero(n);
-  z_ = Eigen::VectorXd::Zero(n);
-  built_ = true;
 }
 
 void AccelerationStack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -100,15 +166,14 @@ void AccelerationStack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
 }
 
-void AccelerationStack::assemble(Level& level, const std::vector<AccelerationTarget>& targets) {
-  for (const int i : level.tasks) {
-    const Entry& entry = tasks_[static_cast<std::size_t>(i)];
+void AccelerationStack::assemble(const std::vector<AccelerationTarget>& targets) {
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    Entry& entry = tasks_[i];
     const Task& task = *entry.task;
-    const AccelerationTarget& target = targets[static_cast<std::size_t>(i)];
+    const AccelerationTarget& target = targets[i];
     const int m = task.rows();
-    level.jacobian.middleRows(entry.offset, m) = task.jacobian();
-    auto a = level.command.segment(entry.offset, m);
-    auto scratch = level.scratch.segment(entry.offset, m);
+    levels_->jacobian(entry.level).middleRows(entry.offset, m) = task.jacobian();
+    auto a = levels_->command(entry.level).segment(entry.offset, m);
     const auto require = [&](const Eigen::VectorXd& v, const char* what) {
       if (v.size() != m || !v.allFinite())
         throw InvalidInput("task '" + task.name() + "': expected a finite target " + what + " of size " +
@@ -116,15 +181,13 @@ void AccelerationStack::assemble(Level& level, const std::vector<AccelerationTar
     };
     // a = K_p e + K_d (ydot_hat - J qdot) + yddot_hat - Jdot qdot
     (target.task.gain != nullptr ? *target.task.gain : task.gain()).apply(task.error(), a);
-    scratch = -task.task_velocity();
+    entry.scratch = -task.task_velocity();
     if (target.task.velocity.size() > 0) {
       require(target.task.velocity, "velocity");
-      scratch += target.task.velocity;
+      entry.scratch += target.task.velocity;
     }
-    // a K_d's apply writes its own output: the residual's segment is free until the solve.
-    auto kd = level.residual.segment(entry.offset, m);
-    (target.damping != nullptr ? *target.damping : entry.damping).apply(scratch, kd);
-    a += kd;
+    (target.damping != nullptr ? *target.damping : entry.damping).apply(entry.scratch, entry.kd);
+    a += entry.kd;
     if (target.acceleration.size() > 0) {
       require(target.acceleration, "acceleration");
       a += target.acceleration;
@@ -133,74 +196,37 @@ void AccelerationStack::assemble(Level& level, const std::vector<AccelerationTar
   }
 }
 
+void AccelerationStack::TaskMetric::weigh(int level, Eigen::Ref<Eigen::MatrixXd> jn,
+                                          Eigen::Ref<Eigen::VectorXd> residual) {
+  for (Entry& entry : *tasks_) {
+    if (entry.level != level) continue;
+    const int m = entry.task->rows();
+    entry.task->weigh(jn.middleRows(entry.offset, m));
+    entry.task->weigh(residual.segment(entry.offset, m));
+  }
+}
+
 Eigen::Ref<const Eigen::VectorXd> AccelerationStack::command(int i) const {
-  if (i < 0 || i >= num_tasks() || !built_)
+  if (i < 0 || i >= num_tasks() || !levels_)
     throw InvalidInput("acceleration stack: no command of task " + std::to_string(i));
   const Entry& entry = tasks_[static_cast<std::size_t>(i)];
-  return levels_[static_cast<std::size_t>(entry.level)].command.segment(entry.offset, entry.task->rows());
+  const AccelerationLevels& levels = *levels_;
+  return levels.command(entry.level).segment(entry.offset, entry.task->rows());
 }
 
 void AccelerationStack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
                               const Eigen::Ref<const Eigen::VectorXd>& qdot,
                               const std::vector<AccelerationTarget>& targets,
                               Eigen::Ref<Eigen::VectorXd> qddot) {
-  if (!built_) build_levels();
+  if (!levels_) build_levels();
   if (qddot.size() != robot_->num_joints())
     throw InvalidInput("acceleration stack: expected a command of size " +
                        std::to_string(robot_->num_joints()));
   evaluate(q, qdot, targets);
-  for (Level& level : levels_) assemble(level, targets);
-  const std::size_t last = levels_.size() - 1;
-  const Eigen::VectorXd& v = state_.qdot_previous;  // the joint velocity of the state
-  for (std::size_t l = 0; l < levels_.size(); ++l) {
-    Level& level = levels_[l];
-    const Damping& damping = level.damping;
-    if (l == 0) {
-      if (last == 0) {
-        level.pinv.solve(level.jacobian, damping, level.command, qddot);
-        break;
-      }
-      level.pinv.compute(level.jacobian, damping);
-      qddot.noalias() = level.pinv.matrix() * level.command;
-      null_.setIdentity();
-      null_.noalias() -= level.pinv.matrix() * level.jacobian;
-      continue;
-    }
-    if (settings_.law == NullspaceLaw::Projected) {
-      level.pinv.solve(level.jacobian, damping, level.command, w_);
-      if (l == last) {
-        w_ -= settings_.nullspace_damping * v;
-        qddot.noalias() += null_ * w_;
-        break;
-      }
-      qddot.noalias() += null_ * w_;
-      level.jn.noalias() = level.jacobian * null_;
-      level.pinv_jn.compute(level.jn, damping);
-    } else {
-      level.jn.noalias() = level.jacobian * null_;
-      level.residual = level.command;
-      level.residual.noalias() -= level.jacobian * qddot;
-      if (settings_.task_metric) {
-        for (const int i : level.tasks) {
-          const Entry& entry = tasks_[static_cast<std::size_t>(i)];
-          const int m = entry.task->rows();
-          entry.task->weigh(level.jn.middleRows(entry.offset, m));
-          entry.task->weigh(level.residual.segment(entry.offset, m));
-        }
-      }
-      if (l == last) {
-        level.pinv_jn.solve(level.jn, damping, level.residual, z_);
-        z_ -= settings_.nullspace_damping * v;
-        qddot.noalias() += null_ * z_;
-        break;
-      }
-      level.pinv_jn.compute(level.jn, damping);
-      z_.noalias() = level.pinv_jn.matrix() * level.residual;
-      qddot.noalias() += null_ * z_;
-    }
-    update_.noalias() = level.pinv_jn.matrix() * level.jn;
-    null_ -= update_;
-  }
+  assemble(targets);
+  TaskMetric metric(tasks_);
+  levels_->solve(settings_.law, settings_.nullspace_damping, state_.qdot_previous,
+                 settings_.task_metric ? &metric : nullptr, qddot);
   if (!qddot.allFinite()) throw ComputationError("acceleration stack: the joint acceleration is not finite");
 }
 

@@ -56,6 +56,51 @@ struct AccelerationTarget {
   const Gain* damping = nullptr;  ///< overrides the task's K_d for this step
 };
 
+/// The solver of the acceleration stack on levels filled by the caller (J_l, a_l, the damping of each
+/// level): the laws of the file comment, for a caller whose quantities are not tasks (AccelerationTracking,
+/// from a TrackingState). solve() allocates nothing.
+class AccelerationLevels {
+ public:
+  /// The metric W of a task-priority level (file comment), applied in place to the rows of J_l N_{l-1}
+  /// and of the residual a_l - J_l qddot_{l-1}.
+  class Metric {
+   public:
+    virtual ~Metric() = default;
+    virtual void weigh(int level, Eigen::Ref<Eigen::MatrixXd> jn, Eigen::Ref<Eigen::VectorXd> residual) = 0;
+  };
+
+  /// Levels of rows[l] rows (the first the highest, each >= 1) over n joints, J_l of rank <= min(rows, n)
+  /// and J_l N_{l-1} of rank <= n - (rows above) too; throws InvalidInput for no level or an empty one.
+  AccelerationLevels(int joints, const std::vector<int>& rows);
+
+  int num_levels() const { return static_cast<int>(levels_.size()); }
+  Eigen::MatrixXd& jacobian(int l) { return at(l).jacobian; }  ///< J_l, to fill before solve
+  Eigen::VectorXd& command(int l) { return at(l).command; }    ///< a_l, to fill before solve
+  Damping& damping(int l) { return at(l).damping; }            ///< of level l's pseudo-inverses
+  const Eigen::VectorXd& command(int l) const { return levels_[static_cast<std::size_t>(l)].command; }
+
+  /// qddot (n) of the levels by `law`, with K_d,null qdot at the lowest level below the first and the
+  /// task-priority least squares in `metric` (nullptr: Euclidean). What the pseudo-inverses throw; the
+  /// caller checks that qddot is finite.
+  void solve(NullspaceLaw law, double nullspace_damping, const Eigen::Ref<const Eigen::VectorXd>& qdot,
+             Metric* metric, Eigen::Ref<Eigen::VectorXd> qddot);
+
+ private:
+  struct Level {
+    // Built in place (levels_ is reserved first): a PseudoInverse is never copied or moved.
+    Level(int rows, int n, int rank, int rank_jn);
+    Eigen::MatrixXd jacobian, jn;  // J_l, J_l N_{l-1} (weighted by W for TaskPriority)
+    Eigen::VectorXd command, residual;
+    Damping damping;
+    PseudoInverse pinv, pinv_jn;
+  };
+  Level& at(int l);
+
+  std::vector<Level> levels_;
+  Eigen::MatrixXd null_, update_;
+  Eigen::VectorXd w_, z_;
+};
+
 /// Tasks by priority and the preallocated acceleration solver (file comment). solve() allocates nothing.
 class AccelerationStack {
  public:
@@ -72,7 +117,7 @@ class AccelerationStack {
   const Task& task(int i) const { return *tasks_[static_cast<std::size_t>(i)].task; }
   int priority(int i) const { return tasks_[static_cast<std::size_t>(i)].priority; }
   const Gain& damping(int i) const { return tasks_[static_cast<std::size_t>(i)].damping; }
-  int num_levels() const { return static_cast<int>(levels_.size()); }
+  int num_levels() const { return levels_ ? levels_->num_levels() : 0; }
   const AccelerationStackSettings& settings() const { return settings_; }
   const Robot& robot() const { return *robot_; }
 
@@ -94,30 +139,28 @@ class AccelerationStack {
     std::unique_ptr<Task> task;
     int priority;
     Gain damping;
-    int level = 0, offset = 0;  // its rows in its level
+    int level, offset;            // its rows in its level
+    Eigen::VectorXd scratch, kd;  // m each: ydot_hat - J qdot, K_d of it
   };
-  struct Level {
-    // Built in place (levels_ is reserved first): a PseudoInverse is never copied or moved.
-    Level(std::vector<int> members, int rows, int n, int rank, int rank_jn);
-    std::vector<int> tasks;        // indices into tasks_
-    Eigen::MatrixXd jacobian, jn;  // J_l, J_l N_{l-1} (weighted by W for TaskPriority)
-    Eigen::VectorXd command, residual, scratch;
-    Damping damping;
-    PseudoInverse pinv, pinv_jn;
+  // The tasks' metrics (Task::weigh) on their rows of a level.
+  class TaskMetric final : public AccelerationLevels::Metric {
+   public:
+    explicit TaskMetric(std::vector<Entry>& tasks) : tasks_(&tasks) {}
+    void weigh(int level, Eigen::Ref<Eigen::MatrixXd> jn, Eigen::Ref<Eigen::VectorXd> residual) override;
+
+   private:
+    std::vector<Entry>* tasks_;
   };
 
   void build_levels();
-  // J_l and a_l of level l's tasks (after evaluate).
-  void assemble(Level& level, const std::vector<AccelerationTarget>& targets);
+  // J_l and a_l of every task (after evaluate).
+  void assemble(const std::vector<AccelerationTarget>& targets);
 
   const Robot* robot_;
   AccelerationStackSettings settings_;
   std::vector<Entry> tasks_;
-  std::vector<Level> levels_;
-  bool built_ = false;
+  std::unique_ptr<AccelerationLevels> levels_;  // built at the first solve after an add
   StackState state_;
-  Eigen::MatrixXd null_, update_;
-  Eigen::VectorXd w_, z_;
 };
 
 /// The targets of one task over time, as TaskReference (stack_simulation.hpp): sample t drives step t
