@@ -160,8 +160,7 @@ void AccelerationStack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
   state_.update(q, qdot);
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     Task& task = *tasks_[i].task;
-    task.measure(state_);
-    task.measure_rates(state_);
+    task.measure_rates(state_);  // measure() too
     task.compare(targets[i].task);
   }
 }

@@ -88,10 +88,10 @@ class Task {
   virtual void command(const StackState& state, const TaskTarget& target,
                        Eigen::Ref<Eigen::VectorXd> command) const;
 
-  /// The acceleration level (acceleration_stack.hpp), after measure(): the measured task velocity J qdot
-  /// and the drift Jdot qdot (m each) at q along qdot = state.qdot_previous, the joint velocity of the
-  /// state (ydd = J qddot + Jdot qdot, Eq:ManipSecDeriv for vec(M)). Tasks may refresh value and J from
-  /// the same computation. The default throws InvalidInput: a task that does not know its Jacobian's time
+  /// The acceleration level (acceleration_stack.hpp): measure(), and the measured task velocity J qdot and
+  /// the drift Jdot qdot (m each) at q along qdot = state.qdot_previous, the joint velocity of the state
+  /// (yddot = J qddot + Jdot qdot, Eq:ManipSecDeriv for vec(M)), value and J from the same computation
+  /// where it gives them. The default throws InvalidInput: a task that does not know its Jacobian's time
   /// derivative has no acceleration level. Allocates nothing.
   virtual void measure_rates(StackState& state);
   const Eigen::VectorXd& task_velocity() const { return velocity_; }  ///< J qdot, after measure_rates

@@ -100,6 +100,7 @@ void PositionTask::compare(const TaskTarget& target) {
 }
 
 void PositionTask::measure_rates(StackState& state) {
+  measure(state);
   const Eigen::VectorXd& qdot = state.qdot_previous;
   if (body_ == kCenterOfMass)
     center_of_mass_time_derivatives(*state.robot, state.data, qdot);
@@ -142,6 +143,7 @@ void OrientationTask::compare(const TaskTarget& target) {
 }
 
 void OrientationTask::measure_rates(StackState& state) {
+  measure(state);
   tip_jacobian_dot(state, body_, jac_, djac_, jac_dot_);
   drift_.noalias() = jac_dot_.bottomRows<3>() * state.qdot_previous;
   velocity_.noalias() = jacobian_ * state.qdot_previous;
@@ -184,6 +186,7 @@ void RelativePositionTask::compare(const TaskTarget& target) {
 }
 
 void RelativePositionTask::measure_rates(StackState& state) {
+  measure(state);
   const Eigen::VectorXd& qdot = state.qdot_previous;
   tip_jacobian_dot(state, body_a_, jac_a_, djac_, jac_dot_a_);
   tip_jacobian_dot(state, body_b_, jac_b_, djac_, jac_dot_b_);
@@ -308,6 +311,7 @@ void PostureTask::command(const StackState& state, const TaskTarget& target,
 }
 
 void PostureTask::measure_rates(StackState& state) {
+  measure(state);
   for (std::size_t i = 0; i < selected_.size(); ++i)
     velocity_(static_cast<Eigen::Index>(i)) = state.qdot_previous(selected_[i]);
   drift_.setZero();

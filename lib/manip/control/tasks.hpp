@@ -94,9 +94,8 @@ class ManipulabilityTask final : public Task {
   /// The affine-invariant distance d(M, M_hat) (Eq:SPDdist) of the last compute, whatever the formulation
   /// (computed on demand: the control step does not need it).
   double error_norm() const override;
-  /// vec(Mdot) = Jm qdot and Jm_dot qdot (Eq:ManipSecDeriv), from the workspace's time derivative
-  /// (Appendix D), which also refreshes M and Jm; InvalidInput for Formulation::CholeskyJacobian (its
-  /// Jacobian is not Jm).
+  /// M, Jm, vec(Mdot) = Jm qdot and Jm_dot qdot (Eq:ManipSecDeriv) from one evaluation of the workspace's
+  /// time derivative (Appendix D); InvalidInput for Formulation::CholeskyJacobian (its Jacobian is not Jm).
   void measure_rates(StackState& state) override;
   /// The affine-invariant metric at M (Task::weigh): columns U -> vec(L^-1 mat(U) L^-T), M = L L^T.
   void weigh(Eigen::Ref<Eigen::MatrixXd> rows) override;
