@@ -319,6 +319,37 @@ TEST(AccelerationStack, ReproducesAccelerationTrackingOnThePanda) {
   expect_stack_reproduces_controller(robot, spec, q0, qd, 1000, 32);
 }
 
+// The double integrator honours the stack's velocity limits on every integrated velocity, and a task
+// without a reference holds its value at q0.
+TEST(AccelerationStack, SimulationHonoursVelocityLimitsAndHoldsUnreferencedTasks) {
+  const Robot robot = panda_robot();
+  const int tip = robot.body_index("panda_hand_tcp");
+  ManipulabilitySpec spec;
+  spec.tips = {"panda_hand_tcp"};
+  AccelerationStackSettings settings;
+  settings.dt = 1e-2;
+  settings.limits.velocity = Eigen::VectorXd::Constant(7, 0.2);
+  AccelerationStack stack(robot, settings);
+  stack.add(std::make_unique<PositionTask>("x", robot, tip, std::vector<int>{0, 1, 2}, Gain::scalar(25.0)), 0,
+            Gain::scalar(10.0));
+  stack.add(
+      std::make_unique<ManipulabilityTask>("M", robot, spec, Formulation::Geometric, Gain::scalar(25.0)), 1,
+      Gain::scalar(10.0));
+  Eigen::VectorXd q0(7), qd(7);
+  q0 << 0.1, -0.4, 0.2, -2.0, 0.1, 1.8, 0.5;
+  qd << -0.2, 0.3, -0.1, -1.6, 0.3, 1.4, 0.2;
+  std::vector<AccelerationReference> references(2);
+  references[1].samples.resize(1);
+  references[1].samples[0].task.M = manipulability(robot, spec, qd);
+  const StackTrajectory run = simulate(stack, references, q0, 300);
+  EXPECT_LE(run.qdot.cwiseAbs().maxCoeff(), 0.2 + 1e-12);
+  EXPECT_TRUE(run.limited.any());
+  const Eigen::VectorXd x0 = run.value[0].col(0);
+  EXPECT_LT((run.value[0].col(300) - x0).norm(), 2e-3);  // the tip is held
+  std::cout << "limited steps " << run.limited.count() << " of 300, tip drift "
+            << (run.value[0].col(300) - x0).norm() << " m\n";
+}
+
 TEST(AccelerationStack, RefusesBadInput) {
   const Robot robot = panda_robot();
   AccelerationStackSettings settings;
