@@ -8,6 +8,7 @@
 // function dispatches once on D with with_size.
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -54,13 +55,22 @@ auto view(MatrixRef m) {
   }
 }
 
-/// Throws InvalidInput naming `what` unless m is finite and symmetric.
+/// Throws InvalidInput naming `what` unless m is finite and symmetric: max |m_ij - m_ji| <= 1e-9 max |m_ij|.
+/// One pass over the entries (a NaN or an infinity makes the sum of entry * 0 a NaN).
 template <class M>
 void check_entries(const Eigen::MatrixBase<M>& m, const char* what) {
-  if (!m.allFinite()) throw InvalidInput(std::string(what) + ": has a non-finite entry");
-  if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-9 * m.cwiseAbs().maxCoeff()) {
-    throw InvalidInput(std::string(what) + ": not symmetric");
+  const Eigen::Index d = m.rows();
+  double largest = 0.0, asymmetry = 0.0, nan_if_not_finite = 0.0;
+  for (Eigen::Index j = 0; j < d; ++j) {
+    for (Eigen::Index i = 0; i < d; ++i) {
+      const double v = m(i, j);
+      nan_if_not_finite += v * 0.0;
+      largest = std::max(largest, std::abs(v));
+      if (i > j) asymmetry = std::max(asymmetry, std::abs(v - m(j, i)));
+    }
   }
+  if (!(nan_if_not_finite == 0.0)) throw InvalidInput(std::string(what) + ": has a non-finite entry");
+  if (asymmetry > 1e-9 * largest) throw InvalidInput(std::string(what) + ": not symmetric");
 }
 
 /// Checks shape (square, 1..6), finiteness and symmetry; throws InvalidInput naming `what`.
