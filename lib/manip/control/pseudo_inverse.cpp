@@ -135,8 +135,11 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     if (undamped_if_definite) floor = std::max(floor, damping.threshold * (relative ? root_trace : 1.0));
     if (definite(-floor * floor)) {
       lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
+      tiny_ = g <= kTinyGram;
       small_ = g <= kSmallGram;
-      if (small_) {
+      if (tiny_) {
+        fast_ = tiny_cholesky(lambda_ * lambda_);
+      } else if (small_) {
         small_gram_ = gram_;
         small_gram_.diagonal().array() += lambda_ * lambda_;
         small_llt_.compute(small_gram_);
@@ -169,6 +172,37 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   return true;
 }
 
+bool PseudoInverse::tiny_cholesky(double shift) {
+  const Eigen::Index n = gram_.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double d = gram_(c, c) + shift;
+    for (Eigen::Index k = 0; k < c; ++k) d -= tiny_factor_(c, k) * tiny_factor_(c, k);
+    if (!(d > 0.0)) return false;
+    tiny_factor_(c, c) = std::sqrt(d);
+    tiny_inverse_(c) = 1.0 / tiny_factor_(c, c);
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double v = gram_(i, c);
+      for (Eigen::Index k = 0; k < c; ++k) v -= tiny_factor_(i, k) * tiny_factor_(c, k);
+      tiny_factor_(i, c) = v * tiny_inverse_(c);
+    }
+  }
+  return true;
+}
+
+void PseudoInverse::tiny_solve(double* y) const {
+  const Eigen::Index n = gram_.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {  // L z = y
+    double s = y[i];
+    for (Eigen::Index k = 0; k < i; ++k) s -= tiny_factor_(i, k) * y[k];
+    y[i] = s * tiny_inverse_(i);
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {  // L^T x = z
+    double s = y[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) s -= tiny_factor_(k, i) * y[k];
+    y[i] = s * tiny_inverse_(i);
+  }
+}
+
 bool PseudoInverse::definite(double shift) {
   // L D L^T without square roots: chol_ holds D on its diagonal and L below it (unit diagonal implied).
   const Eigen::Index n = gram_.rows();
@@ -189,7 +223,9 @@ bool PseudoInverse::definite(double shift) {
 }
 
 void PseudoInverse::apply_kept_inverse(GramVector& y) {
-  if (fast_ && small_) {
+  if (fast_ && tiny_) {
+    tiny_solve(y.data());
+  } else if (fast_ && small_) {
     small_llt_.solveInPlace(y);
   } else if (fast_) {
     llt_.solveInPlace(y);
@@ -220,7 +256,9 @@ void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Da
   // the kept indices, 0 on the structural zeros.
   if (fast_) {
     shifted_.setIdentity(gram_.rows(), gram_.rows());
-    if (small_)
+    if (tiny_)
+      for (Eigen::Index c = 0; c < shifted_.cols(); ++c) tiny_solve(shifted_.col(c).data());
+    else if (small_)
       small_llt_.solveInPlace(shifted_);
     else
       llt_.solveInPlace(shifted_);
