@@ -83,7 +83,9 @@ TEST(SpdChart, AdvanceMovesTheChartToExp) {
         EXPECT_TRUE(factor.isLowerTriangular(0.0)) << "D = " << d;
         EXPECT_LT((factor * factor.transpose() - next).norm(), tol) << "D = " << d;
         const MatrixXd x = testing::random_spd(rng, d, 10.0), log_ref = spd::log(next, x);
-        EXPECT_LT((chart.log(x) - log_ref).norm(), 1e-15 * condition * (log_ref.norm() + 1.0)) << "D = " << d;
+        // Both logs whiten by a factor of condition ~1e8: over 200 seeds the two differ by up to 9.8e-15 cond
+        // (|log| + 1), and by 14.2e-15 with Eigen's SelfAdjointEigenSolver in place of detail::eigen.
+        EXPECT_LT((chart.log(x) - log_ref).norm(), 3e-14 * condition * (log_ref.norm() + 1.0)) << "D = " << d;
       }
     }
   }

@@ -25,124 +25,104 @@ template <int N>
   return {solver.eigenvalues(), solver.eigenvectors()};
 }
 
-// sqrt(f^2 + g^2) without underflow (the squares of entries below ~1e-154 would vanish).
-double pythag(double f, double g) {
-  const double r = std::sqrt(f * f + g * g);
-  if (r > 1e-150 || (f == 0.0 && g == 0.0)) return r;
-  const double af = std::abs(f), ag = std::abs(g), big = std::max(af, ag), small = std::min(af, ag) / big;
-  return big * std::sqrt(1.0 + small * small);
-}
-
-// Householder reduction of the symmetric a (lower triangle read, scaled to max |a_ij| = 1 by the caller) to
-// tridiagonal form, Q accumulated in a: on return a = Q, d the diagonal and e(i) the entry (i, i - 1),
-// e(0) = 0 (Numerical Recipes' tred2).
+// Householder tridiagonalisation (Golub and Van Loan, Matrix Computations, 4th ed., Algorithm 8.3.1) of the
+// symmetric a, overwritten: a = Q T Q^T with T's diagonal in d and its subdiagonal in e (e(k) = T(k + 1, k),
+// e(n - 1) unused) and Q in q. Step k reflects column k below its subdiagonal onto e_1 with
+// H = I - beta v v^T and updates the trailing block as H A22 H = A22 - v w^T - w v^T,
+// w = p - (beta p.v / 2) v, p = beta A22 v.
 template <int N>
-void tridiagonalize(Square<N>& a, Column<N>& d, Column<N>& e) {
+void tridiagonalize(Square<N>& a, Column<N>& d, Column<N>& e, Square<N>& q) {
   const Eigen::Index n = a.rows();
-  for (Eigen::Index i = n - 1; i > 0; --i) {
-    const Eigen::Index l = i - 1;
-    double h = 0.0;
-    if (l > 0) {
-      double scale = 0.0;
-      for (Eigen::Index k = 0; k < i; ++k) scale += std::abs(a(i, k));
-      if (scale == 0.0) {
-        e(i) = a(i, l);
-      } else {
-        for (Eigen::Index k = 0; k < i; ++k) {
-          a(i, k) /= scale;
-          h += a(i, k) * a(i, k);
-        }
-        double f = a(i, l);
-        double g = f >= 0.0 ? -std::sqrt(h) : std::sqrt(h);
-        e(i) = scale * g;
-        h -= f * g;
-        a(i, l) = f - g;
-        f = 0.0;
-        const double inverse_h = 1.0 / h;
-        for (Eigen::Index j = 0; j < i; ++j) {
-          a(j, i) = a(i, j) * inverse_h;
-          g = 0.0;
-          for (Eigen::Index k = 0; k <= j; ++k) g += a(j, k) * a(i, k);
-          for (Eigen::Index k = j + 1; k < i; ++k) g += a(k, j) * a(i, k);
-          e(j) = g * inverse_h;
-          f += e(j) * a(i, j);
-        }
-        const double hh = f / (h + h);
-        for (Eigen::Index j = 0; j < i; ++j) {
-          f = a(i, j);
-          e(j) = g = e(j) - hh * f;
-          for (Eigen::Index k = 0; k <= j; ++k) a(j, k) -= f * e(k) + g * a(i, k);
-        }
-      }
-    } else {
-      e(i) = a(i, l);
+  q.setIdentity();
+  Column<N> v(n), w(n);
+  for (Eigen::Index k = 0; k + 2 < n; ++k) {
+    d(k) = a(k, k);
+    const double x0 = a(k + 1, k);
+    double tail = 0.0;  // |column k below (k + 1, k)|^2
+    for (Eigen::Index i = k + 2; i < n; ++i) tail += a(i, k) * a(i, k);
+    if (tail == 0.0) {  // already tridiagonal in this column: H = I
+      e(k) = x0;
+      continue;
     }
-    d(i) = h;
-  }
-  d(0) = 0.0;
-  e(0) = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (d(i) != 0.0) {
-      for (Eigen::Index j = 0; j < i; ++j) {
-        double g = 0.0;
-        for (Eigen::Index k = 0; k < i; ++k) g += a(i, k) * a(k, j);
-        for (Eigen::Index k = 0; k < i; ++k) a(k, j) -= g * a(k, i);
-      }
+    const double norm = std::sqrt(x0 * x0 + tail);
+    const double alpha = x0 > 0.0 ? -norm : norm;  // the sign that avoids cancellation in v(k + 1)
+    v(k + 1) = x0 - alpha;
+    for (Eigen::Index i = k + 2; i < n; ++i) v(i) = a(i, k);
+    const double beta = 2.0 / (v(k + 1) * v(k + 1) + tail);
+    double pv = 0.0;
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      double s = 0.0;
+      for (Eigen::Index j = k + 1; j < n; ++j) s += a(i, j) * v(j);
+      w(i) = beta * s;
+      pv += w(i) * v(i);
     }
-    d(i) = a(i, i);
-    a(i, i) = 1.0;
-    for (Eigen::Index j = 0; j < i; ++j) a(j, i) = a(i, j) = 0.0;
+    const double half = 0.5 * beta * pv;
+    for (Eigen::Index i = k + 1; i < n; ++i) w(i) -= half * v(i);
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      for (Eigen::Index j = k + 1; j < n; ++j) a(i, j) -= v(i) * w(j) + w(i) * v(j);
+    e(k) = alpha;
+    for (Eigen::Index r = 0; r < n; ++r) {  // Q <- Q H
+      double s = 0.0;
+      for (Eigen::Index j = k + 1; j < n; ++j) s += q(r, j) * v(j);
+      s *= beta;
+      for (Eigen::Index j = k + 1; j < n; ++j) q(r, j) -= s * v(j);
+    }
   }
+  if (n >= 2) {
+    d(n - 2) = a(n - 2, n - 2);
+    e(n - 2) = a(n - 1, n - 2);
+  }
+  d(n - 1) = a(n - 1, n - 1);
 }
 
-// Implicit QL with Wilkinson-like shifts on the tridiagonal (d, e) of tridiagonalize, rotations
-// accumulated in z (Numerical Recipes' tqli). False if an eigenvalue needs more than 30 iterations.
+// Implicit symmetric QR steps with the Wilkinson shift on the tridiagonal (d, e) of tridiagonalize (Golub
+// and Van Loan, Algorithms 8.3.2 and 8.3.3): the unreduced block [lo, hi] ending at the last undeflated
+// row is swept by Givens rotations that chase the bulge down, each accumulated into the columns of q; e(k)
+// deflates once |e(k)| <= eps (|d(k)| + |d(k + 1)|). On return d holds the eigenvalues. False if they take
+// more than 30 n sweeps.
 template <int N>
-bool tridiagonal_ql(Column<N>& d, Column<N>& e, Square<N>& z) {
+bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
   const Eigen::Index n = d.size();
   constexpr double eps = std::numeric_limits<double>::epsilon();
-  for (Eigen::Index i = 1; i < n; ++i) e(i - 1) = e(i);
-  e(n - 1) = 0.0;
-  for (Eigen::Index l = 0; l < n; ++l) {
-    int iter = 0;
-    Eigen::Index m;
-    do {
-      for (m = l; m < n - 1; ++m)
-        if (std::abs(e(m)) <= eps * (std::abs(d(m)) + std::abs(d(m + 1)))) break;
-      if (m == l) break;
-      if (iter++ == 30) return false;
-      double g = (d(l + 1) - d(l)) / (2.0 * e(l));
-      double r = pythag(g, 1.0);
-      g = d(m) - d(l) + e(l) / (g + std::copysign(r, g));
-      double s = 1.0, c = 1.0, p = 0.0;
-      Eigen::Index i = m - 1;
-      bool underflow = false;
-      for (; i >= l; --i) {
-        const double f = s * e(i), b = c * e(i);
-        e(i + 1) = r = pythag(f, g);
-        if (r == 0.0) {
-          d(i + 1) -= p;
-          e(m) = 0.0;
-          underflow = true;
-          break;
-        }
-        s = f / r;
-        c = g / r;
-        g = d(i + 1) - p;
-        r = (d(i) - g) * s + 2.0 * c * b;
-        d(i + 1) = g + (p = s * r);
-        g = c * r - b;
-        for (Eigen::Index k = 0; k < n; ++k) {
-          const double zk = z(k, i + 1);
-          z(k, i + 1) = s * z(k, i) + c * zk;
-          z(k, i) = c * z(k, i) - s * zk;
-        }
+  const auto negligible = [&](Eigen::Index k) {
+    return std::abs(e(k)) <= eps * (std::abs(d(k)) + std::abs(d(k + 1))) ||
+           std::abs(e(k)) < std::numeric_limits<double>::min();
+  };
+  Eigen::Index hi = n - 1;
+  int sweeps = 0;
+  while (hi > 0) {
+    if (negligible(hi - 1)) {
+      e(hi - 1) = 0.0;
+      --hi;
+      continue;
+    }
+    if (++sweeps > 30 * n) return false;
+    Eigen::Index lo = hi - 1;
+    while (lo > 0 && !negligible(lo - 1)) --lo;
+    // The eigenvalue of the trailing 2x2 block nearer d(hi).
+    const double t = 0.5 * (d(hi - 1) - d(hi)), b = e(hi - 1);
+    const double mu = d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t));
+    double x = d(lo) - mu, z = e(lo);
+    for (Eigen::Index k = lo; k < hi; ++k) {
+      // R = [c s; -s c] on rows and columns k, k + 1 takes (x, z) to (r, 0): T <- R T R^T, Q <- Q R^T.
+      const double r = std::sqrt(x * x + z * z);
+      const double c = r == 0.0 ? 1.0 : x / r, s = r == 0.0 ? 0.0 : z / r;
+      if (k > lo) e(k - 1) = r;
+      const double dk = d(k), dk1 = d(k + 1), ek = e(k);
+      d(k) = c * c * dk + 2.0 * c * s * ek + s * s * dk1;
+      d(k + 1) = s * s * dk - 2.0 * c * s * ek + c * c * dk1;
+      e(k) = c * s * (dk1 - dk) + (c * c - s * s) * ek;
+      if (k + 1 < hi) {
+        x = e(k);
+        z = s * e(k + 1);  // the bulge T(k, k + 2)
+        e(k + 1) *= c;
       }
-      if (underflow) continue;
-      d(l) -= p;
-      e(l) = g;
-      e(m) = 0.0;
-    } while (m != l);
+      for (Eigen::Index row = 0; row < n; ++row) {
+        const double q0 = q(row, k), q1 = q(row, k + 1);
+        q(row, k) = c * q0 + s * q1;
+        q(row, k + 1) = c * q1 - s * q0;
+      }
+    }
   }
   return true;
 }
@@ -151,15 +131,16 @@ bool tridiagonal_ql(Column<N>& d, Column<N>& e, Square<N>& z) {
 
 template <int N>
 EigenDecomposition<N> eigen(const Square<N>& y) {
-  const Eigen::Index d = y.rows();
-  Square<N> a = y;                         // tridiagonalize reads the lower triangle, as Eigen's solver does
-  double scale = a.cwiseAbs().maxCoeff();  // to [-1, 1]: no overflow in the squares
+  const Eigen::Index n = y.rows();
+  Square<N> a = y.template selfadjointView<Eigen::Lower>();  // the lower triangle, as Eigen's solver reads
+  double scale = a.cwiseAbs().maxCoeff();                     // to [-1, 1]: no overflow in the squares
   if (scale == 0.0) scale = 1.0;
   a /= scale;
-  Column<N> values(d), sub(d);
-  tridiagonalize<N>(a, values, sub);
-  if (!tridiagonal_ql<N>(values, sub, a)) return qr_eigen<N>(y);  // not seen in the property tests
-  return {values * scale, a};
+  Column<N> values(n), sub(n);
+  Square<N> vectors(n, n);
+  tridiagonalize<N>(a, values, sub, vectors);
+  if (!tridiagonal_qr<N>(values, sub, vectors)) return qr_eigen<N>(y);  // not seen in the property tests
+  return {values * scale, vectors};
 }
 
 template EigenDecomposition<3> eigen<3>(const Eigen::Matrix3d&);

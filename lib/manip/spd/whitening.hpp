@@ -176,11 +176,12 @@ struct EigenDecomposition {
 };
 
 /// The symmetric eigensolver for N = 3, 6 and Dynamic, compiled once in whitening.cpp: Householder
-/// tridiagonalisation and implicit QL with shifts (Numerical Recipes' tred2 and tqli) on the fixed-size
-/// types, the algorithm of Eigen's SelfAdjointEigenSolver (same accuracy: eigenvalues to eps max|y_ij|),
-/// without its dynamic-size blocks: 6x6 Log 1.5x as fast. Cyclic Jacobi, measured too, is slower at 6x6
-/// (about 85 dependent rotations of 2 square roots and 2 divisions each). Falls back to Eigen's solver if
-/// an eigenvalue takes more than 30 QL iterations. 2x2 is in closed form.
+/// tridiagonalisation and implicit symmetric QR steps with the Wilkinson shift (Golub and Van Loan,
+/// Algorithms 8.3.1 to 8.3.3), the algorithm of Eigen's SelfAdjointEigenSolver, written as plain loops on the
+/// fixed-size types (same accuracy: backward stable, eigenvalues to about eps max|y_ij|): 6x6 Log about 1.5x
+/// as fast. Cyclic Jacobi, measured too, is slower at 6x6 (about 85 dependent rotations of 2 square roots
+/// and 2 divisions each). Falls back to Eigen's solver if the QR sweeps do not converge (30 n of them).
+/// 2x2 is in closed form.
 template <int N>
 EigenDecomposition<N> eigen(const Square<N>& y);
 
