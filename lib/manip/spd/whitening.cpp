@@ -1,6 +1,9 @@
 #include "manip/spd/whitening.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace manip::spd::detail {
 
@@ -12,10 +15,132 @@ void check_symmetric(MatrixRef m, const char* what) {
   check_entries(m, what);
 }
 
+namespace {
+
+// Eigen's tridiagonalisation and QR: the fallback of eigen<N>.
+template <int N>
+[[gnu::noinline]] EigenDecomposition<N> qr_eigen(const Square<N>& y) {
+  Eigen::SelfAdjointEigenSolver<Square<N>> solver(y.rows());
+  solver.compute(y);
+  return {solver.eigenvalues(), solver.eigenvectors()};
+}
+
+// Householder tridiagonalisation (Golub and Van Loan, Matrix Computations, 4th ed., Algorithm 8.3.1) of the
+// symmetric a, overwritten: a = Q T Q^T with T's diagonal in d and its subdiagonal in e (e(k) = T(k + 1, k),
+// e(n - 1) unused) and Q in q. Step k reflects column k below its subdiagonal onto e_1 with
+// H = I - beta v v^T and updates the trailing block as H A22 H = A22 - v w^T - w v^T,
+// w = p - (beta p.v / 2) v, p = beta A22 v.
+template <int N>
+void tridiagonalize(Square<N>& a, Column<N>& d, Column<N>& e, Square<N>& q) {
+  const Eigen::Index n = a.rows();
+  q.setIdentity();
+  Column<N> v(n), w(n);
+  for (Eigen::Index k = 0; k + 2 < n; ++k) {
+    d(k) = a(k, k);
+    const double x0 = a(k + 1, k);
+    double tail = 0.0;  // |column k below (k + 1, k)|^2
+    for (Eigen::Index i = k + 2; i < n; ++i) tail += a(i, k) * a(i, k);
+    if (tail == 0.0) {  // already tridiagonal in this column: H = I
+      e(k) = x0;
+      continue;
+    }
+    const double norm = std::sqrt(x0 * x0 + tail);
+    const double alpha = x0 > 0.0 ? -norm : norm;  // the sign that avoids cancellation in v(k + 1)
+    v(k + 1) = x0 - alpha;
+    for (Eigen::Index i = k + 2; i < n; ++i) v(i) = a(i, k);
+    const double beta = 2.0 / (v(k + 1) * v(k + 1) + tail);
+    double pv = 0.0;
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      double s = 0.0;
+      for (Eigen::Index j = k + 1; j < n; ++j) s += a(i, j) * v(j);
+      w(i) = beta * s;
+      pv += w(i) * v(i);
+    }
+    const double half = 0.5 * beta * pv;
+    for (Eigen::Index i = k + 1; i < n; ++i) w(i) -= half * v(i);
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      for (Eigen::Index j = k + 1; j < n; ++j) a(i, j) -= v(i) * w(j) + w(i) * v(j);
+    e(k) = alpha;
+    for (Eigen::Index r = 0; r < n; ++r) {  // Q <- Q H
+      double s = 0.0;
+      for (Eigen::Index j = k + 1; j < n; ++j) s += q(r, j) * v(j);
+      s *= beta;
+      for (Eigen::Index j = k + 1; j < n; ++j) q(r, j) -= s * v(j);
+    }
+  }
+  if (n >= 2) {
+    d(n - 2) = a(n - 2, n - 2);
+    e(n - 2) = a(n - 1, n - 2);
+  }
+  d(n - 1) = a(n - 1, n - 1);
+}
+
+// Implicit symmetric QR steps with the Wilkinson shift on the tridiagonal (d, e) of tridiagonalize (Golub
+// and Van Loan, Algorithms 8.3.2 and 8.3.3): the unreduced block [lo, hi] ending at the last undeflated
+// row is swept by Givens rotations that chase the bulge down, each accumulated into the columns of q; e(k)
+// deflates once |e(k)| <= eps (|d(k)| + |d(k + 1)|). On return d holds the eigenvalues. False if they take
+// more than 30 n sweeps.
+template <int N>
+bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
+  const Eigen::Index n = d.size();
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const auto negligible = [&](Eigen::Index k) {
+    return std::abs(e(k)) <= eps * (std::abs(d(k)) + std::abs(d(k + 1))) ||
+           std::abs(e(k)) < std::numeric_limits<double>::min();
+  };
+  Eigen::Index hi = n - 1;
+  int sweeps = 0;
+  while (hi > 0) {
+    if (negligible(hi - 1)) {
+      e(hi - 1) = 0.0;
+      --hi;
+      continue;
+    }
+    if (++sweeps > 30 * n) return false;
+    Eigen::Index lo = hi - 1;
+    while (lo > 0 && !negligible(lo - 1)) --lo;
+    // The eigenvalue of the trailing 2x2 block nearer d(hi).
+    const double t = 0.5 * (d(hi - 1) - d(hi)), b = e(hi - 1);
+    const double mu = d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t));
+    double x = d(lo) - mu, z = e(lo);
+    for (Eigen::Index k = lo; k < hi; ++k) {
+      // R = [c s; -s c] on rows and columns k, k + 1 takes (x, z) to (r, 0): T <- R T R^T, Q <- Q R^T.
+      const double r = std::sqrt(x * x + z * z);
+      const double c = r == 0.0 ? 1.0 : x / r, s = r == 0.0 ? 0.0 : z / r;
+      if (k > lo) e(k - 1) = r;
+      const double dk = d(k), dk1 = d(k + 1), ek = e(k);
+      d(k) = c * c * dk + 2.0 * c * s * ek + s * s * dk1;
+      d(k + 1) = s * s * dk - 2.0 * c * s * ek + c * c * dk1;
+      e(k) = c * s * (dk1 - dk) + (c * c - s * s) * ek;
+      if (k + 1 < hi) {
+        x = e(k);
+        z = s * e(k + 1);  // the bulge T(k, k + 2)
+        e(k + 1) *= c;
+      }
+      for (Eigen::Index row = 0; row < n; ++row) {
+        const double q0 = q(row, k), q1 = q(row, k + 1);
+        q(row, k) = c * q0 + s * q1;
+        q(row, k + 1) = c * q1 - s * q0;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 template <int N>
 EigenDecomposition<N> eigen(const Square<N>& y) {
-  const Eigen::SelfAdjointEigenSolver<Square<N>> solver(y);
-  return {solver.eigenvalues(), solver.eigenvectors()};
+  const Eigen::Index n = y.rows();
+  Square<N> a = y.template selfadjointView<Eigen::Lower>();  // the lower triangle, as Eigen's solver reads
+  double scale = a.cwiseAbs().maxCoeff();                     // to [-1, 1]: no overflow in the squares
+  if (scale == 0.0) scale = 1.0;
+  a /= scale;
+  Column<N> values(n), sub(n);
+  Square<N> vectors(n, n);
+  tridiagonalize<N>(a, values, sub, vectors);
+  if (!tridiagonal_qr<N>(values, sub, vectors)) return qr_eigen<N>(y);  // not seen in the property tests
+  return {values * scale, vectors};
 }
 
 template EigenDecomposition<3> eigen<3>(const Eigen::Matrix3d&);
