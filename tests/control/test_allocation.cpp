@@ -11,6 +11,7 @@
 #include "manip/control/position.hpp"
 #include "manip/control/stack.hpp"
 #include "manip/control/tasks.hpp"
+#include "manip/control/track_scenario.hpp"
 #include "manip/control/velocity.hpp"
 #include "test_support.hpp"
 
@@ -44,7 +45,7 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
       }
       tracking.emplace_back(dims, cfg);
     }
-    for (NullspaceLaw law : {NullspaceLaw::Projected, NullspaceLaw::TaskPriority}) {
+    for (NullspaceLaw law : {NullspaceLaw::Projected, NullspaceLaw::ProjectedJacobian}) {
       TrackingSettings cfg;
       cfg.formulation = f;
       cfg.priority = Priority::Secondary;
@@ -110,7 +111,8 @@ TEST(Allocation, StackStepAllocatesNothing) {
   const int tip = robot.body_index("panda_hand_tcp");
   Eigen::VectorXd q(7);
   q << 0.1, -0.4, 0.2, -2.0, 0.1, 1.8, 0.5;
-  for (const auto law : {NullspaceLaw::Projected, NullspaceLaw::TaskPriority}) {
+  for (const auto law :
+       {NullspaceLaw::Projected, NullspaceLaw::TaskPriority, NullspaceLaw::ProjectedJacobian}) {
     StackSettings settings;
     settings.law = law;
     settings.limits.velocity = Eigen::VectorXd::Constant(7, 2.0);
@@ -138,6 +140,61 @@ TEST(Allocation, StackStepAllocatesNothing) {
       }
     });
     EXPECT_EQ(count, 0);
+    EXPECT_TRUE(qdot.allFinite());
+  }
+}
+
+// manip-track's velocity-order step (TrackBatch::make_stack in simulation.cpp's loop): the stack's state
+// update and command, for every kind of stack the flags build.
+TEST(Allocation, TheFlagPathsStackStepAllocatesNothing) {
+  if (!manip::testing::kCountsAllocations) GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's";
+  using K = TrackController;
+  struct Case {
+    K controller;
+    Priority priority;
+    NullspaceLaw law;
+    bool posture;
+  };
+  const auto S = Priority::Secondary, M = Priority::Main;
+  const auto P = NullspaceLaw::Projected;
+  for (const Case& c : std::vector<Case>{{K::Geometric, S, P, false},
+                                         {K::Geometric, S, NullspaceLaw::ProjectedJacobian, false},
+                                         {K::Geometric, S, NullspaceLaw::TaskPriority, false},
+                                         {K::CholeskyJacobian, M, P, true},
+                                         {K::Stein, S, P, false},
+                                         {K::Compatibility, M, P, false},
+                                         {K::Position, M, P, false}}) {
+    TrackScenario s;
+    s.robot = std::make_shared<const Robot>(parse_planar_chain("n=4;length=4"));
+    s.robot_name = "planar";
+    s.tip = "ee";
+    s.q0 = {Eigen::Vector4d(0.4, 0.6, -0.8, 0.9)};
+    s.target_M = {Eigen::Vector2d(20.0, -5.0), Eigen::Vector2d(-5.0, 8.0)};
+    s.controller = c.controller;
+    s.priority = c.priority;
+    s.nullspace_law = c.law;
+    s.hold_position = true;
+    if (c.controller == K::Compatibility) s.direction = Eigen::Vector2d(0.6, 0.8);
+    if (c.posture) s.posture = Eigen::Vector4d::Zero();
+    const TrackBatch b = resolve(s);
+    const auto stack = b.make_stack();
+    TrackingState state(b.dims);
+    Target target;
+    target.M = (SymMatrix(2, 2) << 20.0, -5.0, -5.0, 8.0).finished();
+    target.x = Eigen::Vector2d(8.0, 6.0);
+    target.x_dot = Eigen::Vector2d(0.1, 0.0);
+    target.direction = Eigen::Vector2d(0.6, 0.8);
+    Eigen::VectorXd q = b.q0.front(), qdot = Eigen::VectorXd::Zero(4);
+    stack->provider().update(q, qdot, false, state);
+    stack->controller().compute(state, target, qdot);  // warm-up: the levels are built on the first solve
+    const long count = manip::testing::count_allocations([&] {
+      for (int step = 0; step < 3; ++step) {
+        stack->provider().update(q, qdot, false, state);
+        stack->controller().compute(state, target, qdot);
+        q += 0.01 * qdot;
+      }
+    });
+    EXPECT_EQ(count, 0) << controller_name(c.controller) << " " << law_name(c.law);
     EXPECT_TRUE(qdot.allFinite());
   }
 }

@@ -239,12 +239,15 @@ TEST(Stack, ReproducesTheNullspaceControllerOfEqManipTrackSecTask) {
     Target target;
     target.M = manip::testing::random_spd(rng, s.dims.dim, 3.0);
     target.x = s.x + 0.1 * Eigen::VectorXd::Ones(s.x.size());
-    for (const auto law : {NullspaceLaw::Projected, NullspaceLaw::TaskPriority}) {
+    for (const auto law :
+         {NullspaceLaw::Projected, NullspaceLaw::ProjectedJacobian, NullspaceLaw::TaskPriority}) {
       TrackingSettings settings;
       settings.priority = Priority::Secondary;
       settings.gain_M = Gain::scalar(2.0);
       settings.gain_x = Gain::scalar(3.0);
-      settings.nullspace = law;
+      // The controller has no TaskPriority (the stack's law): the stack's is compared with its
+      // ProjectedJacobian, which omits the subtraction.
+      settings.nullspace = law == NullspaceLaw::TaskPriority ? NullspaceLaw::ProjectedJacobian : law;
       ManipulabilityTracking controller(s.dims, settings);
       Eigen::VectorXd expected(c.q.size());
       controller.compute(s, target, expected);
@@ -266,7 +269,7 @@ TEST(Stack, ReproducesTheNullspaceControllerOfEqManipTrackSecTask) {
       targets[1].M = target.M;
       Eigen::VectorXd qdot(c.q.size());
       stack.solve(c.q, Eigen::VectorXd::Zero(c.q.size()), targets, qdot);
-      if (law == NullspaceLaw::Projected) {
+      if (law != NullspaceLaw::TaskPriority) {
         EXPECT_LT((qdot - expected).norm(), 1e-10 * (1.0 + expected.norm())) << c.robot.source();
       } else {
         // The stack's task-priority law also removes what the position task's velocity already does to M

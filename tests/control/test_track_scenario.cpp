@@ -10,7 +10,10 @@
 #include <memory>
 #include <string>
 
+#include "manip/control/position.hpp"
+#include "manip/control/robot_state.hpp"
 #include "manip/control/track_scenario.hpp"
+#include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
 
 namespace manip::control {
@@ -366,6 +369,28 @@ TEST(TrackScenarioRule, TheTaskPriorityLawNeedsTheNullspacePriority) {
                  "controller");
 }
 
+TEST(TrackScenarioRule, TheProjectedJacobianLawNeedsTheVelocityOrder) {
+  EXPECT_REFUSED(
+      [](TrackScenario& s) {
+        s.priority = Priority::Secondary;
+        s.hold_position = true;
+        s.acceleration = true;
+        s.nullspace_law = NullspaceLaw::ProjectedJacobian;
+      },
+      "nullspace_law projected-jacobian: only with order velocity");
+  // A caller names the law its own way (manip-track: its --nullspace-law task-priority).
+  TrackScenario s = planar();
+  s.nullspace_law = NullspaceLaw::ProjectedJacobian;
+  try {
+    s.validate({{"nullspace_law", "--nullspace-law"}, {"law projected-jacobian", "task-priority"}});
+    ADD_FAILURE() << "accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("--nullspace-law task-priority: only with priority nullspace"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TrackScenarioRule, TheDampingIsValid) {
   EXPECT_REFUSED([](TrackScenario& s) { s.damping_lambda = -0.1; }, "damping: expected finite lambda >= 0");
 }
@@ -588,6 +613,110 @@ TEST(TrackScenario, TheBatchIsTheSameOnAnyNumberOfThreadsAndCaseByCase) {
   }
   // The geometric controller converges on the fixed target.
   EXPECT_LT(one[0].trajectory.distance(20), one[0].trajectory.distance(0));
+}
+
+// The batch's stacks (make_stack) against the controllers of velocity.hpp and position.hpp that they
+// replaced, over 40 steps of simulation.cpp's loop: every controller, both priorities, the three laws'
+// two of the controller, a posture with a zero gain, precision-free gains, a constant damping (which the
+// joint-space levels do not see).
+TEST(TrackScenario, TheVelocityStacksReproduceTheControllersTheyReplaced) {
+  struct Case {
+    TrackController controller;
+    Priority priority;
+    NullspaceLaw law;
+    bool posture;
+    Damping::Rule damping;
+  };
+  using K = TrackController;
+  const auto S = Priority::Secondary, M = Priority::Main;
+  const auto P = NullspaceLaw::Projected, J = NullspaceLaw::ProjectedJacobian;
+  const auto R = Damping::Rule::ByLevel, C = Damping::Rule::Constant;
+  const std::vector<Case> cases = {{K::Geometric, M, P, false, R},     {K::Geometric, M, P, true, R},
+                                   {K::Geometric, M, P, true, C},      {K::Geometric, S, P, false, R},
+                                   {K::Geometric, S, J, false, R},     {K::Euclidean, S, J, false, C},
+                                   {K::Cholesky, M, P, false, R},      {K::CholeskyJacobian, S, P, false, R},
+                                   {K::Stein, M, P, false, C},         {K::Stein, S, P, false, R},
+                                   {K::Volume, S, P, false, R},        {K::LogVolume, M, P, false, R},
+                                   {K::Compatibility, S, P, false, C}, {K::Position, M, P, false, R},
+                                   {K::Position, M, P, false, C}};
+  for (const Case& c : cases) {
+    TrackScenario s;
+    s.robot = std::make_shared<const Robot>(planar_chain({1.0, 1.0, 1.0, 1.0}));
+    s.robot_name = "planar";
+    s.tip = "ee";
+    s.q0 = {Eigen::Vector4d(0.3, 0.5, 0.4, -0.6)};
+    s.target_M = {Eigen::Vector2d(2.0, 0.5), Eigen::Vector2d(0.5, 1.0)};
+    s.steps = 40;
+    s.controller = c.controller;
+    s.priority = c.priority;
+    s.hold_position = c.priority == S;
+    if (c.controller == K::Position) {  // a path from x(q0) = (1.28, 0.63) 0.2 m along x, 41 samples
+      TrackTarget line;
+      line.kind = TrackTarget::Kind::Path;
+      line.label = "line";
+      line.dt = 0.01;
+      line.t = Eigen::VectorXd::LinSpaced(41, 0.0, 0.4);
+      for (int i = 0; i <= 40; ++i) line.x.push_back(Eigen::Vector2d(1.28 + 0.005 * i, 0.63));
+      s.targets = {line};
+      s.target_M.clear();
+    }
+    s.nullspace_law = c.law;
+    s.damping = c.damping;
+    if (c.damping == C) s.damping_lambda = 0.2;
+    if (c.controller == K::Compatibility) s.direction = Eigen::Vector2d(0.6, 0.8);
+    if (c.controller == K::Stein || c.controller == K::Volume) s.gain_M = 0.3;
+    if (c.posture) {
+      s.posture = Eigen::Vector4d(0.1, 0.0, -0.2, 0.3);
+      s.posture_gain = Eigen::Vector4d(2.0, 0.0, 1.0, 0.5);
+    }
+    const TrackBatch b = resolve(s);
+    const std::string label = controller_name(c.controller) + (c.priority == S ? " nullspace " : " main ") +
+                              law_name(c.law) + (c.posture ? " posture" : "") +
+                              (c.damping == C ? " constant damping" : "");
+    std::unique_ptr<Controller> old;
+    if (c.controller == K::Position) {
+      old = std::make_unique<PositionTracking>(b.dims, PositionSettings{b.gain_x, b.damping});
+    } else if (c.controller == K::Stein || c.controller == K::Volume || c.controller == K::LogVolume ||
+               c.controller == K::Compatibility) {
+      GradientSettings g;
+      g.objective = c.controller == K::Stein       ? Objective::SteinDivergence
+                    : c.controller == K::Volume    ? Objective::Volume
+                    : c.controller == K::LogVolume ? Objective::LogVolume
+                                                   : Objective::CompatibilityIndex;
+      g.priority = c.priority;
+      g.alpha = b.alpha;
+      g.gain_x = b.gain_x;
+      g.damping = b.damping;
+      old = std::make_unique<GradientTracking>(b.dims, g);
+    } else {
+      TrackingSettings t;
+      t.formulation = c.controller == K::Geometric   ? Formulation::Geometric
+                      : c.controller == K::Euclidean ? Formulation::Euclidean
+                      : c.controller == K::Cholesky  ? Formulation::Cholesky
+                                                     : Formulation::CholeskyJacobian;
+      t.priority = c.priority;
+      t.gain_M = b.gain_M;
+      t.gain_x = b.gain_x;
+      t.nullspace = c.law;
+      t.damping = b.damping;
+      t.posture = b.posture;
+      t.posture_gain = b.posture_gain;
+      old = std::make_unique<ManipulabilityTracking>(b.dims, t);
+    }
+    RobotStateProvider provider(*b.robot, b.spec);
+    const TrackCase& k = b.cases.front();
+    const Trajectory expected = simulate(provider, *old, k.reference, k.q0, k.simulation);
+    const Trajectory got = b.simulate(0).trajectory;
+    EXPECT_LT((got.q - expected.q).cwiseAbs().maxCoeff(), 1e-12) << label;
+    EXPECT_LT((got.x - expected.x).cwiseAbs().maxCoeff(), 1e-12) << label;
+    EXPECT_LT((got.qdot - expected.qdot).cwiseAbs().maxCoeff(), 1e-10) << label;
+    ASSERT_EQ(got.distance.size(), expected.distance.size()) << label;
+    if (got.distance.size() > 0) {
+      EXPECT_LT((got.distance - expected.distance).cwiseAbs().maxCoeff(), 1e-12) << label;
+    }
+    EXPECT_EQ(got.position_error.size(), expected.position_error.size()) << label;
+    EXPECT_GT((got.q.col(40) - got.q.col(0)).norm(), 1e-3) << label;  // the controller did act
+  }
 }
 
 TEST(TrackScenario, AFailingCaseIsReportedWithItsIndexInTheBatch) {

@@ -135,9 +135,9 @@ TEST(ManipulabilityTracking, EachFormulationMatchesItsEquation) {
   }
 }
 
-// NullspaceLaw::TaskPriority: qdot = Jx^+ K_x e_x + N (J N)^+ K_M e, N = I - Jx^+ Jx, for every formulation;
-// with 5 joints and 2 task rows J N (3 x 5) has rank 3 = D~, with 4 joints rank 2 < D~ = 3.
-TEST(ManipulabilityTracking, TaskPriorityLawMatchesItsEquation) {
+// NullspaceLaw::ProjectedJacobian: qdot = Jx^+ K_x e_x + N (J N)^+ K_M e, N = I - Jx^+ Jx, for every
+// formulation; with 5 joints and 2 task rows J N (3 x 5) has rank 3 = D~, with 4 joints rank 2 < D~ = 3.
+TEST(ManipulabilityTracking, ProjectedJacobianLawMatchesItsEquation) {
   for (int joints : {5, 4}) {
     Synthetic sy(9);
     if (joints == 4) {
@@ -157,7 +157,7 @@ TEST(ManipulabilityTracking, TaskPriorityLawMatchesItsEquation) {
       cfg.gain_M = Gain::scalar(1.5);
       cfg.gain_x = Gain::scalar(2.0);
       ManipulabilityTracking projected(sy.dims, cfg);
-      cfg.nullspace = NullspaceLaw::TaskPriority;
+      cfg.nullspace = NullspaceLaw::ProjectedJacobian;
       ManipulabilityTracking priority(sy.dims, cfg);
       Eigen::VectorXd a(joints), b(joints);
       projected.compute(sy.state, sy.target, a);
@@ -417,7 +417,8 @@ TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
     check(c, "tracking", f == Formulation::Geometric);
     // The task-priority law asks the nullspace for all of K_M e: J N is poorly conditioned here and it
     // reaches 890 rad/s (the Euler steps then move the tip), so only the per-sample property holds.
-    ManipulabilityTracking p(provider.dimensions(), NullspaceCase::secondary(f, NullspaceLaw::TaskPriority));
+    ManipulabilityTracking p(provider.dimensions(),
+                             NullspaceCase::secondary(f, NullspaceLaw::ProjectedJacobian));
     check(p, "task priority", false);
   }
   GradientSettings g;
@@ -450,7 +451,7 @@ struct HoldTipCase {
   }
 };
 
-// NullspaceLaw::TaskPriority against the paper's law on a 4-DoF planar arm (links of 1) holding its tip:
+// NullspaceLaw::ProjectedJacobian against the paper's law on a 4-DoF planar arm (links of 1) holding its tip:
 // the paper's law drives the manipulability Jacobian into a singularity (sigma_min(Jm) falls from 0.44 to
 // 1e-4), where J^+ amplifies e up to the damping's bound, and stalls at d = 1.60; the task-priority law
 // keeps Jm well conditioned, moves slower and ends closer. (On other configurations it is the other way
@@ -460,7 +461,7 @@ TEST(Nullspace, TaskPriorityLawAvoidsTheSpeedsOfThePapersLawNearAManipulabilityS
   const Eigen::Vector4d q0(-0.213976, 2.19564, 1.07985, -2.036);
   ManipulabilityTracking paper(hc.provider.dimensions(), HoldTipCase::redundancy(NullspaceLaw::Projected));
   ManipulabilityTracking priority(hc.provider.dimensions(),
-                                  HoldTipCase::redundancy(NullspaceLaw::TaskPriority));
+                                  HoldTipCase::redundancy(NullspaceLaw::ProjectedJacobian));
   const Trajectory a = hc.run(paper, q0), b = hc.run(priority, q0);
   const int end = hc.sim.steps;
   std::cout << "paper's law: max |qdot| " << a.joint_speed.maxCoeff() << " rad/s, d " << a.distance(0)

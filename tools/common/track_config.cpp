@@ -176,6 +176,7 @@ const control::FieldNames& flag_names() {
                                             {"gain_M_diagonal", "--gain-M-diag"},
                                             {"gain_M_precision", "--gain-M-precision"},
                                             {"nullspace_law", "--nullspace-law"},
+                                            {"law projected-jacobian", "task-priority"},
                                             {"nullspace_damping", "--nullspace-damping"},
                                             {"posture", "--posture"},
                                             {"posture_gain", "--posture-gain"},
@@ -473,8 +474,12 @@ TrackProblem resolve(const TrackOptions& o, ToolContext& ctx) {
   s.gain_x = o.gain_x;
   s.gain_Md = o.gain_Md;
   s.gain_xd = o.gain_xd;
-  s.nullspace_law = o.nullspace_law == "task-priority" ? control::NullspaceLaw::TaskPriority
-                                                       : control::NullspaceLaw::Projected;
+  // --nullspace-law task-priority: N (J N)^+ K_M e at velocity order (NullspaceLaw::ProjectedJacobian, the
+  // pseudo-inverse of the projected Jacobian, without the task file's subtraction of J qdot_1), the
+  // acceleration controller's least squares at acceleration order (NullspaceLaw::TaskPriority).
+  s.nullspace_law = o.nullspace_law != "task-priority" ? control::NullspaceLaw::Projected
+                    : s.acceleration                   ? control::NullspaceLaw::TaskPriority
+                                                       : control::NullspaceLaw::ProjectedJacobian;
   s.nullspace_damping = o.nullspace_damping;
   s.damping = pick<control::Damping::Rule>(o.damping, "--damping", damping_rules());
   s.damping_lambda = o.damping_lambda;

@@ -13,6 +13,11 @@ namespace manip::control {
 Stack::Stack(const Robot& robot, StackSettings settings)
     : robot_(&robot), settings_(std::move(settings)), state_(robot) {
   validate(settings_.damping);
+  for (const auto& level : settings_.level_damping) {
+    if (level.second.rule == Damping::Rule::ByLevel)
+      throw InvalidInput("stack: a level's own damping names a rule, not by-level");
+    validate(level.second);
+  }
   validate(settings_.limits, robot.num_joints());
   if (!std::isfinite(settings_.dt) || !(settings_.dt > 0.0))
     throw InvalidInput("stack: expected a control period dt > 0 s");
@@ -88,6 +93,8 @@ void Stack::build_levels() {
       });
       level.damping = one_unit ? Damping::relative() : Damping{};
     }
+    for (const auto& [priority, damping] : settings_.level_damping)
+      if (priority == p) level.damping = damping;
     rows_above += rows;
   }
   null_ = Eigen::MatrixXd::Identity(n, n);
@@ -103,14 +110,27 @@ const Damping& Stack::level_damping(int l) {
   return levels_[static_cast<std::size_t>(l)].damping;
 }
 
+void Stack::measure(const Eigen::Ref<const Eigen::VectorXd>& q,
+                    const Eigen::Ref<const Eigen::VectorXd>& qdot_previous) {
+  state_.update(q, qdot_previous);
+  for (Entry& e : tasks_) e.task->measure(state_);
+}
+
+void Stack::compare(const std::vector<TaskTarget>& targets) {
+  if (targets.size() != tasks_.size())
+    throw InvalidInput("stack: expected " + std::to_string(tasks_.size()) + " targets, got " +
+                       std::to_string(targets.size()));
+  for (std::size_t i = 0; i < tasks_.size(); ++i) tasks_[i].task->compare(targets[i]);
+}
+
 void Stack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qdot_previous,
                      const std::vector<TaskTarget>& targets) {
   if (targets.size() != tasks_.size())
     throw InvalidInput("stack: expected " + std::to_string(tasks_.size()) + " targets, got " +
                        std::to_string(targets.size()));
-  state_.update(q, qdot_previous);
-  for (std::size_t i = 0; i < tasks_.size(); ++i) tasks_[i].task->compute(state_, targets[i]);
+  measure(q, qdot_previous);
+  compare(targets);
 }
 
 void Stack::assemble(Level& level, const std::vector<TaskTarget>& targets) {
@@ -142,6 +162,19 @@ bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
   if (qdot.size() != robot_->num_joints())
     throw InvalidInput("stack: expected a command of size " + std::to_string(robot_->num_joints()));
   evaluate(q, qdot_previous, targets);
+  return solve_compared(targets, qdot);
+}
+
+bool Stack::solve_measured(const std::vector<TaskTarget>& targets, Eigen::Ref<Eigen::VectorXd> qdot) {
+  if (!built_) build_levels();
+  if (qdot.size() != robot_->num_joints())
+    throw InvalidInput("stack: expected a command of size " + std::to_string(robot_->num_joints()));
+  compare(targets);
+  return solve_compared(targets, qdot);
+}
+
+bool Stack::solve_compared(const std::vector<TaskTarget>& targets, Eigen::Ref<Eigen::VectorXd> qdot) {
+  const Eigen::VectorXd& q = state_.q;
   for (Level& level : levels_) assemble(level, targets);
   const std::size_t last = levels_.size() - 1;
   if (last == 1 && settings_.law == NullspaceLaw::Projected) {
@@ -176,6 +209,15 @@ bool Stack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
         if (l == last) break;  // J_l N_{l-1} only shapes the projector of the levels below
         level.jn.noalias() = jacobian * null_;
         level.pinv_jn.compute(level.jn, damping);
+      } else if (settings_.law == NullspaceLaw::ProjectedJacobian) {
+        level.jn.noalias() = jacobian * null_;
+        if (l == last) {
+          level.pinv_jn.solve(level.jn, damping, level.command, z_);
+        } else {
+          level.pinv_jn.compute(level.jn, damping);
+          z_.noalias() = level.pinv_jn.matrix() * level.command;
+        }
+        qdot.noalias() += null_ * z_;
       } else {
         level.jn.noalias() = jacobian * null_;
         level.residual = level.command;

@@ -7,7 +7,10 @@
 //                 Eq:ManipTrackNullspace with a posture task, J = I);
 //   TaskPriority  qdot_l = qdot_{l-1} + N_{l-1} (J_l N_{l-1})^+ (v_l - J_l qdot_{l-1}), the least squares of
 //                 J_l qdot = v_l among the velocities that leave the levels above unchanged (Siciliano and
-//                 Slotine 1991).
+//                 Slotine 1991);
+//   ProjectedJacobian  qdot_l = qdot_{l-1} + N_{l-1} (J_l N_{l-1})^+ v_l, the pseudo-inverse of the projected
+//                 Jacobian applied to the whole v_l, without TaskPriority's subtraction (the one-tip
+//                 velocity controller's `--nullspace-law task-priority`, velocity.hpp).
 // A task may be restricted to some joints (Stack::add): it moves only those (the columns of the others are
 // zero in J_l, J_l N_{l-1} and the projectors), but the residual v_l - J_l qdot_{l-1} takes its full
 // Jacobian, so that a follower compensates what the levels above do (leader-follower: one arm tracks an
@@ -25,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "manip/control/pseudo_inverse.hpp"
@@ -37,8 +41,11 @@ namespace manip::control {
 struct StackSettings {
   NullspaceLaw law = NullspaceLaw::Projected;  ///< how levels below the first enter
   Damping damping;                             ///< of every pseudo-inverse (ByLevel: per level)
-  JointLimits limits;                          ///< honoured by every step; empty = none
-  double dt = 0.01;                            ///< s, > 0: the period over which position limits hold
+  /// (priority, damping): the damping of that level instead of `damping` (e.g. Rule::None for a
+  /// joint-space level whose Jacobian is the identity, which the one-tip controllers never damp).
+  std::vector<std::pair<int, Damping>> level_damping;
+  JointLimits limits;  ///< honoured by every step; empty = none
+  double dt = 0.01;    ///< s, > 0: the period over which position limits hold
 };
 
 /// Tasks by priority and the preallocated solver (see the file comment). solve() allocates nothing.
@@ -73,6 +80,12 @@ class Stack {
   bool solve(const Eigen::Ref<const Eigen::VectorXd>& q,
              const Eigen::Ref<const Eigen::VectorXd>& qdot_previous, const std::vector<TaskTarget>& targets,
              Eigen::Ref<Eigen::VectorXd> qdot);
+  /// The first half of evaluate: the state at (q, qdot_previous) and every task's value and Jacobian
+  /// (Task::measure), before the targets are known.
+  void measure(const Eigen::Ref<const Eigen::VectorXd>& q,
+               const Eigen::Ref<const Eigen::VectorXd>& qdot_previous);
+  /// After measure(): every task compared with its target, then solve's joint velocity at the measured q.
+  bool solve_measured(const std::vector<TaskTarget>& targets, Eigen::Ref<Eigen::VectorXd> qdot);
 
   const StackState& state() const { return state_; }
   StackState& state() { return state_; }
@@ -100,6 +113,10 @@ class Stack {
   };
 
   void build_levels();
+  // Task::compare of every task with its target.
+  void compare(const std::vector<TaskTarget>& targets);
+  // The levels and limits after compare.
+  bool solve_compared(const std::vector<TaskTarget>& targets, Eigen::Ref<Eigen::VectorXd> qdot);
   // Stacks the Jacobians and commands of level l's tasks (after evaluate).
   void assemble(Level& level, const std::vector<TaskTarget>& targets);
 

@@ -131,7 +131,8 @@ class GradientTask final : public Task {
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
   TaskUnit unit() const override { return TaskUnit::Joint; }
-  double error_norm() const override { return value_(0); }  ///< the objective f(q)
+  double error_norm() const override { return value_(0); }                         ///< the objective f(q)
+  const SymMatrix& manipulability() const { return workspace_.manipulability(); }  ///< M, after measure
 
  private:
   ManipulabilityWorkspace workspace_;

@@ -9,8 +9,9 @@
 #include <thread>
 
 #include "manip/control/acceleration.hpp"
-#include "manip/control/position.hpp"
 #include "manip/control/robot_state.hpp"
+#include "manip/control/stack.hpp"
+#include "manip/control/tasks.hpp"
 #include "manip/error.hpp"
 #include "manip/number_text.hpp"
 #include "manip/spd/geometry.hpp"
@@ -251,10 +252,16 @@ Checked check(const TrackScenario& s, const FieldNames& field_names) {
   if (!(s.nullspace_damping >= 0.0) || !std::isfinite(s.nullspace_damping))
     throw InvalidInput(name("nullspace_damping") + ": must be finite and >= 0, got " +
                        std::to_string(s.nullspace_damping));
+  // The law's name in messages: the caller's for it, if it has one ("law projected-jacobian" ->
+  // "task-priority" for manip-track's flag), else law_name.
+  const std::string law = name(std::string("law ") + law_name(s.nullspace_law), law_name(s.nullspace_law));
   if (s.nullspace_law != NullspaceLaw::Projected &&
       (!secondary || gradient(c.controller) || c.controller == TrackController::Position))
-    throw InvalidInput(name("nullspace_law") + " task-priority: only with " + name("priority") +
+    throw InvalidInput(name("nullspace_law") + " " + law + ": only with " + name("priority") +
                        " nullspace and a manipulability tracking controller");
+  if (s.acceleration && s.nullspace_law == NullspaceLaw::ProjectedJacobian)
+    throw InvalidInput(name("nullspace_law") + " " + law + ": only with " + name("order") +
+                       " velocity (the acceleration controller's laws are projected and task-priority)");
   Damping::Rule rule = s.damping;
   if (rule == Damping::Rule::ByLevel)
     rule = s.acceleration || s.damping_lambda || s.damping_threshold ? Damping::Rule::Adaptive
@@ -385,16 +392,6 @@ class TimedController final : public Controller {
   StepClock& clock_;
 };
 
-// The members the velocity settings share, set by name (not positionally: the settings structs grow).
-template <class Settings>
-Settings velocity_settings(const TrackBatch& b) {
-  Settings s;
-  s.priority = b.priority;
-  s.gain_x = b.gain_x;
-  s.damping = b.damping;
-  return s;
-}
-
 }  // namespace
 
 const std::vector<std::pair<std::string, TrackController>>& track_controllers() { return kControllers; }
@@ -473,52 +470,79 @@ void TrackBatch::require_fits(double max_bytes, const FieldNames& field_names) c
                        number_text(max_bytes / 1e9) + " GB: lower " + name("steps") + " or split the batch");
 }
 
-std::unique_ptr<Controller> TrackBatch::make_controller() const {
+std::unique_ptr<StackTracking> TrackBatch::make_stack() const {
   using K = TrackController;
-  switch (controller) {
-    case K::Position:
-      return std::make_unique<PositionTracking>(dims, PositionSettings{gain_x, damping});
-    case K::Geometric:
-    case K::Euclidean:
-    case K::Cholesky:
-    case K::CholeskyJacobian: {
-      if (acceleration) {
-        AccelerationSettings s;
-        s.priority = priority;
-        s.stiffness_M = gain_M;
-        s.damping_M = gain_Md;
-        s.stiffness_x = gain_x;
-        s.damping_x = gain_xd;
-        s.nullspace_damping = nullspace_damping;
-        s.nullspace = nullspace_law;
-        s.damping = damping;
-        return std::make_unique<AccelerationTracking>(dims, std::move(s));
-      }
-      auto s = velocity_settings<TrackingSettings>(*this);
-      s.formulation = controller == K::Geometric   ? Formulation::Geometric
-                      : controller == K::Euclidean ? Formulation::Euclidean
-                      : controller == K::Cholesky  ? Formulation::Cholesky
-                                                   : Formulation::CholeskyJacobian;
-      s.gain_M = gain_M;
-      s.nullspace = nullspace_law;
-      s.posture = posture;
-      s.posture_gain = posture_gain;
-      return std::make_unique<ManipulabilityTracking>(dims, std::move(s));
+  using Role = StackTracking::Role;
+  if (acceleration) throw InvalidInput("track batch: the acceleration controller is not a stack yet");
+  const Robot& r = *robot;
+  const int n = r.num_joints();
+  // Levels: the position task (position, priority nullspace), the manipulability or gradient task, the
+  // posture. The joint-space levels (J = I) are not damped, as in the controllers of velocity.hpp.
+  const bool position = controller == K::Position || priority == Priority::Secondary;
+  const int main_level = position ? 1 : 0;
+  StackSettings settings;
+  settings.law = nullspace_law;
+  settings.damping = damping;
+  const Damping undamped{Damping::Rule::None};
+  if (gradient(controller)) settings.level_damping.emplace_back(main_level, undamped);
+  // The posture task moves the joints of a positive gain (a zero gain leaves its joint to the level
+  // above; none: no posture task).
+  std::vector<int> postured;
+  Eigen::VectorXd posture_gains(n);
+  for (int j = 0; j < posture.size(); ++j)
+    if (posture_gain(j) > 0.0) {
+      posture_gains(static_cast<Eigen::Index>(postured.size())) = posture_gain(j);
+      postured.push_back(j);
     }
-    case K::Stein:
-    case K::Volume:
-    case K::LogVolume:
-    case K::Compatibility: {
-      auto s = velocity_settings<GradientSettings>(*this);
-      s.objective = controller == K::Stein       ? Objective::SteinDivergence
-                    : controller == K::Volume    ? Objective::Volume
-                    : controller == K::LogVolume ? Objective::LogVolume
-                                                 : Objective::CompatibilityIndex;
-      s.alpha = alpha;
-      return std::make_unique<GradientTracking>(dims, std::move(s));
-    }
+  posture_gains.conservativeResize(static_cast<Eigen::Index>(postured.size()));
+  if (!postured.empty()) settings.level_damping.emplace_back(main_level + 1, undamped);
+  auto stack = std::make_unique<Stack>(r, settings);
+  std::vector<Role> roles;
+  if (position) {
+    const RobotStateProvider probe(r, spec);
+    std::vector<int> rows;
+    for (const int i : probe.position_rows()) rows.push_back(spec.rows[static_cast<std::size_t>(i)]);
+    stack->add(std::make_unique<PositionTask>("x", r, r.body_index(spec.tips.front()), rows, gain_x), 0);
+    roles.push_back(Role::Position);
   }
-  throw InvalidInput("unknown controller");
+  if (gradient(controller)) {
+    const Objective objective = controller == K::Stein       ? Objective::SteinDivergence
+                                : controller == K::Volume    ? Objective::Volume
+                                : controller == K::LogVolume ? Objective::LogVolume
+                                                             : Objective::CompatibilityIndex;
+    stack->add(std::make_unique<GradientTask>("f", r, spec, objective, alpha), main_level);
+    roles.push_back(Role::Gradient);
+  } else if (controller != K::Position) {
+    const Formulation formulation = controller == K::Geometric   ? Formulation::Geometric
+                                    : controller == K::Euclidean ? Formulation::Euclidean
+                                    : controller == K::Cholesky  ? Formulation::Cholesky
+                                                                 : Formulation::CholeskyJacobian;
+    stack->add(std::make_unique<ManipulabilityTask>("M", r, spec, formulation, gain_M), main_level);
+    roles.push_back(Role::Manipulability);
+  }
+  Eigen::VectorXd posture_target(static_cast<Eigen::Index>(postured.size()));
+  if (!postured.empty()) {
+    for (std::size_t i = 0; i < postured.size(); ++i)
+      posture_target(static_cast<Eigen::Index>(i)) = posture(postured[i]);
+    stack->add(std::make_unique<PostureTask>("posture", n, postured, Gain::diagonal(posture_gains)),
+               main_level + 1);
+    roles.push_back(Role::Posture);
+  }
+  return std::make_unique<StackTracking>(std::move(stack), std::move(roles), spec, posture_target);
+}
+
+std::unique_ptr<Controller> TrackBatch::make_acceleration_controller() const {
+  if (!acceleration) throw InvalidInput("track batch: the velocity controllers are stacks (make_stack)");
+  AccelerationSettings s;
+  s.priority = priority;
+  s.stiffness_M = gain_M;
+  s.damping_M = gain_Md;
+  s.stiffness_x = gain_x;
+  s.damping_x = gain_xd;
+  s.nullspace_damping = nullspace_damping;
+  s.nullspace = nullspace_law;
+  s.damping = damping;
+  return std::make_unique<AccelerationTracking>(dims, std::move(s));
 }
 
 void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first) {
@@ -538,11 +562,24 @@ void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t fi
 }
 
 TrackResult TrackBatch::simulate(std::size_t i) const {
-  RobotStateProvider provider(*robot, spec);
-  const auto law = make_controller();
+  std::unique_ptr<RobotStateProvider> robot_state;
+  std::unique_ptr<Controller> acceleration_law;
+  std::unique_ptr<StackTracking> stack;
+  StateProvider* provider = nullptr;
+  Controller* law = nullptr;
+  if (acceleration) {
+    robot_state = std::make_unique<RobotStateProvider>(*robot, spec);
+    acceleration_law = make_acceleration_controller();
+    provider = robot_state.get();
+    law = acceleration_law.get();
+  } else {
+    stack = make_stack();
+    provider = &stack->provider();
+    law = &stack->controller();
+  }
   const TrackCase& c = cases.at(i);
   StepClock clock(c.simulation.steps);
-  TimedProvider timed_provider(provider, clock);
+  TimedProvider timed_provider(*provider, clock);
   TimedController timed_controller(*law, clock);
   TrackResult result;
   result.trajectory = control::simulate(timed_provider, timed_controller, c.reference, c.q0, c.simulation);

@@ -29,6 +29,7 @@
 #include "manip/control/posture_sampling.hpp"
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/simulation.hpp"
+#include "manip/control/stack_tracking.hpp"
 #include "manip/control/state.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/kinematics/robot.hpp"
@@ -103,6 +104,9 @@ struct TrackScenario {
   Eigen::VectorXd gain_M_diagonal;  ///< diagonal K_M, D(D+1)/2 entries (Mandel), or empty
   PrecisionGain gain_M_precision = PrecisionGain::None;
   double gain_x = 1.0, gain_Md = 2.0, gain_xd = 2.0;
+  /// Priority nullspace: how the manipulability term enters the position task's nullspace. Velocity order:
+  /// any law (ProjectedJacobian is manip-track's `--nullspace-law task-priority`); acceleration order:
+  /// Projected or TaskPriority (AccelerationTracking's laws).
   NullspaceLaw nullspace_law = NullspaceLaw::Projected;
   double nullspace_damping = 2.0;  ///< 1/s, >= 0
   /// ByLevel: the velocity controllers' levels (a position task, a manipulability task) each have one unit,
@@ -165,8 +169,16 @@ struct TrackBatch {
   void keep(std::size_t begin, std::size_t end);
   /// The results are held in memory: throws InvalidInput if they would take more than `max_bytes`.
   void require_fits(double max_bytes = 4e9, const FieldNames& names = {}) const;
-  /// The controller for the batch's dimensions (one per case: controllers hold workspaces).
-  std::unique_ptr<Controller> make_controller() const;
+  /// The velocity-order controller as a task stack (one per case: stacks hold workspaces), levels by
+  /// priority: position: the position task x; priority main: the manipulability task M (its formulation)
+  /// or the gradient task f (J = I, gain alpha), then with a posture the posture task over the joints of
+  /// a positive posture gain (Eq:ManipTrackNullspace); priority nullspace: x, then M or f by
+  /// nullspace_law (Eq:ManipTrackSecTask for Projected). Every level is damped by `damping`, the
+  /// joint-space levels (J = I) not at all, as the controllers of velocity.hpp. Throws InvalidInput with
+  /// acceleration.
+  std::unique_ptr<StackTracking> make_stack() const;
+  /// The acceleration-order controller (acceleration.hpp); throws InvalidInput without acceleration.
+  std::unique_ptr<Controller> make_acceleration_controller() const;
   /// Simulates case i (of cases). Throws ComputationError naming the step.
   TrackResult simulate(std::size_t i) const;
   /// Simulates every case on `threads` threads (0: all cores); results in case order, trajectories

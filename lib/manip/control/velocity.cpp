@@ -21,6 +21,18 @@ void require_finite(const Eigen::Ref<const Eigen::VectorXd>& command) {
 
 }  // namespace
 
+const char* law_name(NullspaceLaw law) {
+  switch (law) {
+    case NullspaceLaw::Projected:
+      return "projected";
+    case NullspaceLaw::TaskPriority:
+      return "task-priority";
+    case NullspaceLaw::ProjectedJacobian:
+      return "projected-jacobian";
+  }
+  return "unknown";
+}
+
 int nullspace_rank(const Dimensions& dims) {
   return std::min(std::min(dims.mandel(), dims.joints), std::max(dims.joints - dims.task_rows, 0));
 }
@@ -46,6 +58,10 @@ ManipulabilityTracking::ManipulabilityTracking(const Dimensions& dims, TrackingS
   const TrackingSettings& s = settings_;
   if (s.priority == Priority::Secondary && dims.task_rows == 0)
     throw InvalidInput("manipulability tracking: Priority::Secondary needs a position task (task rows > 0)");
+  if (s.nullspace == NullspaceLaw::TaskPriority)
+    throw InvalidInput(
+        "manipulability tracking: NullspaceLaw::TaskPriority is the stack's law (stack.hpp); this controller "
+        "has Projected and ProjectedJacobian");
   if (s.posture.size() > 0 || s.posture_gain.size() > 0) {
     if (s.priority != Priority::Main)
       throw InvalidInput("manipulability tracking: a posture objective needs Priority::Main");

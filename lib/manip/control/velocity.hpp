@@ -16,19 +16,30 @@ namespace manip::control {
 /// Main: manipulability is the only task. Secondary: it acts in the nullspace of the position task.
 enum class Priority { Main, Secondary };
 
-/// How Priority::Secondary puts the manipulability term into the nullspace N = I - Jx^+ Jx of the position
-/// task.
+/// How a level below the first enters the nullspace N of the levels above it (N = I - Jx^+ Jx for the
+/// position task of Priority::Secondary); v is the level's commanded task velocity (K_M e for the
+/// manipulability term), J its Jacobian, qdot_above the joint velocity of the levels above. The three laws
+/// differ in what they ask of the nullspace:
 enum class NullspaceLaw {
-  /// N J^+ K_M e, the paper's law (Eq:ManipTrackSecTask): the minimum-norm manipulability velocity,
-  /// then projected. Where J is poorly conditioned, J^+ amplifies e along directions that N removes again,
-  /// so the joint speeds can be large.
+  /// + N J^+ v, the paper's law (Eq:ManipTrackSecTask; Eq:ManipTrackNullspace with a posture, J = I): the
+  /// minimum-norm velocity for v, then projected. Where J is poorly conditioned, J^+ amplifies v along
+  /// directions that N removes again, so the joint speeds can be large.
   Projected,
-  /// N (J N)^+ K_M e, task priority: the least-squares solution for J qdot = K_M e among the nullspace
-  /// velocities (J N has rank <= n - r; its pseudo-inverse treats the other singular values as structural
-  /// zeros and damps by the rest). The same position task, smaller joint speeds, and J qdot is the part of
-  /// K_M e that the nullspace can produce.
-  TaskPriority
+  /// + N (J N)^+ (v - J qdot_above), task priority (Siciliano and Slotine 1991): the least squares of
+  /// J qdot = v among the velocities that leave the levels above unchanged, net of what those levels
+  /// already do to the task. The stack's law (stack.hpp, the task file's "task-priority"); the
+  /// acceleration controller's TaskPriority is its acceleration form (acceleration.hpp).
+  TaskPriority,
+  /// + N (J N)^+ v: the pseudo-inverse of the projected Jacobian J N applied to the whole v, without
+  /// TaskPriority's subtraction of J qdot_above (the velocity controller's `--nullspace-law
+  /// task-priority`). J N has rank <= n - r; its pseudo-inverse treats the other singular values as
+  /// structural zeros and damps by the rest. The same position task, smaller joint speeds than Projected,
+  /// and J qdot is the part of v that the nullspace can produce on its own.
+  ProjectedJacobian
 };
+
+/// The law's name: "projected", "task-priority" or "projected-jacobian".
+const char* law_name(NullspaceLaw law);
 
 /// Rank bound of J N, N the projector onto the (n - r)-dimensional nullspace of the position task:
 /// min(D~, n, n - r).
@@ -49,12 +60,12 @@ struct TrackingSettings {
 /// qdot = J^+ K_M e                                                   (Priority::Main)
 ///      + (I - J^+ J) qdot_N                                          (with a posture objective)
 /// qdot = Jx^+ (K_x (x_hat - x) + xdot_hat) + N J^+ K_M e              (Priority::Secondary)
-///                                       (or + N (J N)^+ K_M e, NullspaceLaw::TaskPriority)
+///                                       (or + N (J N)^+ K_M e, NullspaceLaw::ProjectedJacobian)
 /// with e and J chosen by the Formulation and N = I - Jx^+ Jx.
 class ManipulabilityTracking final : public Controller {
  public:
   /// Preallocates for dims; throws InvalidInput on inconsistent settings (posture sizes, Secondary
-  /// without task rows, posture with Secondary).
+  /// without task rows, posture with Secondary, NullspaceLaw::TaskPriority, which is the stack's).
   ManipulabilityTracking(const Dimensions& dims, TrackingSettings settings);
 
   Order order() const override { return Order::Velocity; }
@@ -68,7 +79,7 @@ class ManipulabilityTracking final : public Controller {
   TrackingSettings settings_;
   Dimensions dims_;
   PseudoInverse pinv_m_, pinv_x_, pinv_jn_;
-  Eigen::MatrixXd jac_, null_, jn_;  // Jchol; N and J N (NullspaceLaw::TaskPriority)
+  Eigen::MatrixXd jac_, null_, jn_;  // Jchol; N and J N (NullspaceLaw::ProjectedJacobian)
   MandelVector error_, scaled_, scratch_;
   Eigen::VectorXd v_, w_, ex_, tx_;
   ManipulabilityTermsWorkspace terms_;
