@@ -8,7 +8,6 @@
 
 #include "counting_allocator.hpp"
 #include "manip/control/acceleration.hpp"
-#include "manip/control/position.hpp"
 #include "manip/control/stack.hpp"
 #include "manip/control/tasks.hpp"
 #include "manip/control/track_scenario.hpp"
@@ -68,8 +67,7 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
       cfg.nullspace = law;
       acceleration.emplace_back(dims, cfg);
     }
-  PositionTracking position(dims, PositionSettings{});
-  std::vector<Controller*> controllers = {&position};
+  std::vector<Controller*> controllers;
   for (auto& c : tracking) controllers.push_back(&c);
   for (auto& c : gradient) controllers.push_back(&c);
   for (auto& c : acceleration) controllers.push_back(&c);

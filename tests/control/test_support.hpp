@@ -5,8 +5,10 @@
 #include <Eigen/Core>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "kinematic_provider.hpp"
+#include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/state.hpp"
 #include "manip/kinematics/robot.hpp"
 
@@ -39,5 +41,31 @@ inline control::TrackingState state_at(control::StateProvider& p, const Eigen::V
   p.update(q, qdot.size() ? qdot : Eigen::VectorXd::Zero(q.size()).eval(), true, s);
   return s;
 }
+
+/// The position-only law qdot = Jx^+ (K_x (x_hat - x) + xdot_hat) (the first term of Eq:ManipTrackSecTask)
+/// from a TrackingState, with the pseudo-inverse of pseudo_inverse.hpp: the reference level of the nullspace
+/// controllers' position error and the formula the position stacks are checked against.
+class PositionLaw final : public control::Controller {
+ public:
+  PositionLaw(const control::Dimensions& dims, control::Gain gain, control::Damping damping)
+      : gain_(std::move(gain)),
+        damping_(damping),
+        pinv_(dims.task_rows, dims.joints),
+        ex_(Eigen::VectorXd::Zero(dims.task_rows)),
+        scratch_(ex_) {}
+  Order order() const override { return Order::Velocity; }
+  void compute(const control::TrackingState& state, const control::Target& target,
+               Eigen::Ref<Eigen::VectorXd> qdot) override {
+    control::position_command(state, target, gain_, ex_, scratch_);
+    pinv_.compute(state.Jx, damping_);
+    qdot.noalias() = pinv_.matrix() * ex_;
+  }
+
+ private:
+  control::Gain gain_;
+  control::Damping damping_;
+  control::PseudoInverse pinv_;
+  Eigen::VectorXd ex_, scratch_;
+};
 
 }  // namespace manip::test

@@ -10,11 +10,11 @@
 #include <memory>
 #include <string>
 
-#include "manip/control/position.hpp"
 #include "manip/control/robot_state.hpp"
 #include "manip/control/track_scenario.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
+#include "test_support.hpp"
 
 namespace manip::control {
 namespace {
@@ -615,10 +615,10 @@ TEST(TrackScenario, TheBatchIsTheSameOnAnyNumberOfThreadsAndCaseByCase) {
   EXPECT_LT(one[0].trajectory.distance(20), one[0].trajectory.distance(0));
 }
 
-// The batch's stacks (make_stack) against the controllers of velocity.hpp and position.hpp that they
-// replaced, over 40 steps of simulation.cpp's loop: every controller, both priorities, the three laws'
-// two of the controller, a posture with a zero gain, precision-free gains, a constant damping (which the
-// joint-space levels do not see).
+// The batch's stacks (make_stack) against the controllers of velocity.hpp that they replaced, and against
+// test_support.hpp's position law (the position controller's formula), over 40 steps of simulation.cpp's
+// loop: every controller, both priorities, both laws of the controller, a posture with a zero gain, a
+// constant damping (which the joint-space levels do not see).
 TEST(TrackScenario, TheVelocityStacksReproduceTheControllersTheyReplaced) {
   struct Case {
     TrackController controller;
@@ -675,7 +675,7 @@ TEST(TrackScenario, TheVelocityStacksReproduceTheControllersTheyReplaced) {
                               (c.damping == C ? " constant damping" : "");
     std::unique_ptr<Controller> old;
     if (c.controller == K::Position) {
-      old = std::make_unique<PositionTracking>(b.dims, PositionSettings{b.gain_x, b.damping});
+      old = std::make_unique<test::PositionLaw>(b.dims, b.gain_x, b.damping);
     } else if (c.controller == K::Stein || c.controller == K::Volume || c.controller == K::LogVolume ||
                c.controller == K::Compatibility) {
       GradientSettings g;

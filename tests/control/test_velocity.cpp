@@ -10,7 +10,6 @@
 #include <iostream>
 #include <random>
 
-#include "manip/control/position.hpp"
 #include "manip/control/simulation.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
@@ -384,7 +383,7 @@ TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
   const SimulationSettings& sim = nc.sim;
   // The reference level of the position error: qdot = Jx^+ K_x (x_hat - x), the nullspace controllers'
   // first term with their damping.
-  PositionTracking position(provider.dimensions(), PositionSettings{Gain::scalar(5.0), Damping{}});
+  test::PositionLaw position(provider.dimensions(), Gain::scalar(5.0), Damping{});
   const Trajectory base = nc.run(position);
   ASSERT_LT(base.position_error(sim.steps), 1e-2 * base.position_error(0));
   // At every sample of its own run, the task velocity Jx qdot equals the position controller's K_x e (the
