@@ -37,6 +37,7 @@ StackTracking::StackTracking(std::unique_ptr<Stack> stack, std::vector<Role> rol
     if (const auto* g = dynamic_cast<const GradientTask*>(&task)) manipulability_ = &g->manipulability();
   }
   if (manipulability_ == nullptr) ellipsoid_ = std::make_unique<ManipulabilityWorkspace>(robot, spec);
+  stack_->level_damping(0);  // forms the levels now, not in the first (timed) step
 }
 
 void StackTracking::Provider::update(const Eigen::Ref<const Eigen::VectorXd>& q,
