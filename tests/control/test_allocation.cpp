@@ -30,7 +30,6 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
   target.direction = Eigen::VectorXd::Ones(dims.dim);
   target.M_dot = SymMatrix::Zero(dims.dim, dims.dim);
   std::vector<ManipulabilityTracking> tracking;
-  std::vector<GradientTracking> gradient;
   std::vector<AccelerationTracking> acceleration;
   for (Formulation f : {Formulation::Geometric, Formulation::Euclidean, Formulation::Cholesky,
                         Formulation::CholeskyJacobian}) {
@@ -52,14 +51,6 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
       tracking.emplace_back(dims, cfg);
     }
   }
-  for (Objective o :
-       {Objective::SteinDivergence, Objective::Volume, Objective::LogVolume, Objective::CompatibilityIndex})
-    for (Priority p : {Priority::Main, Priority::Secondary}) {
-      GradientSettings cfg;
-      cfg.objective = o;
-      cfg.priority = p;
-      gradient.emplace_back(dims, cfg);
-    }
   for (NullspaceLaw law : {NullspaceLaw::Projected, NullspaceLaw::TaskPriority})
     for (Priority p : {Priority::Main, Priority::Secondary}) {
       AccelerationSettings cfg;
@@ -69,7 +60,6 @@ long count_step_allocations(const Robot& robot, const std::string& tip, std::vec
     }
   std::vector<Controller*> controllers;
   for (auto& c : tracking) controllers.push_back(&c);
-  for (auto& c : gradient) controllers.push_back(&c);
   for (auto& c : acceleration) controllers.push_back(&c);
   Eigen::VectorXd command = Eigen::VectorXd::Zero(dims.joints);
   const Eigen::VectorXd qdot = Eigen::VectorXd::Constant(dims.joints, 0.1);

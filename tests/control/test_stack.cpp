@@ -335,10 +335,7 @@ TEST(Stack, ReproducesTheGradientBaselines) {
   target.x = s.x;
   for (const auto objective :
        {Objective::SteinDivergence, Objective::Volume, Objective::LogVolume, Objective::CompatibilityIndex}) {
-    GradientSettings settings;
-    settings.objective = objective;
-    settings.alpha = 0.3;
-    GradientTracking controller(s.dims, settings);
+    test::GradientLaw controller(s.dims, objective, true, 0.3, Gain::scalar(1.0), Damping{});
     Eigen::VectorXd expected(4);
     controller.compute(s, target, expected);
     Stack stack(c.robot, StackSettings{});

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "kinematic_provider.hpp"
+#include "manip/control/manipulability_terms.hpp"
 #include "manip/control/pseudo_inverse.hpp"
 #include "manip/control/state.hpp"
 #include "manip/kinematics/robot.hpp"
@@ -66,6 +67,50 @@ class PositionLaw final : public control::Controller {
   control::Damping damping_;
   control::PseudoInverse pinv_;
   Eigen::VectorXd ex_, scratch_;
+};
+
+/// The gradient baselines (Eq:GradientFormulation) from a TrackingState: qdot = s alpha grad (main) or
+/// Jx^+ (K_x (x_hat - x) + xdot_hat) + (I - Jx^+ Jx) s alpha grad (nullspace), grad = Jm^T vec(df/dM),
+/// s = -1 for the Stein divergence, else +1: the formula the gradient stacks are checked against.
+class GradientLaw final : public control::Controller {
+ public:
+  GradientLaw(const control::Dimensions& dims, control::Objective objective, bool nullspace, double alpha,
+              control::Gain gain_x, control::Damping damping)
+      : objective_(objective),
+        nullspace_(nullspace),
+        alpha_(alpha),
+        position_(dims, std::move(gain_x), damping),
+        pinv_(dims.task_rows, dims.joints),
+        damping_(damping),
+        terms_(dims.dim),
+        qx_(Eigen::VectorXd::Zero(dims.joints)) {}
+  Order order() const override { return Order::Velocity; }
+  void compute(const control::TrackingState& state, const control::Target& target,
+               Eigen::Ref<Eigen::VectorXd> qdot) override {
+    double sign = 1.0;
+    MandelVector dobj;
+    control::objective_derivative(objective_, state.M, target.M, target.direction, terms_, dobj, sign);
+    const Eigen::VectorXd step = sign * alpha_ * (state.Jm.transpose() * dobj);
+    if (!nullspace_) {
+      qdot = step;
+      return;
+    }
+    position_.compute(state, target, qx_);
+    pinv_.compute(state.Jx, damping_);
+    const Eigen::MatrixXd n =
+        Eigen::MatrixXd::Identity(state.Jx.cols(), state.Jx.cols()) - pinv_.matrix() * state.Jx;
+    qdot = qx_ + n * step;
+  }
+
+ private:
+  control::Objective objective_;
+  bool nullspace_;
+  double alpha_;
+  PositionLaw position_;
+  control::PseudoInverse pinv_;
+  control::Damping damping_;
+  control::ManipulabilityTermsWorkspace terms_;
+  Eigen::VectorXd qx_;
 };
 
 }  // namespace manip::test

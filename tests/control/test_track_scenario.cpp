@@ -615,10 +615,10 @@ TEST(TrackScenario, TheBatchIsTheSameOnAnyNumberOfThreadsAndCaseByCase) {
   EXPECT_LT(one[0].trajectory.distance(20), one[0].trajectory.distance(0));
 }
 
-// The batch's stacks (make_stack) against the controllers of velocity.hpp that they replaced, and against
-// test_support.hpp's position law (the position controller's formula), over 40 steps of simulation.cpp's
-// loop: every controller, both priorities, both laws of the controller, a posture with a zero gain, a
-// constant damping (which the joint-space levels do not see).
+// The batch's stacks (make_stack) against the controller of velocity.hpp that they replaced, and against
+// test_support.hpp's position and gradient laws (the formulas of the controllers they replaced), over 40
+// steps of simulation.cpp's loop: every controller, both priorities, both laws of the controller, a posture
+// with a zero gain, a constant damping (which the joint-space levels do not see).
 TEST(TrackScenario, TheVelocityStacksReproduceTheControllersTheyReplaced) {
   struct Case {
     TrackController controller;
@@ -678,16 +678,12 @@ TEST(TrackScenario, TheVelocityStacksReproduceTheControllersTheyReplaced) {
       old = std::make_unique<test::PositionLaw>(b.dims, b.gain_x, b.damping);
     } else if (c.controller == K::Stein || c.controller == K::Volume || c.controller == K::LogVolume ||
                c.controller == K::Compatibility) {
-      GradientSettings g;
-      g.objective = c.controller == K::Stein       ? Objective::SteinDivergence
-                    : c.controller == K::Volume    ? Objective::Volume
-                    : c.controller == K::LogVolume ? Objective::LogVolume
-                                                   : Objective::CompatibilityIndex;
-      g.priority = c.priority;
-      g.alpha = b.alpha;
-      g.gain_x = b.gain_x;
-      g.damping = b.damping;
-      old = std::make_unique<GradientTracking>(b.dims, g);
+      const Objective objective = c.controller == K::Stein       ? Objective::SteinDivergence
+                                  : c.controller == K::Volume    ? Objective::Volume
+                                  : c.controller == K::LogVolume ? Objective::LogVolume
+                                                                 : Objective::CompatibilityIndex;
+      old = std::make_unique<test::GradientLaw>(b.dims, objective, c.priority == S, b.alpha, b.gain_x,
+                                                b.damping);
     } else {
       TrackingSettings t;
       t.formulation = c.controller == K::Geometric   ? Formulation::Geometric

@@ -8,9 +8,14 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <memory>
 #include <random>
+#include <vector>
 
+#include "manip/control/robot_state.hpp"
 #include "manip/control/simulation.hpp"
+#include "manip/control/stack.hpp"
+#include "manip/control/tasks.hpp"
 #include "manip/control/velocity.hpp"
 #include "manip/error.hpp"
 #include "manip/spd/cholesky.hpp"
@@ -232,7 +237,7 @@ Eigen::VectorXd fd_gradient(F f, const Eigen::VectorXd& q, double h = 1e-6) {
   return g;
 }
 
-TEST(GradientTracking, AnalyticGradientsMatchFiniteDifferences) {
+TEST(GradientTask, AnalyticGradientsMatchFiniteDifferences) {
   const Robot robot = parse_planar_chain("n=4;length=1");
   test::VelocityEllipsoidProvider provider(robot, "ee", {0, 1}, {0, 1});
   std::mt19937 rng(11);
@@ -257,38 +262,63 @@ TEST(GradientTracking, AnalyticGradientsMatchFiniteDifferences) {
         {Objective::CompatibilityIndex,
          [&](const SymMatrix& m) { return 1.0 / std::sqrt(u.dot(Eigen::Matrix2d(m).inverse() * u)); }, 1.0},
     };
+    ManipulabilitySpec spec;
+    spec.tips = {"ee"};
+    spec.rows = {0, 1};
+    StackState at_q(robot);
+    at_q.update(q, Eigen::VectorXd::Zero(4));
     for (const auto& cs : cases) {
-      GradientSettings cfg;
-      cfg.objective = cs.objective;
-      cfg.priority = Priority::Main;
-      cfg.alpha = 0.7;
-      GradientTracking c(provider.dimensions(), cfg);
+      // The gradient task of the stacks: e = s grad f, value f, command alpha e (J = I).
+      GradientTask task("f", robot, spec, cs.objective, 0.7);
+      TaskTarget tt;
+      tt.M = t.M;
+      tt.direction = t.direction;
+      task.compute(at_q, tt);
       Eigen::VectorXd qdot(4);
-      c.compute(s, t, qdot);
+      task.command(at_q, tt, qdot);
       const Eigen::VectorXd fd =
           fd_gradient([&](const Eigen::VectorXd& qq) { return cs.value(ellipsoid(qq)); }, q);
-      EXPECT_LT((c.gradient() - fd).norm(), 1e-5 * (1.0 + fd.norm())) << static_cast<int>(cs.objective);
-      EXPECT_NEAR(c.objective_value(), cs.value(s.M), 1e-9 * (1.0 + std::abs(cs.value(s.M))));
+      EXPECT_LT((cs.sign * task.error() - fd).norm(), 1e-5 * (1.0 + fd.norm()))
+          << static_cast<int>(cs.objective);
+      EXPECT_NEAR(task.value()(0), cs.value(s.M), 1e-9 * (1.0 + std::abs(cs.value(s.M))));
       EXPECT_LT((qdot - cs.sign * 0.7 * fd).norm(), 1e-5 * (1.0 + fd.norm()));  // Eq:GradientFormulation
+      EXPECT_EQ(task.jacobian(), Eigen::MatrixXd::Identity(4, 4));
     }
   }
 }
 
-TEST(GradientTracking, SecondaryStepMatchesEquation) {
-  Synthetic sy(5);
-  GradientSettings cfg;
-  cfg.alpha = 0.5;
-  cfg.gain_x = Gain::scalar(2.0);
-  cfg.damping.rule = Damping::Rule::None;
-  GradientTracking c(sy.dims, cfg);
+// The Stein baseline in the nullspace of the position task as manip-track's stack (position task, then the
+// gradient task, undamped) on a 5-link planar arm, against Eq:GradientFormulation written out.
+TEST(GradientTask, SecondaryStepMatchesEquation) {
+  const Robot robot = parse_planar_chain("n=5;length=5");
+  ManipulabilitySpec spec;
+  spec.tips = {"ee"};
+  spec.rows = {0, 1};
+  std::mt19937 rng(5);
+  const Eigen::VectorXd q = test::random_q(5, rng, 2.0);
+  RobotStateProvider provider(robot, spec);
+  TrackingState state(provider.dimensions());
+  provider.update(q, Eigen::VectorXd::Zero(5), false, state);
+  const SymMatrix m_hat = manip::testing::random_spd(rng, 2, 8.0);
+  const Eigen::Vector2d x_hat = state.x + Eigen::Vector2d(0.2, -0.1);
+  StackSettings settings;
+  settings.damping = Damping{Damping::Rule::None};
+  Stack stack(robot, settings);
+  stack.add(std::make_unique<PositionTask>("x", robot, robot.body_index("ee"), std::vector<int>{0, 1},
+                                           Gain::scalar(2.0)),
+            0);
+  stack.add(std::make_unique<GradientTask>("f", robot, spec, Objective::SteinDivergence, 0.5), 1);
+  std::vector<TaskTarget> targets(2);
+  targets[0].value = x_hat;
+  targets[1].M = m_hat;
   Eigen::VectorXd qdot(5);
-  c.compute(sy.state, sy.target, qdot);
-  const Eigen::Matrix2d g = Eigen::Matrix2d(0.5 * (sy.state.M + sy.target.M)).inverse() / 2 -
-                            Eigen::Matrix2d(sy.state.M).inverse() / 2;  // gradient of Eq:SteinDiv w.r.t. M
-  const Eigen::VectorXd grad = sy.state.Jm.transpose() * vec2(g);
-  const Eigen::MatrixXd px = test::reference_pinv(sy.state.Jx);
-  const Eigen::VectorXd expected = px * (2.0 * (sy.target.x - sy.state.x)) -
-                                   (Eigen::MatrixXd::Identity(5, 5) - px * sy.state.Jx) * (0.5 * grad);
+  stack.solve(q, Eigen::VectorXd::Zero(5), targets, qdot);
+  const Eigen::Matrix2d g = Eigen::Matrix2d(0.5 * (state.M + m_hat)).inverse() / 2 -
+                            Eigen::Matrix2d(state.M).inverse() / 2;  // gradient of Eq:SteinDiv w.r.t. M
+  const Eigen::VectorXd grad = state.Jm.transpose() * vec2(g);
+  const Eigen::MatrixXd px = test::reference_pinv(state.Jx);
+  const Eigen::VectorXd expected =
+      px * (2.0 * (x_hat - state.x)) - (Eigen::MatrixXd::Identity(5, 5) - px * state.Jx) * (0.5 * grad);
   EXPECT_LT((qdot - expected).norm(), 1e-9 * (1.0 + expected.norm()));
 }
 
@@ -420,9 +450,8 @@ TEST(Nullspace, VariantsKeepThePositionErrorAtThePositionControllersLevel) {
                              NullspaceCase::secondary(f, NullspaceLaw::ProjectedJacobian));
     check(p, "task priority", false);
   }
-  GradientSettings g;
-  g.gain_x = Gain::scalar(5.0);
-  GradientTracking stein(provider.dimensions(), g);
+  test::GradientLaw stein(provider.dimensions(), Objective::SteinDivergence, true, 1.0, Gain::scalar(5.0),
+                          Damping{});
   check(stein, "stein gradient", true);
 }
 

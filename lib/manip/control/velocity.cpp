@@ -121,39 +121,4 @@ void ManipulabilityTracking::compute(const TrackingState& state, const Target& t
   require_finite(qdot);
 }
 
-GradientTracking::GradientTracking(const Dimensions& dims, GradientSettings settings)
-    : settings_(std::move(settings)),
-      dims_(dims),
-      pinv_x_(settings_.priority == Priority::Secondary ? dims.task_rows : 0, dims.joints),
-      grad_(Eigen::VectorXd::Zero(dims.joints)),
-      ex_(Eigen::VectorXd::Zero(dims.task_rows)),
-      tx_(Eigen::VectorXd::Zero(dims.task_rows)),
-      terms_(dims.dim) {
-  validate(settings_.damping);
-  if (!std::isfinite(settings_.alpha) || !(settings_.alpha > 0.0))
-    throw InvalidInput("gradient tracking: expected a finite alpha > 0");
-  if (settings_.priority == Priority::Secondary && dims.task_rows == 0)
-    throw InvalidInput("gradient tracking: Priority::Secondary needs a position task (task rows > 0)");
-}
-
-void GradientTracking::compute(const TrackingState& state, const Target& target,
-                               Eigen::Ref<Eigen::VectorXd> qdot) {
-  require_valid(state, false);
-  require_command(qdot, dims_.joints);
-  double sign = 1.0;
-  MandelVector dobj;  // vec(dObjective/dM)
-  value_ = objective_derivative(settings_.objective, state.M, target.M, target.direction, terms_, dobj, sign);
-  grad_.noalias() = state.Jm.transpose() * dobj;
-  if (settings_.priority == Priority::Main) {
-    qdot = (sign * settings_.alpha) * grad_;
-  } else {
-    position_command(state, target, settings_.gain_x, ex_, tx_);
-    pinv_x_.compute(state.Jx, settings_.damping);
-    qdot = (sign * settings_.alpha) * grad_;
-    project_nullspace(state.Jx, pinv_x_, qdot, tx_);
-    qdot.noalias() += pinv_x_.matrix() * ex_;
-  }
-  require_finite(qdot);
-}
-
 }  // namespace manip::control

@@ -85,38 +85,4 @@ class ManipulabilityTracking final : public Controller {
   ManipulabilityTermsWorkspace terms_;
 };
 
-struct GradientSettings {
-  Objective objective = Objective::SteinDivergence;
-  Priority priority = Priority::Secondary;
-  double alpha = 1.0;               ///< step gain alpha > 0
-  Gain gain_x = Gain::scalar(1.0);  ///< K_x, Priority::Secondary
-  Damping damping;
-};
-
-/// qdot = s alpha grad                                       (Priority::Main)
-/// qdot = Jx^+ (K_x (x_hat - x) + xdot_hat) + (I - Jx^+ Jx) s alpha grad   (Priority::Secondary,
-/// Eq:GradientFormulation), s = -1 for the Stein divergence (minimised), +1 otherwise; the gradient is
-/// analytic: grad_k = <dObjective/dM, dM/dq_k>_F = (Jm^T vec(dObjective/dM))_k.
-class GradientTracking final : public Controller {
- public:
-  /// Preallocates for dims; throws InvalidInput on a bad alpha or Secondary without task rows.
-  GradientTracking(const Dimensions& dims, GradientSettings settings);
-
-  Order order() const override { return Order::Velocity; }
-  /// Joint velocity for the state and target.
-  void compute(const TrackingState& state, const Target& target, Eigen::Ref<Eigen::VectorXd> qdot) override;
-
-  const GradientSettings& settings() const { return settings_; }
-  double objective_value() const { return value_; }          ///< objective at the last compute
-  const Eigen::VectorXd& gradient() const { return grad_; }  ///< its gradient w.r.t. q (n)
-
- private:
-  GradientSettings settings_;
-  Dimensions dims_;
-  PseudoInverse pinv_x_;
-  Eigen::VectorXd grad_, ex_, tx_;
-  ManipulabilityTermsWorkspace terms_;
-  double value_ = 0.0;
-};
-
 }  // namespace manip::control
