@@ -715,6 +715,32 @@ TEST(TrackScenario, TheVelocityStacksReproduceTheControllersTheyReplaced) {
   }
 }
 
+// A command that overflows is named in the words of the controllers the stacks replaced (manip-track's
+// messages): a posture or gradient term formed without a pseudo-inverse solve said "controller: ...".
+TEST(TrackScenario, AnOverflowingCommandIsNamedAsBefore) {
+  for (const bool posture : {true, false}) {
+    TrackScenario s = planar();
+    if (posture) {
+      s.posture = Eigen::Vector3d::Zero();
+      s.posture_gain = Eigen::VectorXd::Constant(1, 1e308);
+    } else {
+      s.controller = TrackController::Volume;
+      s.target_M.clear();
+      s.priority = Priority::Secondary;
+      s.hold_position = true;
+      s.gain_M = 1e308;
+    }
+    try {
+      resolve(s).simulate(0);
+      ADD_FAILURE() << "accepted";
+    } catch (const ComputationError& e) {
+      EXPECT_NE(std::string(e.what()).find("simulation step 0: controller: the command is not finite"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(TrackScenario, AFailingCaseIsReportedWithItsIndexInTheBatch) {
   TrackScenario s = planar();
   s.q0.push_back(Eigen::Vector3d(0.1, 0.2, 0.3));

@@ -1,5 +1,6 @@
 #include "manip/control/stack_tracking.hpp"
 
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -22,6 +23,15 @@ StackTracking::StackTracking(std::unique_ptr<Stack> stack, std::vector<Role> rol
   body_ = robot.body_index(spec.tips.front());
   for (const int i : probe.position_rows()) position_rows_.push_back(spec.rows[static_cast<std::size_t>(i)]);
   targets_.resize(roles_.size());
+  // The words of the controllers the flag path ran for a command that overflowed where they formed it
+  // without a pseudo-inverse solve (the position controller, the gradient baselines, a posture); the
+  // manipulability controllers' solve named itself, as the stack's does.
+  const bool joint_space = std::any_of(roles_.begin(), roles_.end(),
+                                       [](Role r) { return r == Role::Gradient || r == Role::Posture; });
+  if (roles_.size() == 1 && roles_.front() == Role::Position)
+    overflow_ = "position tracking: the command is not finite";
+  else if (joint_space)
+    overflow_ = "controller: the command is not finite";
   for (std::size_t i = 0; i < roles_.size(); ++i) {
     const Task& task = stack_->task(static_cast<int>(i));
     if (roles_[i] == Role::Posture) {
@@ -86,7 +96,15 @@ void StackTracking::Law::compute(const TrackingState& /*state*/, const Target& t
         break;
     }
   }
-  o.stack_->solve_measured(o.targets_, command);
+  try {
+    o.stack_->solve_measured(o.targets_, command);
+  } catch (const ComputationError& e) {
+    const std::string what = e.what();
+    const bool overflow =
+        what.find("non-finite") != std::string::npos || what.find("not finite") != std::string::npos;
+    if (overflow && o.overflow_ != nullptr) throw ComputationError(o.overflow_);
+    throw;
+  }
 }
 
 }  // namespace manip::control

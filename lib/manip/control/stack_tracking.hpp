@@ -55,7 +55,10 @@ class StackTracking {
    public:
     explicit Law(StackTracking& owner) : owner_(owner) {}
     Order order() const override { return Order::Velocity; }
-    /// The stack's joint velocity at the state's q (measured by the provider). Allocates nothing.
+    /// The stack's joint velocity at the state's q (measured by the provider). Allocates nothing. A
+    /// non-finite command throws ComputationError in the words of the controller the flag path ran
+    /// before: "position tracking: the command is not finite" (the position task alone), "controller:
+    /// the command is not finite" (with a gradient or posture task), else the stack's own message.
     void compute(const TrackingState& state, const Target& target,
                  Eigen::Ref<Eigen::VectorXd> command) override;
 
@@ -67,6 +70,7 @@ class StackTracking {
   std::vector<Role> roles_;
   std::vector<TaskTarget> targets_;
   Eigen::VectorXd posture_;
+  const char* overflow_ = nullptr;  // the message of a non-finite command (Law::compute), or the stack's
   Dimensions dims_;
   int body_ = -1;                                       // tip body
   std::vector<int> position_rows_;                      // rows of the tip position that form x
