@@ -133,7 +133,7 @@ template <int N>
 EigenDecomposition<N> eigen(const Square<N>& y) {
   const Eigen::Index n = y.rows();
   Square<N> a = y.template selfadjointView<Eigen::Lower>();  // the lower triangle, as Eigen's solver reads
-  double scale = a.cwiseAbs().maxCoeff();                     // to [-1, 1]: no overflow in the squares
+  double scale = a.cwiseAbs().maxCoeff();                    // to [-1, 1]: no overflow in the squares
   if (scale == 0.0) scale = 1.0;
   a /= scale;
   Column<N> values(n), sub(n);
