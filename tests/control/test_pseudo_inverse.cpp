@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 
 #include "manip/control/gain.hpp"
@@ -209,6 +210,7 @@ TEST(PseudoInverse, RelativeDampingIsScaleInvariant) {
 // last joint for an ellipsoid on its axis, and the zeros beyond a rank bound. A well-conditioned rest is
 // not damped, where Adaptive takes sigma_min = 0 and damps fully.
 TEST(PseudoInverse, RelativeDampingExcludesStructuralZeros) {
+  std::srand(11);  // Eigen's Random draws from std::rand: the same matrices whatever ran before
   const Eigen::MatrixXd a = Eigen::MatrixXd::Random(21, 6);
   Eigen::MatrixXd j(21, 7);
   j << a.leftCols(3), Eigen::VectorXd::Zero(21), a.rightCols(3);
@@ -231,8 +233,10 @@ TEST(PseudoInverse, RelativeDampingExcludesStructuralZeros) {
   bounded.compute(thumb, Damping::relative());
   EXPECT_EQ(bounded.damping(), 0.0);
   EXPECT_LT((bounded.matrix() - test::reference_pinv(thumb, 4)).cwiseAbs().maxCoeff(), 1e-8);
-  // A small singular value of the rest is still judged.
-  j.col(0) = j.col(1) + 1e-4 * j.col(2);
+  // A small singular value of the rest is still judged: column 0 within 1e-4 of column 1. (Not
+  // col 1 + 1e-4 col 2, an exact dependence: its singular value is rounding, which the rule may judge a
+  // structural zero or not with the random draw.)
+  j.col(0) = j.col(1) + 1e-4 * j.col(0);
   relative.compute(j, Damping::relative());
   EXPECT_GT(relative.damping(), 0.0);
 }

@@ -237,16 +237,13 @@ StackTrajectory simulate(AccelerationStack& stack, const std::vector<Acceleratio
   const int n = stack.robot().num_joints(), count = stack.num_tasks();
   const AccelerationStackSettings& settings = stack.settings();
   const double dt = settings.dt;
-  if (steps < 0) throw InvalidInput("simulation: expected steps >= 0");
-  if (q0.size() != n || !q0.allFinite())
-    throw InvalidInput("simulation: expected an initial configuration of " + std::to_string(n) +
-                       " finite entries");
+  std::vector<const Task*> tasks;
+  for (int i = 0; i < count; ++i) tasks.push_back(&stack.task(i));
+  TrajectoryRecorder recorder(n, std::move(tasks), steps, q0, references.size(), dt);
+  StackTrajectory& out = recorder.trajectory();
   if (qdot0.size() != 0 && (qdot0.size() != n || !qdot0.allFinite()))
     throw InvalidInput("simulation: expected an initial velocity of " + std::to_string(n) +
                        " finite entries");
-  if (static_cast<int>(references.size()) != count)
-    throw InvalidInput("simulation: expected " + std::to_string(count) + " task references, got " +
-                       std::to_string(references.size()));
   Eigen::VectorXd q = q0, qdot = qdot0.size() == 0 ? Eigen::VectorXd::Zero(n) : Eigen::VectorXd(qdot0);
 
   // Targets of step 0; a task without a reference holds its value at q0.
@@ -260,23 +257,6 @@ StackTrajectory simulate(AccelerationStack& stack, const std::vector<Acceleratio
       stack.task(i).measure(stack.state());
       targets[k].task = stack.task(i).hold();
     }
-  }
-
-  StackTrajectory out;
-  out.t.resize(steps + 1);
-  out.q.resize(n, steps + 1);
-  out.qdot.resize(n, steps + 1);
-  out.joint_speed.resize(steps + 1);
-  out.step_change.resize(steps + 1);
-  out.limited = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(steps + 1, false);
-  std::vector<const ManipulabilityTask*> manipulability(static_cast<std::size_t>(count), nullptr);
-  for (int i = 0; i < count; ++i) {
-    out.value.emplace_back(stack.task(i).value().size(), steps + 1);
-    out.error.emplace_back(steps + 1);
-    manipulability[static_cast<std::size_t>(i)] = dynamic_cast<const ManipulabilityTask*>(&stack.task(i));
-    out.M.emplace_back();
-    if (manipulability[static_cast<std::size_t>(i)] != nullptr)
-      out.M.back().reserve(static_cast<std::size_t>(steps) + 1);
   }
 
   const bool limits = settings.limits.lower.size() > 0 || settings.limits.velocity.size() > 0;
@@ -297,20 +277,10 @@ StackTrajectory simulate(AccelerationStack& stack, const std::vector<Acceleratio
         stack.evaluate(q, qdot, targets);
       else
         stack.solve(q, qdot, targets, qddot);
-      out.t(t) = t * dt;
-      out.q.col(t) = q;
-      out.qdot.col(t) = qdot;
-      out.joint_speed(t) = qdot.norm();
+      recorder.record(t, q, qdot);
       if (!std::isfinite(out.joint_speed(t)))
         throw ComputationError(
             "non-finite joint speed |qdot| (it overflowed: a gain too high, or a diverging law)");
-      out.step_change(t) = t == 0 ? 0.0 : (out.q.col(t) - out.q.col(t - 1)).cwiseAbs().maxCoeff();
-      for (int i = 0; i < count; ++i) {
-        const auto k = static_cast<std::size_t>(i);
-        out.value[k].col(t) = stack.task(i).value();
-        out.error[k](t) = stack.task(i).error_norm();
-        if (manipulability[k] != nullptr) out.M[k].push_back(manipulability[k]->manipulability());
-      }
       if (last) break;
       next = qdot + dt * qddot;
       if (limits) out.limited(t + 1) = enforce_limits(settings.limits, q, dt, next);
@@ -321,7 +291,7 @@ StackTrajectory simulate(AccelerationStack& stack, const std::vector<Acceleratio
       throw ComputationError("simulation step " + std::to_string(t) + ": " + e.what());
     }
   }
-  return out;
+  return std::move(out);
 }
 
 }  // namespace manip::control

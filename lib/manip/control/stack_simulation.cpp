@@ -2,23 +2,61 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "manip/control/tasks.hpp"
 #include "manip/error.hpp"
 
 namespace manip::control {
 
-StackTrajectory simulate(Stack& stack, const std::vector<TaskReference>& references,
-                         const Eigen::Ref<const Eigen::VectorXd>& q0, int steps) {
-  const int n = stack.robot().num_joints(), count = stack.num_tasks();
-  const double dt = stack.settings().dt;
+TrajectoryRecorder::TrajectoryRecorder(int joints, std::vector<const Task*> tasks, int steps,
+                                       const Eigen::Ref<const Eigen::VectorXd>& q0, std::size_t references,
+                                       double dt)
+    : tasks_(std::move(tasks)), dt_(dt) {
+  const int n = joints, count = static_cast<int>(tasks_.size());
   if (steps < 0) throw InvalidInput("simulation: expected steps >= 0");
   if (q0.size() != n || !q0.allFinite())
     throw InvalidInput("simulation: expected an initial configuration of " + std::to_string(n) +
                        " finite entries");
-  if (static_cast<int>(references.size()) != count)
+  if (references != tasks_.size())
     throw InvalidInput("simulation: expected " + std::to_string(count) + " task references, got " +
-                       std::to_string(references.size()));
+                       std::to_string(references));
+  out_.t.resize(steps + 1);
+  out_.q.resize(n, steps + 1);
+  out_.qdot.resize(n, steps + 1);
+  out_.joint_speed.resize(steps + 1);
+  out_.step_change.resize(steps + 1);
+  out_.limited = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(steps + 1, false);
+  for (const Task* task : tasks_) {
+    out_.value.emplace_back(task->value().size(), steps + 1);
+    out_.error.emplace_back(steps + 1);
+    manipulability_.push_back(dynamic_cast<const ManipulabilityTask*>(task));
+    out_.M.emplace_back();
+    if (manipulability_.back() != nullptr) out_.M.back().reserve(static_cast<std::size_t>(steps) + 1);
+  }
+}
+
+void TrajectoryRecorder::record(int t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  out_.t(t) = t * dt_;
+  out_.q.col(t) = q;
+  out_.qdot.col(t) = qdot;
+  out_.joint_speed(t) = qdot.norm();
+  out_.step_change(t) = t == 0 ? 0.0 : (out_.q.col(t) - out_.q.col(t - 1)).cwiseAbs().maxCoeff();
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    out_.value[k].col(t) = tasks_[k]->value();
+    out_.error[k](t) = tasks_[k]->error_norm();
+    if (manipulability_[k] != nullptr) out_.M[k].push_back(manipulability_[k]->manipulability());
+  }
+}
+
+StackTrajectory simulate(Stack& stack, const std::vector<TaskReference>& references,
+                         const Eigen::Ref<const Eigen::VectorXd>& q0, int steps) {
+  const int n = stack.robot().num_joints(), count = stack.num_tasks();
+  std::vector<const Task*> tasks;
+  for (int i = 0; i < count; ++i) tasks.push_back(&stack.task(i));
+  TrajectoryRecorder recorder(n, std::move(tasks), steps, q0, references.size(), stack.settings().dt);
+  StackTrajectory& out = recorder.trajectory();
 
   // Targets of step 0; a task without a reference holds its value at q0.
   std::vector<TaskTarget> targets(static_cast<std::size_t>(count));
@@ -33,23 +71,7 @@ StackTrajectory simulate(Stack& stack, const std::vector<TaskReference>& referen
     }
   }
 
-  StackTrajectory out;
-  out.t.resize(steps + 1);
-  out.q.resize(n, steps + 1);
-  out.qdot.resize(n, steps + 1);
-  out.joint_speed.resize(steps + 1);
-  out.step_change.resize(steps + 1);
-  out.limited = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(steps + 1, false);
-  std::vector<const ManipulabilityTask*> manipulability(static_cast<std::size_t>(count), nullptr);
-  for (int i = 0; i < count; ++i) {
-    out.value.emplace_back(stack.task(i).value().size(), steps + 1);
-    out.error.emplace_back(steps + 1);
-    manipulability[static_cast<std::size_t>(i)] = dynamic_cast<const ManipulabilityTask*>(&stack.task(i));
-    out.M.emplace_back();
-    if (manipulability[static_cast<std::size_t>(i)] != nullptr)
-      out.M.back().reserve(static_cast<std::size_t>(steps) + 1);
-  }
-
+  const double dt = stack.settings().dt;
   Eigen::VectorXd q = q0, qdot = Eigen::VectorXd::Zero(n), command = Eigen::VectorXd::Zero(n);
   for (int t = 0; t <= steps; ++t) {
     try {
@@ -68,17 +90,7 @@ StackTrajectory simulate(Stack& stack, const std::vector<TaskReference>& referen
       } else {
         out.limited(t + 1) = stack.solve(q, qdot, targets, command);
       }
-      out.t(t) = t * dt;
-      out.q.col(t) = q;
-      out.qdot.col(t) = qdot;
-      out.joint_speed(t) = qdot.norm();
-      out.step_change(t) = t == 0 ? 0.0 : (out.q.col(t) - out.q.col(t - 1)).cwiseAbs().maxCoeff();
-      for (int i = 0; i < count; ++i) {
-        const auto k = static_cast<std::size_t>(i);
-        out.value[k].col(t) = stack.task(i).value();
-        out.error[k](t) = stack.task(i).error_norm();
-        if (manipulability[k] != nullptr) out.M[k].push_back(manipulability[k]->manipulability());
-      }
+      recorder.record(t, q, qdot);
       if (last) break;
       qdot = command;
       q += dt * qdot;
@@ -87,7 +99,7 @@ StackTrajectory simulate(Stack& stack, const std::vector<TaskReference>& referen
       throw ComputationError("simulation step " + std::to_string(t) + ": " + e.what());
     }
   }
-  return out;
+  return std::move(out);
 }
 
 }  // namespace manip::control

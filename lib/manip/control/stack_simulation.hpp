@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "manip/control/stack.hpp"
+#include "manip/control/tasks.hpp"
 #include "manip/spd/types.hpp"
 
 namespace manip::control {
@@ -28,6 +29,27 @@ struct StackTrajectory {
   Eigen::VectorXd joint_speed;            ///< |qdot_t|
   Eigen::VectorXd step_change;            ///< max_i |q_t,i - q_t-1,i| (0 for t = 0)
   Eigen::Matrix<bool, Eigen::Dynamic, 1> limited;  ///< the limits changed the step into sample t
+};
+
+/// The bookkeeping both stack simulations share (this file's and acceleration_stack.hpp's): the checks of
+/// their inputs and the trajectory, sized up front and filled sample by sample.
+class TrajectoryRecorder {
+ public:
+  /// Checks steps >= 0, q0 (`joints` finite entries) and one reference per task (`references` of them),
+  /// throwing InvalidInput; sizes the trajectory for the tasks and steps + 1 samples of period dt.
+  TrajectoryRecorder(int joints, std::vector<const Task*> tasks, int steps,
+                     const Eigen::Ref<const Eigen::VectorXd>& q0, std::size_t references, double dt);
+  /// Sample t: t dt, q, qdot, |qdot|, the step change and every task's value, error norm and ellipsoid
+  /// (after the tasks were measured at q).
+  void record(int t, const Eigen::Ref<const Eigen::VectorXd>& q,
+              const Eigen::Ref<const Eigen::VectorXd>& qdot);
+  StackTrajectory& trajectory() { return out_; }
+
+ private:
+  std::vector<const Task*> tasks_;
+  std::vector<const ManipulabilityTask*> manipulability_;  // per task, nullptr for the others
+  double dt_;
+  StackTrajectory out_;
 };
 
 /// Runs `steps` updates of the stack from q0; references[i] drives task i. Throws InvalidInput on
