@@ -151,18 +151,28 @@ void AccelerationStack::build_levels() {
   }
 }
 
-void AccelerationStack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
-                                 const Eigen::Ref<const Eigen::VectorXd>& qdot,
-                                 const std::vector<AccelerationTarget>& targets) {
+void AccelerationStack::measure(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  state_.update(q, qdot);
+  for (Entry& entry : tasks_) entry.task->measure_rates(state_);  // measure() too
+}
+
+void AccelerationStack::require_targets(const std::vector<AccelerationTarget>& targets) const {
   if (targets.size() != tasks_.size())
     throw InvalidInput("acceleration stack: expected " + std::to_string(tasks_.size()) + " targets, got " +
                        std::to_string(targets.size()));
-  state_.update(q, qdot);
-  for (std::size_t i = 0; i < tasks_.size(); ++i) {
-    Task& task = *tasks_[i].task;
-    task.measure_rates(state_);  // measure() too
-    task.compare(targets[i].task);
-  }
+}
+
+void AccelerationStack::compare(const std::vector<AccelerationTarget>& targets) {
+  for (std::size_t i = 0; i < tasks_.size(); ++i) tasks_[i].task->compare(targets[i].task);
+}
+
+void AccelerationStack::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                 const std::vector<AccelerationTarget>& targets) {
+  require_targets(targets);
+  measure(q, qdot);
+  compare(targets);
 }
 
 void AccelerationStack::assemble(const std::vector<AccelerationTarget>& targets) {
@@ -218,10 +228,28 @@ void AccelerationStack::solve(const Eigen::Ref<const Eigen::VectorXd>& q,
                               const std::vector<AccelerationTarget>& targets,
                               Eigen::Ref<Eigen::VectorXd> qddot) {
   if (!levels_) build_levels();
+  require_command(qddot);
+  evaluate(q, qdot, targets);
+  finish(targets, qddot);
+}
+
+void AccelerationStack::solve_measured(const std::vector<AccelerationTarget>& targets,
+                                       Eigen::Ref<Eigen::VectorXd> qddot) {
+  if (!levels_) build_levels();
+  require_command(qddot);
+  require_targets(targets);
+  compare(targets);
+  finish(targets, qddot);
+}
+
+void AccelerationStack::require_command(const Eigen::Ref<const Eigen::VectorXd>& qddot) const {
   if (qddot.size() != robot_->num_joints())
     throw InvalidInput("acceleration stack: expected a command of size " +
                        std::to_string(robot_->num_joints()));
-  evaluate(q, qdot, targets);
+}
+
+void AccelerationStack::finish(const std::vector<AccelerationTarget>& targets,
+                               Eigen::Ref<Eigen::VectorXd> qddot) {
   assemble(targets);
   TaskMetric metric(tasks_);
   levels_->solve(settings_.law, settings_.nullspace_damping, state_.qdot_previous,

@@ -121,13 +121,23 @@ class AccelerationStack {
   const AccelerationStackSettings& settings() const { return settings_; }
   const Robot& robot() const { return *robot_; }
 
-  /// Measures every task at (q, qdot), its rates (J qdot, Jdot qdot) and its error against targets[i].
+  /// Measures every task at (q, qdot): its value, Jacobian and rates (J qdot, Jdot qdot).
+  void measure(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qdot);
+  /// measure, then every task's error against targets[i].
   void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qdot,
                 const std::vector<AccelerationTarget>& targets);
   /// evaluate, then the joint acceleration of the stack into qddot (n). Throws InvalidInput on targets of
   /// the wrong shape, ComputationError if the command is not finite.
   void solve(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qdot,
              const std::vector<AccelerationTarget>& targets, Eigen::Ref<Eigen::VectorXd> qddot);
+  /// solve at the (q, qdot) of the last measure (a caller that reads the measured tasks before it forms
+  /// the targets, as AccelerationStackTracking): the errors against targets, then qddot. Same throws.
+  void solve_measured(const std::vector<AccelerationTarget>& targets, Eigen::Ref<Eigen::VectorXd> qddot);
+  /// Forms the levels now (else the first solve after an add does: a caller that must not allocate in
+  /// its first step). Throws InvalidInput without tasks.
+  void prepare() {
+    if (!levels_) build_levels();
+  }
   /// Task i's commanded acceleration a (file comment) of the last solve.
   Eigen::Ref<const Eigen::VectorXd> command(int i) const;
 
@@ -155,6 +165,12 @@ class AccelerationStack {
   void build_levels();
   // J_l and a_l of every task (after evaluate).
   void assemble(const std::vector<AccelerationTarget>& targets);
+  void require_targets(const std::vector<AccelerationTarget>& targets) const;
+  void require_command(const Eigen::Ref<const Eigen::VectorXd>& qddot) const;
+  // Every task's error against its target (after measure).
+  void compare(const std::vector<AccelerationTarget>& targets);
+  // assemble, then the levels' solve into qddot and its check.
+  void finish(const std::vector<AccelerationTarget>& targets, Eigen::Ref<Eigen::VectorXd> qddot);
 
   const Robot* robot_;
   AccelerationStackSettings settings_;
