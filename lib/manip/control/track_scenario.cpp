@@ -8,7 +8,7 @@
 #include <limits>
 #include <thread>
 
-#include "manip/control/acceleration.hpp"
+#include "manip/control/acceleration_stack.hpp"
 #include "manip/control/robot_state.hpp"
 #include "manip/control/stack.hpp"
 #include "manip/control/tasks.hpp"
@@ -531,18 +531,29 @@ std::unique_ptr<StackTracking> TrackBatch::make_stack() const {
   return std::make_unique<StackTracking>(std::move(stack), std::move(roles), spec, posture_target);
 }
 
-std::unique_ptr<Controller> TrackBatch::make_acceleration_controller() const {
+std::unique_ptr<AccelerationStackTracking> TrackBatch::make_acceleration_controller() const {
+  using Role = AccelerationStackTracking::Role;
   if (!acceleration) throw InvalidInput("track batch: the velocity controllers are stacks (make_stack)");
-  AccelerationSettings s;
-  s.priority = priority;
-  s.stiffness_M = gain_M;
-  s.damping_M = gain_Md;
-  s.stiffness_x = gain_x;
-  s.damping_x = gain_xd;
-  s.nullspace_damping = nullspace_damping;
-  s.nullspace = nullspace_law;
-  s.damping = damping;
-  return std::make_unique<AccelerationTracking>(dims, std::move(s));
+  const Robot& r = *robot;
+  AccelerationStackSettings settings;
+  settings.law = nullspace_law;
+  settings.damping = damping;
+  settings.nullspace_damping = nullspace_damping;
+  auto stack = std::make_unique<AccelerationStack>(r, settings);
+  std::vector<Role> roles;
+  int level = 0;
+  if (priority == Priority::Secondary) {
+    const RobotStateProvider probe(r, spec);
+    std::vector<int> rows;
+    for (const int i : probe.position_rows()) rows.push_back(spec.rows[static_cast<std::size_t>(i)]);
+    stack->add(std::make_unique<PositionTask>("x", r, r.body_index(spec.tips.front()), rows, gain_x), level++,
+               gain_xd);
+    roles.push_back(Role::Position);
+  }
+  stack->add(std::make_unique<ManipulabilityTask>("M", r, spec, Formulation::Geometric, gain_M), level,
+             gain_Md);
+  roles.push_back(Role::Manipulability);
+  return std::make_unique<AccelerationStackTracking>(std::move(stack), std::move(roles), spec);
 }
 
 void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t first) {
@@ -562,16 +573,14 @@ void rethrow_first(const std::vector<std::exception_ptr>& errors, std::size_t fi
 }
 
 TrackResult TrackBatch::simulate(std::size_t i) const {
-  std::unique_ptr<RobotStateProvider> robot_state;
-  std::unique_ptr<Controller> acceleration_law;
+  std::unique_ptr<AccelerationStackTracking> acceleration_stack;
   std::unique_ptr<StackTracking> stack;
   StateProvider* provider = nullptr;
   Controller* law = nullptr;
   if (acceleration) {
-    robot_state = std::make_unique<RobotStateProvider>(*robot, spec);
-    acceleration_law = make_acceleration_controller();
-    provider = robot_state.get();
-    law = acceleration_law.get();
+    acceleration_stack = make_acceleration_controller();
+    provider = &acceleration_stack->provider();
+    law = &acceleration_stack->controller();
   } else {
     stack = make_stack();
     provider = &stack->provider();

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "manip/control/acceleration_stack_tracking.hpp"
 #include "manip/control/gain.hpp"
 #include "manip/control/posture_sampling.hpp"
 #include "manip/control/pseudo_inverse.hpp"
@@ -177,8 +178,12 @@ struct TrackBatch {
   /// joint-space levels (J = I) not at all, as the controllers of velocity.hpp. Throws InvalidInput with
   /// acceleration.
   std::unique_ptr<StackTracking> make_stack() const;
-  /// The acceleration-order controller (acceleration.hpp); throws InvalidInput without acceleration.
-  std::unique_ptr<Controller> make_acceleration_controller() const;
+  /// The acceleration-order controller as an acceleration stack (one per case), levels by priority:
+  /// priority main: the geometric manipulability task M (K_p gain_M, K_d gain_Md); priority nullspace: the
+  /// position task x (K_p gain_x, K_d gain_xd), then M by nullspace_law with nullspace_damping
+  /// (AccelerationTracking's laws, acceleration.hpp); every level damped by `damping`. Throws InvalidInput
+  /// without acceleration.
+  std::unique_ptr<AccelerationStackTracking> make_acceleration_controller() const;
   /// Simulates case i (of cases). Throws ComputationError naming the step.
   TrackResult simulate(std::size_t i) const;
   /// Simulates every case on `threads` threads (0: all cores); results in case order, trajectories
