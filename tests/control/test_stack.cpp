@@ -91,6 +91,48 @@ TEST(Tasks, PositionJacobiansMatchFiniteDifferences) {
   }
 }
 
+// A position task on the tip of a manipulability (or gradient) task takes its rows of the tip Jacobian
+// from that task's J_t in a stack, whatever the order the tasks were added in, and computes them itself
+// when the spec lacks one of its rows: either way its Jacobian is the tip Jacobian's rows, bit for bit.
+TEST(Tasks, APositionTaskOnAnEllipsoidsTipTakesItsJacobianRowsInAStack) {
+  const Robot robot = panda();
+  const int tip = robot.body_index("panda_hand_tcp");
+  Eigen::VectorXd q(7);
+  q << 0.3, -0.5, 0.2, -1.9, 0.4, 1.6, -0.2;
+  StackState state(robot);
+  state.update(q, Eigen::VectorXd::Zero(7));
+  Jacobian jac(6, 7);
+  tip_jacobian(robot, state.data, tip, jac);
+  ManipulabilitySpec mixed;
+  mixed.tips = {"panda_hand_tcp"};
+  mixed.rows = {5, 1, 0};  // covers x and y, not z
+  for (const bool position_first : {true, false}) {
+    Stack stack(robot, StackSettings{});
+    auto xy = std::make_unique<PositionTask>("xy", robot, tip, std::vector<int>{1, 0}, Gain::scalar(1.0));
+    auto xz = std::make_unique<PositionTask>("xz", robot, tip, std::vector<int>{0, 2}, Gain::scalar(1.0));
+    auto m =
+        std::make_unique<ManipulabilityTask>("M", robot, mixed, Formulation::Geometric, Gain::scalar(1.0));
+    if (position_first) stack.add(std::move(xy), 0);
+    stack.add(std::move(m), 1);
+    if (!position_first) stack.add(std::move(xy), 0);
+    stack.add(std::move(xz), 2);
+    stack.measure(q, Eigen::VectorXd::Zero(7));
+    ASSERT_NE(stack.state().shared(tip), nullptr);
+    const Task& a = stack.task(position_first ? 0 : 1);
+    const Task& b = stack.task(2);
+    EXPECT_EQ(a.jacobian().row(0), jac.row(1));
+    EXPECT_EQ(a.jacobian().row(1), jac.row(0));
+    EXPECT_EQ(b.jacobian().row(0), jac.row(0));
+    EXPECT_EQ(b.jacobian().row(1), jac.row(2));
+    const Eigen::Vector3d p = state.data.pose[static_cast<std::size_t>(tip)].translation();
+    EXPECT_EQ(a.value(), Eigen::Vector2d(p(1), p(0)));
+  }
+  // A state of its own (not a stack's) keeps nothing: the offering task may not outlive the step.
+  ManipulabilityTask alone("M", robot, mixed, Formulation::Geometric, Gain::scalar(1.0));
+  alone.measure(state);
+  EXPECT_EQ(state.shared(tip), nullptr);
+}
+
 TEST(Tasks, RelativePositionJacobianMatchesFiniteDifferencesAndIsTheDifference) {
   const Robot robot = dual_planar();
   std::mt19937 rng(3);

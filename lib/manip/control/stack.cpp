@@ -12,6 +12,7 @@ namespace manip::control {
 
 Stack::Stack(const Robot& robot, StackSettings settings)
     : robot_(&robot), settings_(std::move(settings)), state_(robot) {
+  state_.sharing = true;  // the tasks live as long as the stack
   validate(settings_.damping);
   for (const auto& level : settings_.level_damping) {
     if (level.second.rule == Damping::Rule::ByLevel)
@@ -113,7 +114,11 @@ const Damping& Stack::level_damping(int l) {
 void Stack::measure(const Eigen::Ref<const Eigen::VectorXd>& q,
                     const Eigen::Ref<const Eigen::VectorXd>& qdot_previous) {
   state_.update(q, qdot_previous);
-  for (Entry& e : tasks_) e.task->measure(state_);
+  // The tasks that offer rows of a tip Jacobian first, so that a task on the same tip takes them.
+  for (Entry& e : tasks_)
+    if (e.task->shares_jacobian()) e.task->measure(state_);
+  for (Entry& e : tasks_)
+    if (!e.task->shares_jacobian()) e.task->measure(state_);
 }
 
 void Stack::compare(const std::vector<TaskTarget>& targets) {

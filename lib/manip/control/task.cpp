@@ -18,9 +18,21 @@ void StackState::update(const Eigen::Ref<const Eigen::VectorXd>& q_now,
   if (qdot_now.size() != q.size() || !qdot_now.allFinite())
     throw InvalidInput("stack state: expected a finite previous joint velocity of size " +
                        std::to_string(q.size()));
+  num_shared_ = 0;
   forward_kinematics(*robot, data, q_now);  // checks q's size and finiteness
   q = q_now;
   qdot_previous = qdot_now;
+}
+
+void StackState::share(int body, const std::vector<int>& rows, const Eigen::MatrixXd& jacobian) {
+  if (!sharing || num_shared_ == static_cast<int>(shared_.size())) return;
+  shared_[static_cast<std::size_t>(num_shared_++)] = {body, &rows, &jacobian};
+}
+
+const StackState::TipRows* StackState::shared(int body) const {
+  for (int i = 0; i < num_shared_; ++i)
+    if (shared_[static_cast<std::size_t>(i)].body == body) return &shared_[static_cast<std::size_t>(i)];
+  return nullptr;
 }
 
 Task::Task(std::string name, int rows, int joints, int value_size, Gain gain)

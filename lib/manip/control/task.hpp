@@ -12,7 +12,9 @@
 // - Rows of positions are world-aligned and linear-first as everywhere (kinematics.hpp).
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
+#include <vector>
 
 #include "manip/control/gain.hpp"
 #include "manip/kinematics/kinematics.hpp"
@@ -40,10 +42,29 @@ struct StackState {
   void update(const Eigen::Ref<const Eigen::VectorXd>& q,
               const Eigen::Ref<const Eigen::VectorXd>& qdot_previous);
 
+  /// Rows of a tip's Jacobian that a task computed at q (a manipulability task's J_t, the spec's rows of
+  /// the tip Jacobian), which a task on the same tip takes instead of computing them again.
+  struct TipRows {
+    int body = -1;
+    const std::vector<int>* rows = nullptr;     ///< indices into the 6 twist rows
+    const Eigen::MatrixXd* jacobian = nullptr;  ///< rows->size() x n
+  };
+  /// Offers `jacobian`, the rows `rows` of body's tip Jacobian at this q, to the tasks measured after
+  /// (both must outlive the step); ignored unless `sharing` (a Stack's own state, whose tasks live as long
+  /// as it does) or when four are offered already. Allocates nothing.
+  void share(int body, const std::vector<int>& rows, const Eigen::MatrixXd& jacobian);
+  /// The rows of body's tip Jacobian offered since update(), or nullptr.
+  const TipRows* shared(int body) const;
+
   const Robot* robot;
   Eigen::VectorXd q;              ///< n
   Eigen::VectorXd qdot_previous;  ///< n, the command of the previous step (0 at the first)
   Data data;                      ///< forward kinematics at q
+  bool sharing = false;           ///< whether share() keeps what it is offered (see there)
+
+ private:
+  std::array<TipRows, 4> shared_{};
+  int num_shared_ = 0;
 };
 
 /// The unit of a task's rows: a level whose tasks share one is damped in its own scale (Damping::ByLevel).
@@ -62,6 +83,9 @@ class Task {
   /// Value and Jacobian at the state (tasks may add to its kinematic buffers, e.g. the centre of mass);
   /// throws ComputationError when the task is undefined at q (a singular ellipsoid).
   virtual void measure(StackState& state) = 0;
+  /// Whether measure() offers rows of a tip Jacobian to the state (StackState::share): a Stack measures
+  /// such tasks first.
+  virtual bool shares_jacobian() const { return false; }
   /// The error of the measured value against the target; throws InvalidInput on a target of the wrong
   /// shape (naming the task).
   virtual void compare(const TaskTarget& target) = 0;

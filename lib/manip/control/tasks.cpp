@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -45,10 +46,45 @@ void require_target_size(const std::string& task, const TaskTarget& target, int 
                        " x " + std::to_string(dim));
 }
 
-// The position rows of a point: a body origin (with its Jacobian's linear rows) or the centre of mass.
+// The tip whose Jacobian rows a workspace's task Jacobian is (StackState::share): one tip without a grasp
+// matrix; else -1.
+int shared_tip(const Robot& robot, const ManipulabilitySpec& spec) {
+  if (spec.center_of_mass || spec.tips.size() != 1 || spec.grasp.size() != 0) return -1;
+  return robot.body_index(spec.tips.front());
+}
+
+// The rows of a tip's Jacobian offered by another task of the stack, if they include `rows`; `map` keeps
+// where they are among the offered rows from one step to the next (the offer is the same each step).
+bool take_shared_rows(const StackState& state, int body, const std::vector<int>& rows, SharedRowMap& map,
+                      Eigen::MatrixXd& jacobian) {
+  const StackState::TipRows* shared = state.shared(body);
+  if (shared == nullptr) return false;
+  if (map.offered != shared->rows) {
+    const std::vector<int>& offered = *shared->rows;
+    map.offered = shared->rows;
+    map.covers = true;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const auto it = std::find(offered.begin(), offered.end(), rows[i]);
+      map.covers = map.covers && it != offered.end();
+      if (map.covers) map.from[i] = it - offered.begin();
+    }
+  }
+  if (!map.covers) return false;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    jacobian.row(static_cast<Eigen::Index>(i)) = shared->jacobian->row(map.from[i]);
+  return true;
+}
+
+// The position rows of a point: a body origin (with its Jacobian's linear rows, those of the same tip's
+// Jacobian another task computed at this q if it offers them) or the centre of mass.
 void point_terms(const Robot& robot, StackState& state, int body, const std::vector<int>& rows, Jacobian& jac,
-                 Eigen::VectorXd& value, Eigen::MatrixXd& jacobian) {
+                 SharedRowMap& map, Eigen::VectorXd& value, Eigen::MatrixXd& jacobian) {
   Eigen::Vector3d p;
+  if (body != kCenterOfMass && take_shared_rows(state, body, rows, map, jacobian)) {
+    p = state.data.pose[static_cast<std::size_t>(body)].translation();
+    for (std::size_t i = 0; i < rows.size(); ++i) value(static_cast<Eigen::Index>(i)) = p(rows[i]);
+    return;
+  }
   if (body == kCenterOfMass) {
     center_of_mass(robot, state.data);
     p = state.data.com;
@@ -91,7 +127,7 @@ PositionTask::PositionTask(std::string name, const Robot& robot, int body, std::
 }
 
 void PositionTask::measure(StackState& state) {
-  point_terms(*state.robot, state, body_, rows_, jac_, value_, jacobian_);
+  point_terms(*state.robot, state, body_, rows_, jac_, shared_map_, value_, jacobian_);
 }
 
 void PositionTask::compare(const TaskTarget& target) {
@@ -210,6 +246,7 @@ ManipulabilityTask::ManipulabilityTask(std::string name, const Robot& robot, Man
                                        Formulation formulation, Gain gain)
     : Task(name, mandel_rows(robot, spec), robot.num_joints(), mandel_rows(robot, spec), std::move(gain)),
       workspace_(robot, std::move(spec)),
+      tip_(shared_tip(robot, workspace_.spec())),
       formulation_(formulation),
       desired_(SymMatrix::Identity(workspace_.dim(), workspace_.dim())),
       terms_(workspace_.dim()),
@@ -219,6 +256,7 @@ ManipulabilityTask::ManipulabilityTask(std::string name, const Robot& robot, Man
 
 void ManipulabilityTask::measure(StackState& state) {
   workspace_.compute(state.data);  // the stack's forward kinematics at q
+  if (tip_ >= 0) state.share(tip_, workspace_.spec().rows, workspace_.task_jacobian());
   value_ = mandel::vec(workspace_.manipulability());
   jacobian_ = workspace_.manipulability_jacobian();
 }
@@ -325,13 +363,17 @@ GradientTask::GradientTask(std::string name, const Robot& robot, ManipulabilityS
                            double alpha)
     : Task(name, robot.num_joints(), robot.num_joints(), 1, Gain::scalar(alpha)),
       workspace_(robot, std::move(spec)),
+      tip_(shared_tip(robot, workspace_.spec())),
       objective_(objective),
       terms_(workspace_.dim()),
       dobj_(MandelVector::Zero(workspace_.mandel_dim())) {
   jacobian_.setIdentity();
 }
 
-void GradientTask::measure(StackState& state) { workspace_.compute(state.data); }
+void GradientTask::measure(StackState& state) {
+  workspace_.compute(state.data);
+  if (tip_ >= 0) state.share(tip_, workspace_.spec().rows, workspace_.task_jacobian());
+}
 
 void GradientTask::compare(const TaskTarget& target) {
   double sign = 1.0;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -18,8 +19,17 @@ namespace manip::control {
 /// A point of the robot: the origin of a body, or the centre of mass (body = kCenterOfMass).
 inline constexpr int kCenterOfMass = -1;
 
+/// Where a task's position rows are among the rows of a tip Jacobian another task offers
+/// (StackState::share), found at the first step that offers them.
+struct SharedRowMap {
+  const std::vector<int>* offered = nullptr;  ///< the offered rows the map was made for
+  bool covers = false;                        ///< whether they include every row of the task
+  std::array<Eigen::Index, 3> from{};         ///< index among the offered rows of each task row
+};
+
 /// Position of a tip or of the centre of mass: y = rows of the world position (rows within {0,1,2}),
-/// J = the same rows of the tip Jacobian or of J_com (Eq:JacobianBalancing's J_CoM,xy with rows {0,1}).
+/// J = the same rows of the tip Jacobian or of J_com (Eq:JacobianBalancing's J_CoM,xy with rows {0,1}); a
+/// tip's rows are taken from the state when a task measured before offers them (StackState::share).
 class PositionTask final : public Task {
  public:
   /// Throws InvalidInput for rows outside 0..2 or repeated, ModelError for an unknown body or a robot
@@ -37,6 +47,7 @@ class PositionTask final : public Task {
   std::vector<int> rows_;
   Jacobian jac_, jac_dot_;
   Eigen::MatrixXd djac_;
+  SharedRowMap shared_map_;
 };
 
 /// Orientation of a tip: y = R (stored as the unit quaternion w, x, y, z), e = the rotation vector of
@@ -87,7 +98,9 @@ class ManipulabilityTask final : public Task {
   /// What ManipulabilityWorkspace's constructor throws for the spec.
   ManipulabilityTask(std::string name, const Robot& robot, ManipulabilitySpec spec, Formulation formulation,
                      Gain gain);
+  /// Offers its tip's Jacobian rows (J_t of a one-tip spec) to the state (StackState::share).
   void measure(StackState& state) override;
+  bool shares_jacobian() const override { return tip_ >= 0; }
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
   TaskUnit unit() const override { return TaskUnit::Ellipsoid; }
@@ -106,6 +119,7 @@ class ManipulabilityTask final : public Task {
 
  private:
   ManipulabilityWorkspace workspace_;
+  int tip_;  // the body of a one-tip spec without a grasp matrix (its J_t is shared), else -1
   Formulation formulation_;
   SymMatrix desired_;  // M_hat of the last compute
   ManipulabilityTermsWorkspace terms_;
@@ -145,7 +159,9 @@ class GradientTask final : public Task {
   /// Throws what ManipulabilityWorkspace's constructor throws for the spec.
   GradientTask(std::string name, const Robot& robot, ManipulabilitySpec spec, Objective objective,
                double alpha);
+  /// Offers its tip's Jacobian rows as ManipulabilityTask::measure does.
   void measure(StackState& state) override;
+  bool shares_jacobian() const override { return tip_ >= 0; }
   void compare(const TaskTarget& target) override;
   TaskTarget hold() const override;
   TaskUnit unit() const override { return TaskUnit::Joint; }
@@ -154,6 +170,7 @@ class GradientTask final : public Task {
 
  private:
   ManipulabilityWorkspace workspace_;
+  int tip_;  // as ManipulabilityTask's
   Objective objective_;
   ManipulabilityTermsWorkspace terms_;
   MandelVector dobj_;
