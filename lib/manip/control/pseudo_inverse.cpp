@@ -172,54 +172,110 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   return true;
 }
 
-bool PseudoInverse::tiny_cholesky(double shift) {
-  const Eigen::Index n = gram_.rows();
+namespace {
+
+// The loops of PseudoInverse's small factorisations on a size known at compile time where N > 0 (so that
+// they unroll; the same operations in the same order as for N = 0, the runtime size n).
+
+// L L^T = gram + shift I into factor (and 1 / diag(L) into inverse); false unless positive definite.
+template <int N, class Gram, class Factor, class Inverse>
+bool cholesky_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Factor& factor,
+                    Inverse& inverse) {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
   for (Eigen::Index c = 0; c < n; ++c) {
-    double d = gram_(c, c) + shift;
-    for (Eigen::Index k = 0; k < c; ++k) d -= tiny_factor_(c, k) * tiny_factor_(c, k);
+    double d = gram(c, c) + shift;
+    for (Eigen::Index k = 0; k < c; ++k) d -= factor(c, k) * factor(c, k);
     if (!(d > 0.0)) return false;
-    tiny_factor_(c, c) = std::sqrt(d);
-    tiny_inverse_(c) = 1.0 / tiny_factor_(c, c);
+    factor(c, c) = std::sqrt(d);
+    inverse(c) = 1.0 / factor(c, c);
     for (Eigen::Index i = c + 1; i < n; ++i) {
-      double v = gram_(i, c);
-      for (Eigen::Index k = 0; k < c; ++k) v -= tiny_factor_(i, k) * tiny_factor_(c, k);
-      tiny_factor_(i, c) = v * tiny_inverse_(c);
+      double v = gram(i, c);
+      for (Eigen::Index k = 0; k < c; ++k) v -= factor(i, k) * factor(c, k);
+      factor(i, c) = v * inverse(c);
     }
   }
   return true;
+}
+
+// y[0 .. n) <- (L L^T)^-1 y with the factor of cholesky_loops.
+template <int N, class Factor, class Inverse>
+void cholesky_solve_loops(const Factor& factor, const Inverse& inverse, Eigen::Index n_runtime, double* y) {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index i = 0; i < n; ++i) {  // L z = y
+    double s = y[i];
+    for (Eigen::Index k = 0; k < i; ++k) s -= factor(i, k) * y[k];
+    y[i] = s * inverse(i);
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {  // L^T x = z
+    double s = y[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) s -= factor(k, i) * y[k];
+    y[i] = s * inverse(i);
+  }
+}
+
+// L D L^T = gram + shift I without square roots: chol holds D on its diagonal and L below it; false unless
+// positive definite.
+template <int N, class Gram, class Chol>
+bool ldlt_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Chol& chol) {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double d = gram(c, c) + shift;
+    for (Eigen::Index k = 0; k < c; ++k) d -= chol(c, k) * chol(c, k) * chol(k, k);
+    if (!(d > 0.0)) return false;
+    chol(c, c) = d;
+    const double inverse = 1.0 / d;
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double v = gram(i, c);
+      for (Eigen::Index k = 0; k < c; ++k) v -= chol(i, k) * chol(c, k) * chol(k, k);
+      chol(i, c) = v * inverse;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool PseudoInverse::tiny_cholesky(double shift) {
+  const Eigen::Index n = gram_.rows();
+  switch (n) {
+    case 1:
+      return cholesky_loops<1>(gram_, n, shift, tiny_factor_, tiny_inverse_);
+    case 2:
+      return cholesky_loops<2>(gram_, n, shift, tiny_factor_, tiny_inverse_);
+    case 3:
+      return cholesky_loops<3>(gram_, n, shift, tiny_factor_, tiny_inverse_);
+    default:
+      return cholesky_loops<0>(gram_, n, shift, tiny_factor_, tiny_inverse_);
+  }
 }
 
 void PseudoInverse::tiny_solve(double* y) const {
   const Eigen::Index n = gram_.rows();
-  for (Eigen::Index i = 0; i < n; ++i) {  // L z = y
-    double s = y[i];
-    for (Eigen::Index k = 0; k < i; ++k) s -= tiny_factor_(i, k) * y[k];
-    y[i] = s * tiny_inverse_(i);
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {  // L^T x = z
-    double s = y[i];
-    for (Eigen::Index k = i + 1; k < n; ++k) s -= tiny_factor_(k, i) * y[k];
-    y[i] = s * tiny_inverse_(i);
+  switch (n) {
+    case 1:
+      return cholesky_solve_loops<1>(tiny_factor_, tiny_inverse_, n, y);
+    case 2:
+      return cholesky_solve_loops<2>(tiny_factor_, tiny_inverse_, n, y);
+    case 3:
+      return cholesky_solve_loops<3>(tiny_factor_, tiny_inverse_, n, y);
+    default:
+      return cholesky_solve_loops<0>(tiny_factor_, tiny_inverse_, n, y);
   }
 }
 
 bool PseudoInverse::definite(double shift) {
-  // L D L^T without square roots: chol_ holds D on its diagonal and L below it (unit diagonal implied).
   const Eigen::Index n = gram_.rows();
   chol_.resize(n, n);
-  for (Eigen::Index c = 0; c < n; ++c) {
-    double d = gram_(c, c) + shift;
-    for (Eigen::Index k = 0; k < c; ++k) d -= chol_(c, k) * chol_(c, k) * chol_(k, k);
-    if (!(d > 0.0)) return false;
-    chol_(c, c) = d;
-    const double inverse = 1.0 / d;
-    for (Eigen::Index i = c + 1; i < n; ++i) {
-      double v = gram_(i, c);
-      for (Eigen::Index k = 0; k < c; ++k) v -= chol_(i, k) * chol_(c, k) * chol_(k, k);
-      chol_(i, c) = v * inverse;
-    }
+  switch (n) {
+    case 1:
+      return ldlt_loops<1>(gram_, n, shift, chol_);
+    case 2:
+      return ldlt_loops<2>(gram_, n, shift, chol_);
+    case 3:
+      return ldlt_loops<3>(gram_, n, shift, chol_);
+    default:
+      return ldlt_loops<0>(gram_, n, shift, chol_);
   }
-  return true;
 }
 
 void PseudoInverse::apply_kept_inverse(GramVector& y) {
