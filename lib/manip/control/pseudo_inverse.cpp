@@ -81,6 +81,80 @@ PseudoInverse::PseudoInverse(int rows, int cols, int rank)
                        " exceeds min(rows, cols) = " + std::to_string(full_.rows()));
 }
 
+namespace {
+
+// The loops of PseudoInverse's small factorisations on a size known at compile time where N > 0 (so that
+// they unroll; the same operations in the same order as for N = 0, the runtime size n).
+
+// The lower triangle of J J^T (size x size, a wide J) added to gram.
+template <int N, class Gram>
+void wide_gram_loops(const Eigen::Ref<const Eigen::MatrixXd>& j, Eigen::Index size_runtime, Gram& gram) {
+  const Eigen::Index size = N > 0 ? N : size_runtime;
+  for (Eigen::Index c = 0; c < j.cols(); ++c)
+    for (Eigen::Index k = 0; k < size; ++k) {
+      const double jk = j(k, c);
+      for (Eigen::Index i = k; i < size; ++i) gram(i, k) += j(i, c) * jk;
+    }
+}
+
+// L L^T = gram + shift I into factor (and 1 / diag(L) into inverse); false unless positive definite.
+template <int N, class Gram, class Factor, class Inverse>
+bool cholesky_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Factor& factor,
+                    Inverse& inverse) {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double d = gram(c, c) + shift;
+    for (Eigen::Index k = 0; k < c; ++k) d -= factor(c, k) * factor(c, k);
+    if (!(d > 0.0)) return false;
+    factor(c, c) = std::sqrt(d);
+    inverse(c) = 1.0 / factor(c, c);
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double v = gram(i, c);
+      for (Eigen::Index k = 0; k < c; ++k) v -= factor(i, k) * factor(c, k);
+      factor(i, c) = v * inverse(c);
+    }
+  }
+  return true;
+}
+
+// y[0 .. n) <- (L L^T)^-1 y with the factor of cholesky_loops.
+template <int N, class Factor, class Inverse>
+void cholesky_solve_loops(const Factor& factor, const Inverse& inverse, Eigen::Index n_runtime, double* y) {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index i = 0; i < n; ++i) {  // L z = y
+    double s = y[i];
+    for (Eigen::Index k = 0; k < i; ++k) s -= factor(i, k) * y[k];
+    y[i] = s * inverse(i);
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {  // L^T x = z
+    double s = y[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) s -= factor(k, i) * y[k];
+    y[i] = s * inverse(i);
+  }
+}
+
+// L D L^T = gram + shift I without square roots: chol holds D on its diagonal and L below it; false unless
+// positive definite.
+template <int N, class Gram, class Chol>
+bool ldlt_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Chol& chol) {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double d = gram(c, c) + shift;
+    for (Eigen::Index k = 0; k < c; ++k) d -= chol(c, k) * chol(c, k) * chol(k, k);
+    if (!(d > 0.0)) return false;
+    chol(c, c) = d;
+    const double inverse = 1.0 / d;
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double v = gram(i, c);
+      for (Eigen::Index k = 0; k < c; ++k) v -= chol(i, k) * chol(c, k) * chol(k, k);
+      chol(i, c) = v * inverse;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping) {
   if (j.rows() != rows_ || j.cols() != cols_)
     throw InvalidInput("pseudo-inverse: expected a " + std::to_string(rows_) + " x " + std::to_string(cols_) +
@@ -94,11 +168,19 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   gram_.resize(size, size);
   if (rows_ <= cols_) {
     gram_.setZero();
-    for (Eigen::Index c = 0; c < cols_; ++c)
-      for (Eigen::Index k = 0; k < size; ++k) {
-        const double jk = j(k, c);
-        for (Eigen::Index i = k; i < size; ++i) gram_(i, k) += j(i, c) * jk;
-      }
+    switch (size) {
+      case 1:
+        wide_gram_loops<1>(j, size, gram_);
+        break;
+      case 2:
+        wide_gram_loops<2>(j, size, gram_);
+        break;
+      case 3:
+        wide_gram_loops<3>(j, size, gram_);
+        break;
+      default:
+        wide_gram_loops<0>(j, size, gram_);
+    }
   } else {
     for (Eigen::Index k = 0; k < size; ++k)
       for (Eigen::Index i = k; i < size; ++i) gram_(i, k) = j.col(i).dot(j.col(k));
@@ -171,69 +253,6 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   }
   return true;
 }
-
-namespace {
-
-// The loops of PseudoInverse's small factorisations on a size known at compile time where N > 0 (so that
-// they unroll; the same operations in the same order as for N = 0, the runtime size n).
-
-// L L^T = gram + shift I into factor (and 1 / diag(L) into inverse); false unless positive definite.
-template <int N, class Gram, class Factor, class Inverse>
-bool cholesky_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Factor& factor,
-                    Inverse& inverse) {
-  const Eigen::Index n = N > 0 ? N : n_runtime;
-  for (Eigen::Index c = 0; c < n; ++c) {
-    double d = gram(c, c) + shift;
-    for (Eigen::Index k = 0; k < c; ++k) d -= factor(c, k) * factor(c, k);
-    if (!(d > 0.0)) return false;
-    factor(c, c) = std::sqrt(d);
-    inverse(c) = 1.0 / factor(c, c);
-    for (Eigen::Index i = c + 1; i < n; ++i) {
-      double v = gram(i, c);
-      for (Eigen::Index k = 0; k < c; ++k) v -= factor(i, k) * factor(c, k);
-      factor(i, c) = v * inverse(c);
-    }
-  }
-  return true;
-}
-
-// y[0 .. n) <- (L L^T)^-1 y with the factor of cholesky_loops.
-template <int N, class Factor, class Inverse>
-void cholesky_solve_loops(const Factor& factor, const Inverse& inverse, Eigen::Index n_runtime, double* y) {
-  const Eigen::Index n = N > 0 ? N : n_runtime;
-  for (Eigen::Index i = 0; i < n; ++i) {  // L z = y
-    double s = y[i];
-    for (Eigen::Index k = 0; k < i; ++k) s -= factor(i, k) * y[k];
-    y[i] = s * inverse(i);
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {  // L^T x = z
-    double s = y[i];
-    for (Eigen::Index k = i + 1; k < n; ++k) s -= factor(k, i) * y[k];
-    y[i] = s * inverse(i);
-  }
-}
-
-// L D L^T = gram + shift I without square roots: chol holds D on its diagonal and L below it; false unless
-// positive definite.
-template <int N, class Gram, class Chol>
-bool ldlt_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Chol& chol) {
-  const Eigen::Index n = N > 0 ? N : n_runtime;
-  for (Eigen::Index c = 0; c < n; ++c) {
-    double d = gram(c, c) + shift;
-    for (Eigen::Index k = 0; k < c; ++k) d -= chol(c, k) * chol(c, k) * chol(k, k);
-    if (!(d > 0.0)) return false;
-    chol(c, c) = d;
-    const double inverse = 1.0 / d;
-    for (Eigen::Index i = c + 1; i < n; ++i) {
-      double v = gram(i, c);
-      for (Eigen::Index k = 0; k < c; ++k) v -= chol(i, k) * chol(c, k) * chol(k, k);
-      chol(i, c) = v * inverse;
-    }
-  }
-  return true;
-}
-
-}  // namespace
 
 bool PseudoInverse::tiny_cholesky(double shift) {
   const Eigen::Index n = gram_.rows();
