@@ -473,7 +473,7 @@ void TrackBatch::require_fits(double max_bytes, const FieldNames& field_names) c
 std::unique_ptr<StackTracking> TrackBatch::make_stack() const {
   using K = TrackController;
   using Role = StackTracking::Role;
-  if (acceleration) throw InvalidInput("track batch: the acceleration controller is not a stack yet");
+  if (acceleration) throw InvalidInput("track batch: acceleration order: make_acceleration_controller");
   const Robot& r = *robot;
   const int n = r.num_joints();
   // Levels: the position task (position, priority nullspace), the manipulability or gradient task, the

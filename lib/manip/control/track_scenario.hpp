@@ -107,12 +107,13 @@ struct TrackScenario {
   double gain_x = 1.0, gain_Md = 2.0, gain_xd = 2.0;
   /// Priority nullspace: how the manipulability term enters the position task's nullspace. Velocity order:
   /// any law (ProjectedJacobian is manip-track's `--nullspace-law task-priority`); acceleration order:
-  /// Projected or TaskPriority (AccelerationTracking's laws).
+  /// Projected or TaskPriority (the acceleration stack's laws).
   NullspaceLaw nullspace_law = NullspaceLaw::Projected;
   double nullspace_damping = 2.0;  ///< 1/s, >= 0
-  /// ByLevel: the velocity controllers' levels (a position task, a manipulability task) each have one unit,
-  /// so Relative; the acceleration-based controller has no levels: Adaptive. With damping_lambda or
-  /// damping_threshold and no other rule named: Adaptive (the default before ByLevel).
+  /// ByLevel: the velocity stacks' levels (a position task, a manipulability task) each have one unit, so
+  /// Relative; the acceleration stack: Adaptive (under Relative its ellipsoid level stalls where J_m is
+  /// anisotropic, README "Task stacks"). With damping_lambda or damping_threshold and no other rule named:
+  /// Adaptive (the default before ByLevel).
   Damping::Rule damping = Damping::Rule::ByLevel;
   std::optional<double> damping_lambda, damping_threshold;  ///< empty: the rule's defaults
   Eigen::VectorXd posture;                                  ///< nullspace posture, n entries, or empty
