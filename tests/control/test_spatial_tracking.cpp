@@ -45,10 +45,13 @@ Outcome track_panda(const Damping& damping) {
 }
 
 // Measured (g++ 12, Release): relative 1.544 -> 0.0052 at <= 3.96 rad/s; absolute -> 0.031 at <= 6.6 rad/s;
-// undamped -> 0.25 at 439 rad/s. Only the undamped run's speed is asserted: it crosses a singularity at
-// hundreds of rad/s, after which its end is chaotic (a rounding change in a Cholesky solve moved it from
-// 0.25 to 0.043), not a property of the law.
-TEST(SpatialTracking, PandaConvergesFurtherAtALowerJointSpeedUnderTheScaleAwareRule) {
+// undamped -> 0.25 at 439 rad/s. What is asserted holds under perturbations of q0: shifting q0(3) by
+// k 1e-14 (k = -6..6) or by 1e-6 to 1e-2 moves relative's end by at most 3 % (0.0052-0.0053) and
+// absolute's not at all (0.031-0.032), but relative's peak speed is bistable, 3.96 or 7.86 rad/s (8.2 at
+// 1e-2), so it is bounded, not compared with absolute's. The undamped run crosses a singularity at hundreds
+// of rad/s, after which its end is chaotic (a rounding change moved it from 0.25 to 0.043, a 1-ulp change
+// of q0 from 2.46 to 0.0031 on another build): only its speed is asserted.
+TEST(SpatialTracking, PandaConvergesFurtherUnderTheScaleAwareRule) {
   const Outcome relative = track_panda(Damping::relative());
   const Outcome absolute = track_panda(Damping{Damping::Rule::Adaptive, 0.05, 0.05});
   const Outcome none = track_panda(Damping{Damping::Rule::None});
@@ -57,8 +60,7 @@ TEST(SpatialTracking, PandaConvergesFurtherAtALowerJointSpeedUnderTheScaleAwareR
   EXPECT_EQ(by_level.max_speed, relative.max_speed);
   EXPECT_LT(relative.last, 0.01 * relative.first);
   EXPECT_LT(relative.last, 0.3 * absolute.last);
-  EXPECT_LT(relative.max_speed, 5.0);
-  EXPECT_LT(relative.max_speed, absolute.max_speed);
+  EXPECT_LT(relative.max_speed, 10.0);
   EXPECT_GT(none.max_speed, 100.0);  // the damping is what bounds it
 }
 
