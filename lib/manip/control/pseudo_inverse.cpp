@@ -153,7 +153,64 @@ bool ldlt_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Chol& ch
   return true;
 }
 
+// The fast path's test (file comment): the Gram matrix (trace `trace`) minus floor^2 I positive definite
+// rules out a dropped direction and, where `undamped` (the Adaptive and Relative rules with no exact zero
+// judged), a damping.
+double definite_floor(const Damping& damping, double trace, bool undamped) {
+  const double root_trace = std::sqrt(trace);
+  const double floor = damping.rank_tolerance * root_trace;
+  if (!undamped) return floor;
+  return std::max(floor, damping.threshold * (damping.rule == Damping::Rule::Relative ? root_trace : 1.0));
+}
+
 }  // namespace
+
+template <int N>
+bool PseudoInverse::factorize_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping) {
+  Eigen::Matrix<double, N, N> gram = Eigen::Matrix<double, N, N>::Zero(), chol;
+  if (rows_ <= cols_) {
+    wide_gram_loops<N>(j, N, gram);
+  } else {
+    for (Eigen::Index k = 0; k < N; ++k)
+      for (Eigen::Index i = k; i < N; ++i) gram(i, k) = j.col(i).dot(j.col(k));
+  }
+  const double trace = gram.trace();
+  const double zero2 = kStructuralZero * kStructuralZero * trace;
+  for (Eigen::Index i = 0; i < N; ++i)
+    if (!(gram(i, i) > zero2)) return false;
+  const bool undamped = adaptive(damping.rule);  // no exact zero: none is judged
+  const double floor = definite_floor(damping, trace, undamped);
+  if (rank_ < N || !ldlt_loops<N>(gram, N, -floor * floor, chol)) return false;
+  const double lambda = undamped ? 0.0 : rule_lambda(damping, 0.0, 0.0);
+  if (!cholesky_loops<N>(gram, N, lambda * lambda, tiny_factor_, tiny_inverse_)) return false;
+  gram_.resize(N, N);  // kept for tiny_solve and compute (the lower triangle, as the general path)
+  for (Eigen::Index k = 0; k < N; ++k)
+    for (Eigen::Index i = k; i < N; ++i) gram_(i, k) = gram(i, k);
+  lambda_ = lambda;
+  reduced_ = false;
+  fast_ = tiny_ = small_ = true;
+  return true;
+}
+
+template <int N>
+void PseudoInverse::solve_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j,
+                               const Eigen::Ref<const Eigen::VectorXd>& b,
+                               Eigen::Ref<Eigen::VectorXd> x) const {
+  double y[N];
+  if (rows_ <= cols_) {
+    for (int i = 0; i < N; ++i) y[i] = b(i);
+    cholesky_solve_loops<N>(tiny_factor_, tiny_inverse_, N, y);
+    for (Eigen::Index c = 0; c < cols_; ++c) {
+      double s = 0.0;
+      for (int i = 0; i < N; ++i) s += j(i, c) * y[i];
+      x(c) = s;
+    }
+  } else {
+    for (int i = 0; i < N; ++i) y[i] = j.col(i).dot(b);
+    cholesky_solve_loops<N>(tiny_factor_, tiny_inverse_, N, y);
+    for (int i = 0; i < N; ++i) x(i) = y[i];
+  }
+}
 
 bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping) {
   if (j.rows() != rows_ || j.cols() != cols_)
@@ -162,6 +219,19 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   if (!j.allFinite()) throw InvalidInput("pseudo-inverse: the matrix has non-finite entries");
   lambda_ = 0.0;
   if (rows_ == 0 || cols_ == 0 || rank_ == 0) return false;
+  switch (std::min(rows_, cols_)) {  // the common small case first (fast path without structural zeros)
+    case 1:
+      if (factorize_tiny<1>(j, damping)) return true;
+      break;
+    case 2:
+      if (factorize_tiny<2>(j, damping)) return true;
+      break;
+    case 3:
+      if (factorize_tiny<3>(j, damping)) return true;
+      break;
+    default:
+      break;
+  }
   // The lower triangle of J J^T (wide) or J^T J (tall); the upper one is never read (cholesky, the
   // selfadjoint eigensolver and the kept block of a sorted index list read the lower one only).
   const Eigen::Index size = std::min(rows_, cols_);
@@ -212,9 +282,7 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     // Adaptive rule leaves lambda = 0 if sigma_min > threshold too (Relative: threshold sqrt(trace)), and
     // lambda is its largest if a zero is judged.
     const bool undamped_if_definite = adaptive(damping.rule) && !zero_judged;
-    const double root_trace = std::sqrt(gram_.trace());
-    double floor = damping.rank_tolerance * root_trace;
-    if (undamped_if_definite) floor = std::max(floor, damping.threshold * (relative ? root_trace : 1.0));
+    const double floor = definite_floor(damping, gram_.trace(), undamped_if_definite);
     if (definite(-floor * floor)) {
       lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
       tiny_ = g <= kTinyGram;
@@ -362,12 +430,23 @@ void PseudoInverse::solve(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damp
     x.setZero();
     return;
   }
-  if (rows_ <= cols_) {
+  if (fast_ && tiny_ && !reduced_) {
+    switch (gram_.rows()) {
+      case 1:
+        solve_tiny<1>(j, b, x);
+        break;
+      case 2:
+        solve_tiny<2>(j, b, x);
+        break;
+      default:
+        solve_tiny<3>(j, b, x);
+    }
+  } else if (rows_ <= cols_) {
     y_ = b;
     apply_gram_inverse(y_);
-    x.noalias() = j.transpose() * y_;
+    x.noalias() = j.transpose().lazyProduct(y_);
   } else {
-    y_.noalias() = j.transpose() * b;
+    y_.noalias() = j.transpose().lazyProduct(b);
     apply_gram_inverse(y_);
     x = y_;
   }

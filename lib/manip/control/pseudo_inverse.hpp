@@ -130,6 +130,15 @@ class PseudoInverse {
   bool tiny_cholesky(double shift);
   // y[0 .. g) <- (L L^T)^-1 y with tiny_factor_'s L.
   void tiny_solve(double* y) const;
+  // factorize's fast path on a Gram matrix of size N <= kTinyGram, the same operations on fixed sizes:
+  // false (nothing set) where it does not apply (a structural zero, a rank bound below N, or not definite),
+  // and the general path decides.
+  template <int N>
+  bool factorize_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping);
+  // x = J^+ b after factorize_tiny succeeded for size N.
+  template <int N>
+  void solve_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, const Eigen::Ref<const Eigen::VectorXd>& b,
+                  Eigen::Ref<Eigen::VectorXd> x) const;
   Eigen::LLT<Gram> llt_;
   SmallGram small_gram_;
   Eigen::LLT<SmallGram> small_llt_;

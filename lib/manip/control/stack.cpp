@@ -189,7 +189,7 @@ bool Stack::solve_compared(const std::vector<TaskTarget>& targets, Eigen::Ref<Ei
     Level& below = levels_[1];
     below.pinv.solve(*below.moved, below.damping, below.command, w_);
     top.residual = top.command;
-    top.residual.noalias() -= *top.moved * w_;
+    top.residual.noalias() -= top.moved->lazyProduct(w_);
     top.pinv.solve(*top.moved, top.damping, top.residual, qdot);
     qdot += w_;
   } else {
