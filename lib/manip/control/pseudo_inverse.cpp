@@ -70,10 +70,8 @@ PseudoInverse::PseudoInverse(int rows, int cols, int rank)
       y_(factor_),
       z_(factor_),
       r_(factor_),
-      llt_(full_),  // factorised so that copies never read an uninitialised info field
-      small_gram_(SmallGram::Identity(std::min<Eigen::Index>(full_.rows(), kSmallGram),
-                                      std::min<Eigen::Index>(full_.rows(), kSmallGram))),
-      small_llt_(small_gram_),
+      factor_lower_(full_),
+      factor_inverse_(factor_),
       eigen_(static_cast<Eigen::Index>(full_.rows())),
       pinv_(Eigen::MatrixXd::Zero(cols, rows)) {
   if (rank_ > full_.rows())
@@ -183,12 +181,12 @@ bool PseudoInverse::factorize_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, c
   if (rank_ < N || !ldlt_loops<N>(gram, N, -floor * floor, chol)) return false;
   const double lambda = undamped ? 0.0 : rule_lambda(damping, 0.0, 0.0);
   if (!cholesky_loops<N>(gram, N, lambda * lambda, tiny_factor_, tiny_inverse_)) return false;
-  gram_.resize(N, N);  // kept for tiny_solve and compute (the lower triangle, as the general path)
+  gram_.resize(N, N);  // kept for cholesky_solve and compute (the lower triangle, as the general path)
   for (Eigen::Index k = 0; k < N; ++k)
     for (Eigen::Index i = k; i < N; ++i) gram_(i, k) = gram(i, k);
   lambda_ = lambda;
   reduced_ = false;
-  fast_ = tiny_ = small_ = true;
+  fast_ = true;
   return true;
 }
 
@@ -285,21 +283,7 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     const double floor = definite_floor(damping, gram_.trace(), undamped_if_definite);
     if (definite(-floor * floor)) {
       lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
-      tiny_ = g <= kTinyGram;
-      small_ = g <= kSmallGram;
-      if (tiny_) {
-        fast_ = tiny_cholesky(lambda_ * lambda_);
-      } else if (small_) {
-        small_gram_ = gram_;
-        small_gram_.diagonal().array() += lambda_ * lambda_;
-        small_llt_.compute(small_gram_);
-        fast_ = small_llt_.info() == Eigen::Success;
-      } else {
-        shifted_ = gram_;
-        shifted_.diagonal().array() += lambda_ * lambda_;
-        llt_.compute(shifted_);
-        fast_ = llt_.info() == Eigen::Success;
-      }
+      fast_ = cholesky(lambda_ * lambda_);
     }
   }
   if (fast_) return true;
@@ -322,7 +306,7 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   return true;
 }
 
-bool PseudoInverse::tiny_cholesky(double shift) {
+bool PseudoInverse::cholesky(double shift) {
   const Eigen::Index n = gram_.rows();
   switch (n) {
     case 1:
@@ -332,11 +316,13 @@ bool PseudoInverse::tiny_cholesky(double shift) {
     case 3:
       return cholesky_loops<3>(gram_, n, shift, tiny_factor_, tiny_inverse_);
     default:
-      return cholesky_loops<0>(gram_, n, shift, tiny_factor_, tiny_inverse_);
+      factor_lower_.resize(n, n);
+      factor_inverse_.resize(n);
+      return cholesky_loops<0>(gram_, n, shift, factor_lower_, factor_inverse_);
   }
 }
 
-void PseudoInverse::tiny_solve(double* y) const {
+void PseudoInverse::cholesky_solve(double* y) const {
   const Eigen::Index n = gram_.rows();
   switch (n) {
     case 1:
@@ -346,7 +332,7 @@ void PseudoInverse::tiny_solve(double* y) const {
     case 3:
       return cholesky_solve_loops<3>(tiny_factor_, tiny_inverse_, n, y);
     default:
-      return cholesky_solve_loops<0>(tiny_factor_, tiny_inverse_, n, y);
+      return cholesky_solve_loops<0>(factor_lower_, factor_inverse_, n, y);
   }
 }
 
@@ -366,12 +352,8 @@ bool PseudoInverse::definite(double shift) {
 }
 
 void PseudoInverse::apply_kept_inverse(GramVector& y) {
-  if (fast_ && tiny_) {
-    tiny_solve(y.data());
-  } else if (fast_ && small_) {
-    small_llt_.solveInPlace(y);
-  } else if (fast_) {
-    llt_.solveInPlace(y);
+  if (fast_) {
+    cholesky_solve(y.data());
   } else {
     z_.noalias() = eigen_.eigenvectors().transpose() * y;
     z_.array() *= factor_.array();
@@ -399,12 +381,7 @@ void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Da
   // the kept indices, 0 on the structural zeros.
   if (fast_) {
     shifted_.setIdentity(gram_.rows(), gram_.rows());
-    if (tiny_)
-      for (Eigen::Index c = 0; c < shifted_.cols(); ++c) tiny_solve(shifted_.col(c).data());
-    else if (small_)
-      small_llt_.solveInPlace(shifted_);
-    else
-      llt_.solveInPlace(shifted_);
+    for (Eigen::Index c = 0; c < shifted_.cols(); ++c) cholesky_solve(shifted_.col(c).data());
   } else {
     shifted_.noalias() = eigen_.eigenvectors() * factor_.asDiagonal() * eigen_.eigenvectors().transpose();
   }
@@ -430,7 +407,7 @@ void PseudoInverse::solve(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damp
     x.setZero();
     return;
   }
-  if (fast_ && tiny_ && !reduced_) {
+  if (fast_ && !reduced_ && gram_.rows() <= kTinyGram) {
     switch (gram_.rows()) {
       case 1:
         solve_tiny<1>(j, b, x);

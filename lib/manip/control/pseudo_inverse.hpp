@@ -43,7 +43,6 @@
 // or rank_tolerance * sqrt(trace), which bounds the cutoff from above), J^+ is J^T (J J^T + lambda^2 I)^-1
 // (or its tall twin) from one more Cholesky factorisation instead of the eigendecomposition.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
@@ -101,9 +100,7 @@ class PseudoInverse {
   // The same on a vector of the kept indices only.
   void apply_kept_inverse(GramVector& y);
   // Whether gram_ + shift I is positive definite: a square-root-free L D L^T on the fixed-max-size
-  // storage
-  // (chol_; gram_'s upper triangle is not read), cheaper than Eigen's dynamic LLT on these small matrices.
-  // The factor that solves is Eigen's (llt_) above 3 x 3 (below), whose rounding the callers' results keep.
+  // storage (chol_; gram_'s upper triangle is not read).
   bool definite(double shift);
 
   int rows_, cols_, rank_;
@@ -112,24 +109,19 @@ class PseudoInverse {
   GramIndex kept_;        // indices of the full Gram matrix that are not structural zeros
   Gram full_, gram_, chol_, shifted_, weighted_;
   GramVector factor_, y_, z_, r_;
-  // The factor of Gram + lambda^2 I above 3 x 3: Eigen's LLT, on a max-6 type up to 6 x 6 (the same algorithm
-  // and rounding, without the dynamic matrix-vector kernel of the max-21 type) and on the max-21 one above.
-  static constexpr Eigen::Index kSmallGram = 6;
-  using SmallGram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallGram, kSmallGram>;
-  bool small_ = false;
-  // Up to 3 x 3 (a planar ellipsoid's or a tip position's Gram matrix) the factor is tiny_cholesky's:
-  // plain loops on a fixed 3 x 3 buffer, about half of Eigen's LLT time there (its dynamic-size triangular
-  // kernels; perf: 14 -> 8 % of the planar step), with other rounding. The larger ones keep Eigen's: the
-  // undamped Panda run of test_spatial_tracking is chaotic (its end distance moves from 2.5 to 0.003 when q0
-  // moves by one ulp) and asserts on that end.
+  // The Cholesky factor L of Gram + lambda^2 I (fast_) and 1 / diag(L): plain loops, on a fixed 3 x 3
+  // buffer up to 3 x 3 (a planar ellipsoid's or a tip position's Gram matrix) and on the max-21 storage
+  // above; about half of Eigen's LLT time (its dynamic-size triangular kernels; the planar step's share
+  // 14 -> 8 %, the Panda's factorisation of its 6 x 6 ellipsoid's Gram matrix ...).
   static constexpr Eigen::Index kTinyGram = 3;
-  bool tiny_ = false;
   Eigen::Matrix3d tiny_factor_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d tiny_inverse_ = Eigen::Vector3d::Ones();
-  // L L^T = gram_ + shift I into tiny_factor_ (and 1 / diag(L)); false unless positive definite.
-  bool tiny_cholesky(double shift);
-  // y[0 .. g) <- (L L^T)^-1 y with tiny_factor_'s L.
-  void tiny_solve(double* y) const;
+  Gram factor_lower_;
+  GramVector factor_inverse_;
+  // L L^T = gram_ + shift I; false unless positive definite.
+  bool cholesky(double shift);
+  // y[0 .. g) <- (L L^T)^-1 y with that L.
+  void cholesky_solve(double* y) const;
   // factorize's fast path on a Gram matrix of size N <= kTinyGram, the same operations on fixed sizes:
   // false (nothing set) where it does not apply (a structural zero, a rank bound below N, or not definite),
   // and the general path decides.
@@ -139,9 +131,6 @@ class PseudoInverse {
   template <int N>
   void solve_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, const Eigen::Ref<const Eigen::VectorXd>& b,
                   Eigen::Ref<Eigen::VectorXd> x) const;
-  Eigen::LLT<Gram> llt_;
-  SmallGram small_gram_;
-  Eigen::LLT<SmallGram> small_llt_;
   Eigen::SelfAdjointEigenSolver<Gram> eigen_;
   Eigen::MatrixXd pinv_;
   double lambda_ = 0.0;
