@@ -111,8 +111,8 @@ class PseudoInverse {
   GramVector factor_, y_, z_, r_;
   // The Cholesky factor L of Gram + lambda^2 I (fast_) and 1 / diag(L): plain loops, on a fixed 3 x 3
   // buffer up to 3 x 3 (a planar ellipsoid's or a tip position's Gram matrix) and on the max-21 storage
-  // above; about half of Eigen's LLT time (its dynamic-size triangular kernels; the planar step's share
-  // 14 -> 8 %, the Panda's factorisation of its 6 x 6 ellipsoid's Gram matrix ...).
+  // above: about half of Eigen's LLT time on these sizes (its dynamic-size triangular kernels; the planar
+  // step's share 14 -> 8 %, the Panda 6 x 6 step 56.5k -> 55.5k instructions).
   static constexpr Eigen::Index kTinyGram = 3;
   Eigen::Matrix3d tiny_factor_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d tiny_inverse_ = Eigen::Vector3d::Ones();
