@@ -67,6 +67,7 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   }
   if (spec_.type == ManipulabilityType::Dynamic) robot.require_dynamics();
 
+  whole_jacobian_ = !spec_.center_of_mass && spec_.tips.size() == 1 && spec_.rows == task_rows::full;
   for (int k = 0; k < mandel::size(dim_); ++k) mandel_index_.push_back(mandel::index(dim_, k));
   qdot_.setZero(n_);
   jac_.setZero(6, n_);
@@ -85,10 +86,9 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   b_llt_.compute(SymMatrix::Identity(dim_, dim_));
   for (Eigen::MatrixXd* m : {&tensor_, &tensor_dot_, &db_}) m->setZero(dim_, dim_ * n_);
   for (Eigen::MatrixXd* m : {&jm_, &jm_dot_}) m->setZero(mandel::size(dim_), n_);
-  da_stack_.setZero(dim_ * n_, n_);
-  x_stack_.setZero(dim_ * n_, dim_);
-  da_dot_stack_.setZero(dim_ * n_, n_);
   if (spec_.type == ManipulabilityType::Dynamic) {
+    da_stack_.setZero(dim_ * n_, n_);
+    da_dot_stack_.setZero(dim_ * n_, n_);
     side_.setZero(dim_, n_ * n_);
     stack_scratch_.setZero(dim_ * n_, n_);
   }
@@ -124,6 +124,11 @@ void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot
         frame_jacobian_time_derivatives(robot, data, tip, point, *qdot, jac_, djac_, jac_dot_, djac_dot_);
       else
         frame_jacobian_derivative(robot, data, tip, point, jac_, djac_);
+      if (whole_jacobian_) {  // J_t = J; dJ_t/dq is read from djac_ itself
+        jt_ = jac_;
+        if (qdot) jt_dot_ = jac_dot_;
+        continue;
+      }
       for (int r = 0; r < rows_; ++r) {
         const int row = spec_.rows[static_cast<std::size_t>(r)];
         const Eigen::Index out = static_cast<Eigen::Index>(c) * rows_ + r;
@@ -138,10 +143,10 @@ void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot
   }
   if (grasp_map_.size() != 0) {
     a0_.noalias() = grasp_map_ * jt_;
-    da0_.noalias() = grasp_map_ * djt_;
+    da0_.noalias() = grasp_map_ * (whole_jacobian_ ? djac_ : djt_);
     if (qdot) {
       a0_dot_.noalias() = grasp_map_ * jt_dot_;
-      da0_dot_.noalias() = grasp_map_ * djt_dot_;
+      da0_dot_.noalias() = grasp_map_ * (whole_jacobian_ ? djac_dot_ : djt_dot_);
     }
   }
 }
@@ -151,9 +156,9 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   // Without a grasp map A_0 is J_t itself; without dynamics A is A_0 (no copies).
   const bool mapped = grasp_map_.size() != 0, dynamic = spec_.type == ManipulabilityType::Dynamic;
   const Eigen::MatrixXd& a0 = mapped ? a0_ : jt_;
-  const Eigen::MatrixXd& da0 = mapped ? da0_ : djt_;
+  const Eigen::MatrixXd& da0 = mapped ? da0_ : whole_jacobian_ ? djac_ : djt_;
   const Eigen::MatrixXd& a0_dot = mapped ? a0_dot_ : jt_dot_;
-  const Eigen::MatrixXd& da0_dot = mapped ? da0_dot_ : djt_dot_;
+  const Eigen::MatrixXd& da0_dot = mapped ? da0_dot_ : whole_jacobian_ ? djac_dot_ : djt_dot_;
   const Eigen::MatrixXd& a = dynamic ? a_ : a0;
   const Eigen::MatrixXd& a_dot = dynamic ? a_dot_ : a0_dot;
   if (dynamic) {
@@ -185,10 +190,16 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
       stack(side_, stack_scratch_);
       da_dot_stack_.noalias() += stack_scratch_ * inertia_inv_;
     }
-  } else {
-    stack(da0, da_stack_);
-    if (derivative) stack(da0_dot, da_dot_stack_);
   }
+  // dA_k and d/dt dA_k: block k of dA_0 (D x n*n) or, dynamic, of the stacked products (D n x n).
+  const auto da = [&](Eigen::Index k) -> Eigen::Ref<const Eigen::MatrixXd> {
+    if (dynamic) return da_stack_.middleRows(k * d, d);
+    return da0.middleCols(k * n, n);
+  };
+  const auto da_dot = [&](Eigen::Index k) -> Eigen::Ref<const Eigen::MatrixXd> {
+    if (dynamic) return da_dot_stack_.middleRows(k * d, d);
+    return da0_dot.middleCols(k * n, n);
+  };
 
   aw_.noalias() = a * omega_.asDiagonal();
   b_.noalias() = a * aw_.transpose();
@@ -202,11 +213,10 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   } else {
     m_ = b_;
   }
-  // dB_k = dA_k W A^T + (.)^T (Eq:VelocityManipJacobian and its weighted/dynamic twins).
-  // All n products dA_k W A^T as one (D n x n) x (n x D) product of the vertically stacked dA_k.
-  x_stack_.noalias() = da_stack_ * aw_.transpose();
+  // dB_k = X_k + X_k^T with X_k = dA_k W A^T (Eq:VelocityManipJacobian and its weighted/dynamic twins),
+  // one D x D product per k on sizes bounded at compile time.
   for (Eigen::Index k = 0; k < n; ++k) {
-    x_ = x_stack_.middleRows(k * d, d);
+    x_.noalias() = da(k).lazyProduct(aw_.transpose());
     auto block = tensor_.middleCols(k * d, d);
     if (force) {
       auto db = db_.middleCols(k * d, d);
@@ -217,18 +227,17 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     } else {
       block = x_ + x_.transpose();
     }
+    mandel_column(block, k, jm_);
   }
-  to_mandel(tensor_, jm_);
   if (!derivative) return;
 
   m_dot_.setZero();
   for (Eigen::Index k = 0; k < n; ++k) m_dot_ += qdot_(k) * tensor_.middleCols(k * d, d);
   aw_dot_.noalias() = a_dot * omega_.asDiagonal();
-  // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer), stacked over k.
-  x_stack_.noalias() = da_stack_ * aw_dot_.transpose();
-  x_stack_.noalias() += da_dot_stack_ * aw_.transpose();
+  // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer).
   for (Eigen::Index k = 0; k < n; ++k) {
-    x_ = x_stack_.middleRows(k * d, d);
+    x_.noalias() = da(k).lazyProduct(aw_dot_.transpose());
+    x_.noalias() += da_dot(k).lazyProduct(aw_.transpose());
     auto block = tensor_dot_.middleCols(k * d, d);
     if (force) {
       // d/dt (-M dB_k M) = -M_dot dB_k M - M dB_dot_k M - M dB_k M_dot.
@@ -244,8 +253,8 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     } else {
       block = x_ + x_.transpose();
     }
+    mandel_column(block, k, jm_dot_);
   }
-  to_mandel(tensor_dot_, jm_dot_);
 }
 
 void ManipulabilityWorkspace::stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const {
@@ -253,13 +262,12 @@ void ManipulabilityWorkspace::stack(const Eigen::MatrixXd& side_by_side, Eigen::
   for (Eigen::Index k = 0; k < n_; ++k) out.middleRows(k * d, d) = side_by_side.middleCols(k * n_, n_);
 }
 
-void ManipulabilityWorkspace::to_mandel(const Eigen::MatrixXd& tensor, Eigen::MatrixXd& out) const {
-  const Eigen::Index d = dim_;
-  for (Eigen::Index k = 0; k < n_; ++k)
-    for (std::size_t i = 0; i < mandel_index_.size(); ++i) {
-      const auto [r, c] = mandel_index_[i];
-      out(static_cast<Eigen::Index>(i), k) = (r == c ? 1.0 : std::sqrt(2.0)) * tensor(r, k * d + c);
-    }
+void ManipulabilityWorkspace::mandel_column(const Eigen::Ref<const Eigen::MatrixXd>& sym, Eigen::Index k,
+                                            Eigen::MatrixXd& out) const {
+  for (std::size_t i = 0; i < mandel_index_.size(); ++i) {
+    const auto [r, c] = mandel_index_[i];
+    out(static_cast<Eigen::Index>(i), k) = (r == c ? 1.0 : std::sqrt(2.0)) * sym(r, c);
+  }
 }
 
 void ManipulabilityWorkspace::compute(const Eigen::Ref<const Eigen::VectorXd>& q) {

@@ -101,12 +101,14 @@ class ManipulabilityWorkspace {
   void task_terms(Data& data, const Eigen::VectorXd* qdot);
   void ellipsoid_terms(const Data& data, bool derivative);
   void stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const;
-  void to_mandel(const Eigen::MatrixXd& tensor, Eigen::MatrixXd& out) const;
+  /// Column k of `out` = the Mandel vector of the symmetric D x D matrix `sym`.
+  void mandel_column(const Eigen::Ref<const Eigen::MatrixXd>& sym, Eigen::Index k, Eigen::MatrixXd& out) const;
 
   const Robot* robot_;
   ManipulabilitySpec spec_;
   int n_ = 0, dim_ = 0, rows_ = 0;
   std::vector<int> tip_bodies_;
+  bool whole_jacobian_ = false;  // one tip, all six rows in order: J_t = J and dJ_t/dq is djac_
   Eigen::MatrixXd grasp_map_;  // (G G^T)^-1 G, empty for a single tip / CoM
   Eigen::VectorXd omega_;      // diagonal of W (velocity, dynamic) or W^-1 (force)
   std::vector<std::pair<int, int>> mandel_index_;
@@ -125,8 +127,8 @@ class ManipulabilityWorkspace {
   Eigen::LLT<SymMatrix> b_llt_;
   SymMatrix m_, m_dot_, b_, x_, y_;
   Eigen::MatrixXd tensor_, tensor_dot_, db_, jm_, jm_dot_;
-  // dA_k and d/dt dA_k stacked vertically (D n x n), scratch of that shape, and dA_k W A^T (D n x D).
-  Eigen::MatrixXd da_stack_, da_dot_stack_, stack_scratch_, x_stack_;
+  // Dynamic: dA_k and d/dt dA_k stacked vertically (D n x n), scratch of that shape.
+  Eigen::MatrixXd da_stack_, da_dot_stack_, stack_scratch_;
 };
 
 /// Convenience (allocating): M at q for spec.
