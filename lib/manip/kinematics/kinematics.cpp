@@ -103,14 +103,22 @@ void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const E
   if (!q.allFinite()) throw InvalidInput("forward_kinematics: q is not finite");
   for (int b = 0; b < robot.num_bodies(); ++b) {
     const Body& body = robot.body(b);
-    Eigen::Isometry3d frame =
-        body.parent < 0 ? body.placement : data.pose[static_cast<std::size_t>(body.parent)] * body.placement;
+    Eigen::Isometry3d& frame = data.pose[static_cast<std::size_t>(b)];
+    if (body.parent < 0) {
+      frame = body.placement;
+    } else {  // rotation and translation composed directly (the last row stays (0 0 0 1))
+      const Eigen::Isometry3d& parent = data.pose[static_cast<std::size_t>(body.parent)];
+      frame.linear().noalias() = parent.linear() * body.placement.linear();
+      frame.translation().noalias() = parent.linear() * body.placement.translation();
+      frame.translation() += parent.translation();
+    }
     if (body.motion >= 0) {
-      data.axis.col(body.motion) = frame.linear() * body.axis;
+      const bool z_axis = body.axis == Vector3d::UnitZ();
+      data.axis.col(body.motion) = z_axis ? Vector3d(frame.linear().col(2)) : frame.linear() * body.axis;
       data.origin.col(body.motion) = frame.translation();
       const double qj =
           body.mimic.joint.empty() ? q(body.joint) : body.multiplier * q(body.joint) + body.offset;
-      if (body.type == JointType::Revolute && body.axis == Vector3d::UnitZ()) {
+      if (body.type == JointType::Revolute && z_axis) {
         // The common URDF/DH case: R Rot_z(q) only mixes R's first two columns.
         const double c = std::cos(qj), s = std::sin(qj);
         const Vector3d x = frame.linear().col(0), y = frame.linear().col(1);
@@ -121,7 +129,6 @@ void forward_kinematics(const Robot& robot, Data& data, const Eigen::Ref<const E
       } else
         frame.translation() += data.axis.col(body.motion) * qj;
     }
-    data.pose[static_cast<std::size_t>(b)] = frame;
   }
 }
 

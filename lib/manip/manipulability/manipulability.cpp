@@ -15,6 +15,47 @@ std::string ints(const std::vector<int>& v) {
   return out + "}";
 }
 
+/// out = a b^T (+ out if accumulate) for a, b with D rows, D fixed at compile time, and the same number of
+/// columns: the sum of the outer products of their columns, in registers.
+template <int D>
+void outer_products(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& b,
+                    SymMatrix& out, bool accumulate) {
+  Eigen::Matrix<double, D, D> x;
+  if (accumulate)
+    x = out;
+  else
+    x.setZero();
+  for (Eigen::Index j = 0; j < a.cols(); ++j)
+    x.noalias() += a.col(j).template head<D>() * b.col(j).template head<D>().transpose();
+  out = x;
+}
+
+/// outer_products for the D = a.rows() <= 6 of a, b (D = 1: a dot product).
+void product_transposed(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& b,
+                        SymMatrix& out, bool accumulate = false) {
+  switch (a.rows()) {
+    case 1:
+      out.resize(1, 1);
+      out(0, 0) = (accumulate ? out(0, 0) : 0.0) + a.row(0).dot(b.row(0));
+      return;
+    case 2: return outer_products<2>(a, b, out, accumulate);
+    case 3: return outer_products<3>(a, b, out, accumulate);
+    case 4: return outer_products<4>(a, b, out, accumulate);
+    case 5: return outer_products<5>(a, b, out, accumulate);
+    default: return outer_products<6>(a, b, out, accumulate);
+  }
+}
+
+/// out = the Mandel vector of the symmetric D x D matrix sym (mandel.hpp's order: the diagonal, then the
+/// superdiagonals).
+void mandel_column(const Eigen::Ref<const Eigen::MatrixXd>& sym, Eigen::MatrixXd::ColXpr out) {
+  const Eigen::Index d = sym.rows();
+  Eigen::Index i = 0;
+  for (; i < d; ++i) out(i) = sym(i, i);
+  for (Eigen::Index offset = 1; offset < d; ++offset)
+    for (Eigen::Index r = 0; r + offset < d; ++r) out(i++) = std::sqrt(2.0) * sym(r, r + offset);
+}
+
 }  // namespace
 
 ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, ManipulabilitySpec spec)
@@ -62,13 +103,13 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
       throw InvalidInput(what + "weights must be " + std::to_string(n_) + " positive finite joint limits");
     omega_ = spec_.weights.array().square();
     if (spec_.type == ManipulabilityType::Force) omega_ = omega_.cwiseInverse();
+    weighted_ = true;
   } else {
     omega_ = Eigen::VectorXd::Ones(n_);
   }
   if (spec_.type == ManipulabilityType::Dynamic) robot.require_dynamics();
 
   whole_jacobian_ = !spec_.center_of_mass && spec_.tips.size() == 1 && spec_.rows == task_rows::full;
-  for (int k = 0; k < mandel::size(dim_); ++k) mandel_index_.push_back(mandel::index(dim_, k));
   qdot_.setZero(n_);
   jac_.setZero(6, n_);
   jac_dot_.setZero(6, n_);
@@ -201,8 +242,9 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     return da0_dot.middleCols(k * n, n);
   };
 
-  aw_.noalias() = a * omega_.asDiagonal();
-  b_.noalias() = a * aw_.transpose();
+  if (weighted_) aw_.noalias() = a * omega_.asDiagonal();
+  const Eigen::MatrixXd& aw = weighted_ ? aw_ : a;
+  product_transposed(a, aw, b_);
   const bool force = spec_.type == ManipulabilityType::Force;
   if (force) {
     b_llt_.compute(b_);
@@ -214,9 +256,9 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     m_ = b_;
   }
   // dB_k = X_k + X_k^T with X_k = dA_k W A^T (Eq:VelocityManipJacobian and its weighted/dynamic twins),
-  // one D x D product per k on sizes bounded at compile time.
+  // one D x D product per k on sizes fixed at compile time.
   for (Eigen::Index k = 0; k < n; ++k) {
-    x_.noalias() = da(k).lazyProduct(aw_.transpose());
+    product_transposed(da(k), aw, x_);
     auto block = tensor_.middleCols(k * d, d);
     if (force) {
       auto db = db_.middleCols(k * d, d);
@@ -227,17 +269,18 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     } else {
       block = x_ + x_.transpose();
     }
-    mandel_column(block, k, jm_);
+    mandel_column(block, jm_.col(k));
   }
   if (!derivative) return;
 
   m_dot_.setZero();
   for (Eigen::Index k = 0; k < n; ++k) m_dot_ += qdot_(k) * tensor_.middleCols(k * d, d);
-  aw_dot_.noalias() = a_dot * omega_.asDiagonal();
+  if (weighted_) aw_dot_.noalias() = a_dot * omega_.asDiagonal();
+  const Eigen::MatrixXd& aw_dot = weighted_ ? aw_dot_ : a_dot;
   // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer).
   for (Eigen::Index k = 0; k < n; ++k) {
-    x_.noalias() = da(k).lazyProduct(aw_dot_.transpose());
-    x_.noalias() += da_dot(k).lazyProduct(aw_.transpose());
+    product_transposed(da(k), aw_dot, x_);
+    product_transposed(da_dot(k), aw, x_, true);
     auto block = tensor_dot_.middleCols(k * d, d);
     if (force) {
       // d/dt (-M dB_k M) = -M_dot dB_k M - M dB_dot_k M - M dB_k M_dot.
@@ -253,21 +296,13 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     } else {
       block = x_ + x_.transpose();
     }
-    mandel_column(block, k, jm_dot_);
+    mandel_column(block, jm_dot_.col(k));
   }
 }
 
 void ManipulabilityWorkspace::stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const {
   const Eigen::Index d = dim_;
   for (Eigen::Index k = 0; k < n_; ++k) out.middleRows(k * d, d) = side_by_side.middleCols(k * n_, n_);
-}
-
-void ManipulabilityWorkspace::mandel_column(const Eigen::Ref<const Eigen::MatrixXd>& sym, Eigen::Index k,
-                                            Eigen::MatrixXd& out) const {
-  for (std::size_t i = 0; i < mandel_index_.size(); ++i) {
-    const auto [r, c] = mandel_index_[i];
-    out(static_cast<Eigen::Index>(i), k) = (r == c ? 1.0 : std::sqrt(2.0)) * sym(r, c);
-  }
 }
 
 void ManipulabilityWorkspace::compute(const Eigen::Ref<const Eigen::VectorXd>& q) {

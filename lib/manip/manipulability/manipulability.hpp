@@ -101,8 +101,6 @@ class ManipulabilityWorkspace {
   void task_terms(Data& data, const Eigen::VectorXd* qdot);
   void ellipsoid_terms(const Data& data, bool derivative);
   void stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const;
-  /// Column k of `out` = the Mandel vector of the symmetric D x D matrix `sym`.
-  void mandel_column(const Eigen::Ref<const Eigen::MatrixXd>& sym, Eigen::Index k, Eigen::MatrixXd& out) const;
 
   const Robot* robot_;
   ManipulabilitySpec spec_;
@@ -111,7 +109,7 @@ class ManipulabilityWorkspace {
   bool whole_jacobian_ = false;  // one tip, all six rows in order: J_t = J and dJ_t/dq is djac_
   Eigen::MatrixXd grasp_map_;  // (G G^T)^-1 G, empty for a single tip / CoM
   Eigen::VectorXd omega_;      // diagonal of W (velocity, dynamic) or W^-1 (force)
-  std::vector<std::pair<int, int>> mandel_index_;
+  bool weighted_ = false;      // W != I: A W is aw_, else A itself
   Eigen::VectorXd qdot_;
 
   Data data_;
