@@ -15,19 +15,39 @@ std::string ints(const std::vector<int>& v) {
   return out + "}";
 }
 
-/// out = a b^T (+ out if accumulate) for a, b with D rows, D fixed at compile time, and the same number of
-/// columns: the sum of the outer products of their columns, in registers.
-template <int D>
-void outer_products(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& b,
-                    SymMatrix& out, bool accumulate) {
-  Eigen::Matrix<double, D, D> x;
-  if (accumulate)
-    x = out;
-  else
-    x.setZero();
+/// a b^T for a, b with D rows, D fixed at compile time, and the same number of columns: the sum of the
+/// outer products of their columns, in registers.
+template <int D, class A, class B>
+Eigen::Matrix<double, D, D> outer_products(const A& a, const B& b) {
+  Eigen::Matrix<double, D, D> x = Eigen::Matrix<double, D, D>::Zero();
   for (Eigen::Index j = 0; j < a.cols(); ++j)
     x.noalias() += a.col(j).template head<D>() * b.col(j).template head<D>().transpose();
-  out = x;
+  return x;
+}
+
+template <int D>
+void add_outer_products(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& b,
+                        SymMatrix& out, bool accumulate) {
+  if (accumulate)
+    out += outer_products<D>(a, b);
+  else
+    out = outer_products<D>(a, b);
+}
+
+/// Velocity and dynamic ellipsoids, D >= 2 fixed at compile time: for every k, dB_k = X_k + X_k^T with
+/// X_k = dA_k (A W)^T, into block k of the tensor (D x D n) and, as its Mandel vector, column k of J_m.
+template <int D, class DA>
+void symmetric_blocks(const DA& da, const Eigen::MatrixXd& aw, Eigen::MatrixXd& tensor, Eigen::MatrixXd& jm) {
+  for (Eigen::Index k = 0; k < jm.cols(); ++k) {
+    const Eigen::Matrix<double, D, D> x = outer_products<D>(da(k), aw);
+    const Eigen::Matrix<double, D, D> db = x + x.transpose();
+    tensor.block<D, D>(0, k * D) = db;
+    auto out = jm.col(k);
+    int i = 0;
+    for (; i < D; ++i) out(i) = db(i, i);
+    for (int offset = 1; offset < D; ++offset)
+      for (int r = 0; r + offset < D; ++r) out(i++) = std::sqrt(2.0) * db(r, r + offset);
+  }
 }
 
 /// outer_products for the D = a.rows() <= 6 of a, b (D = 1: a dot product).
@@ -38,11 +58,11 @@ void product_transposed(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen:
       out.resize(1, 1);
       out(0, 0) = (accumulate ? out(0, 0) : 0.0) + a.row(0).dot(b.row(0));
       return;
-    case 2: return outer_products<2>(a, b, out, accumulate);
-    case 3: return outer_products<3>(a, b, out, accumulate);
-    case 4: return outer_products<4>(a, b, out, accumulate);
-    case 5: return outer_products<5>(a, b, out, accumulate);
-    default: return outer_products<6>(a, b, out, accumulate);
+    case 2: return add_outer_products<2>(a, b, out, accumulate);
+    case 3: return add_outer_products<3>(a, b, out, accumulate);
+    case 4: return add_outer_products<4>(a, b, out, accumulate);
+    case 5: return add_outer_products<5>(a, b, out, accumulate);
+    default: return add_outer_products<6>(a, b, out, accumulate);
   }
 }
 
@@ -233,13 +253,12 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     }
   }
   // dA_k and d/dt dA_k: block k of dA_0 (D x n*n) or, dynamic, of the stacked products (D n x n).
-  const auto da = [&](Eigen::Index k) -> Eigen::Ref<const Eigen::MatrixXd> {
-    if (dynamic) return da_stack_.middleRows(k * d, d);
-    return da0.middleCols(k * n, n);
+  const Eigen::MatrixXd &da_stack = da_stack_, &da_dot_stack = da_dot_stack_;
+  const auto da = [&](Eigen::Index k) {
+    return dynamic ? da_stack.block(k * d, 0, d, n) : da0.block(0, k * n, d, n);
   };
-  const auto da_dot = [&](Eigen::Index k) -> Eigen::Ref<const Eigen::MatrixXd> {
-    if (dynamic) return da_dot_stack_.middleRows(k * d, d);
-    return da0_dot.middleCols(k * n, n);
+  const auto da_dot = [&](Eigen::Index k) {
+    return dynamic ? da_dot_stack.block(k * d, 0, d, n) : da0_dot.block(0, k * n, d, n);
   };
 
   if (weighted_) aw_.noalias() = a * omega_.asDiagonal();
@@ -257,19 +276,27 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   }
   // dB_k = X_k + X_k^T with X_k = dA_k W A^T (Eq:VelocityManipJacobian and its weighted/dynamic twins),
   // one D x D product per k on sizes fixed at compile time.
-  for (Eigen::Index k = 0; k < n; ++k) {
-    product_transposed(da(k), aw, x_);
-    auto block = tensor_.middleCols(k * d, d);
-    if (force) {
-      auto db = db_.middleCols(k * d, d);
-      db = x_ + x_.transpose();
-      y_.noalias() = db * m_;
-      x_.noalias() = -m_ * y_;  // Eq:InvDeriv
-      block = 0.5 * (x_ + x_.transpose());
-    } else {
-      block = x_ + x_.transpose();
-    }
-    mandel_column(block, jm_.col(k));
+  switch (force ? 0 : d) {
+    case 2: symmetric_blocks<2>(da, aw, tensor_, jm_); break;
+    case 3: symmetric_blocks<3>(da, aw, tensor_, jm_); break;
+    case 4: symmetric_blocks<4>(da, aw, tensor_, jm_); break;
+    case 5: symmetric_blocks<5>(da, aw, tensor_, jm_); break;
+    case 6: symmetric_blocks<6>(da, aw, tensor_, jm_); break;
+    default:  // force ellipsoids (Eq:InvDeriv) and D = 1
+      for (Eigen::Index k = 0; k < n; ++k) {
+        product_transposed(da(k), aw, x_);
+        auto block = tensor_.middleCols(k * d, d);
+        if (force) {
+          auto db = db_.middleCols(k * d, d);
+          db = x_ + x_.transpose();
+          y_.noalias() = db * m_;
+          x_.noalias() = -m_ * y_;  // Eq:InvDeriv
+          block = 0.5 * (x_ + x_.transpose());
+        } else {
+          block = x_ + x_.transpose();
+        }
+        mandel_column(block, jm_.col(k));
+      }
   }
   if (!derivative) return;
 
