@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "manip/error.hpp"
 #include "manip/spd/mandel.hpp"
@@ -25,15 +26,6 @@ Eigen::Matrix<double, D, D> outer_products(const A& a, const B& b) {
   return x;
 }
 
-template <int D>
-void add_outer_products(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& b,
-                        SymMatrix& out, bool accumulate) {
-  if (accumulate)
-    out += outer_products<D>(a, b);
-  else
-    out = outer_products<D>(a, b);
-}
-
 /// Velocity and dynamic ellipsoids, D >= 2 fixed at compile time: for every k, dB_k = X_k + X_k^T with
 /// X_k = dA_k (A W)^T, into block k of the tensor (D x D n) and, as its Mandel vector, column k of J_m.
 template <int D, class DA>
@@ -50,20 +42,29 @@ void symmetric_blocks(const DA& da, const Eigen::MatrixXd& aw, Eigen::MatrixXd& 
   }
 }
 
-/// outer_products for the D = a.rows() <= 6 of a, b (D = 1: a dot product).
-void product_transposed(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& b,
-                        SymMatrix& out, bool accumulate = false) {
-  switch (a.rows()) {
-    case 1:
-      out.resize(1, 1);
-      out(0, 0) = (accumulate ? out(0, 0) : 0.0) + a.row(0).dot(b.row(0));
-      return;
-    case 2: return add_outer_products<2>(a, b, out, accumulate);
-    case 3: return add_outer_products<3>(a, b, out, accumulate);
-    case 4: return add_outer_products<4>(a, b, out, accumulate);
-    case 5: return add_outer_products<5>(a, b, out, accumulate);
-    default: return add_outer_products<6>(a, b, out, accumulate);
+/// Calls f(std::integral_constant<int, D>()) for the D in [First, 6] equal to d.
+template <int First = 2, class F>
+void with_fixed_dim(Eigen::Index d, F&& f) {
+  if constexpr (First <= kMaxSpdDim) {
+    if (d == First) return f(std::integral_constant<int, First>());
+    with_fixed_dim<First + 1>(d, f);
   }
+}
+
+/// out = a b^T (+ out if accumulate) for a, b with D = a.rows() <= 6 rows (D = 1: a dot product).
+void product_transposed(const Eigen::Ref<const Eigen::MatrixXd>& a,
+                        const Eigen::Ref<const Eigen::MatrixXd>& b, SymMatrix& out, bool accumulate = false) {
+  if (a.rows() == 1) {
+    out.resize(1, 1);
+    out(0, 0) = (accumulate ? out(0, 0) : 0.0) + a.row(0).dot(b.row(0));
+    return;
+  }
+  with_fixed_dim(a.rows(), [&](auto dim) {
+    if (accumulate)
+      out += outer_products<decltype(dim)::value>(a, b);
+    else
+      out = outer_products<decltype(dim)::value>(a, b);
+  });
 }
 
 /// out = the Mandel vector of the symmetric D x D matrix sym (mandel.hpp's order: the diagonal, then the
@@ -276,28 +277,23 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   }
   // dB_k = X_k + X_k^T with X_k = dA_k W A^T (Eq:VelocityManipJacobian and its weighted/dynamic twins),
   // one D x D product per k on sizes fixed at compile time.
-  switch (force ? 0 : d) {
-    case 2: symmetric_blocks<2>(da, aw, tensor_, jm_); break;
-    case 3: symmetric_blocks<3>(da, aw, tensor_, jm_); break;
-    case 4: symmetric_blocks<4>(da, aw, tensor_, jm_); break;
-    case 5: symmetric_blocks<5>(da, aw, tensor_, jm_); break;
-    case 6: symmetric_blocks<6>(da, aw, tensor_, jm_); break;
-    default:  // force ellipsoids (Eq:InvDeriv) and D = 1
-      for (Eigen::Index k = 0; k < n; ++k) {
-        product_transposed(da(k), aw, x_);
-        auto block = tensor_.middleCols(k * d, d);
-        if (force) {
-          auto db = db_.middleCols(k * d, d);
-          db = x_ + x_.transpose();
-          y_.noalias() = db * m_;
-          x_.noalias() = -m_ * y_;  // Eq:InvDeriv
-          block = 0.5 * (x_ + x_.transpose());
-        } else {
-          block = x_ + x_.transpose();
-        }
-        mandel_column(block, jm_.col(k));
+  if (!force && d > 1)
+    with_fixed_dim(d, [&](auto dim) { symmetric_blocks<decltype(dim)::value>(da, aw, tensor_, jm_); });
+  else  // force ellipsoids (Eq:InvDeriv) and D = 1
+    for (Eigen::Index k = 0; k < n; ++k) {
+      product_transposed(da(k), aw, x_);
+      auto block = tensor_.middleCols(k * d, d);
+      if (force) {
+        auto db = db_.middleCols(k * d, d);
+        db = x_ + x_.transpose();
+        y_.noalias() = db * m_;
+        x_.noalias() = -m_ * y_;  // Eq:InvDeriv
+        block = 0.5 * (x_ + x_.transpose());
+      } else {
+        block = x_ + x_.transpose();
       }
-  }
+      mandel_column(block, jm_.col(k));
+    }
   if (!derivative) return;
 
   m_dot_.setZero();
