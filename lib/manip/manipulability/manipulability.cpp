@@ -1,5 +1,6 @@
 #include "manip/manipulability/manipulability.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -14,6 +15,20 @@ std::string ints(const std::vector<int>& v) {
   std::string out = "{";
   for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + std::to_string(v[i]);
   return out + "}";
+}
+
+/// The task rows `rows` of dJ/dq, all linear (< 3), into rows first.. of djt: jacobian_joint_derivative's
+/// linear parts, w_k x v_i for k <= i and w_i x v_k for k > i, without its angular ones.
+void linear_joint_derivative(const Jacobian& jac, const std::vector<int>& rows, Eigen::Index first,
+                             Eigen::MatrixXd& djt) {
+  const Eigen::Index n = jac.cols();
+  for (Eigen::Index k = 0; k < n; ++k)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d d = k <= i ? Eigen::Vector3d(jac.col(k).tail<3>().cross(jac.col(i).head<3>()))
+                                       : Eigen::Vector3d(jac.col(i).tail<3>().cross(jac.col(k).head<3>()));
+      for (std::size_t r = 0; r < rows.size(); ++r)
+        djt(first + static_cast<Eigen::Index>(r), k * n + i) = d(rows[r]);
+    }
 }
 
 /// a b^T for a, b with D rows, D fixed at compile time, and the same number of columns: the sum of the
@@ -179,13 +194,20 @@ void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot
       }
     }
   } else {
+    // Linear task rows only, no mimic joints: only those rows of dJ/dq are formed.
+    const bool linear_rows =
+        !robot.has_mimic() && std::all_of(spec_.rows.begin(), spec_.rows.end(), [](int r) { return r < 3; });
     for (std::size_t c = 0; c < tip_bodies_.size(); ++c) {
       const int tip = tip_bodies_[c];
       const Eigen::Vector3d point = data.pose[static_cast<std::size_t>(tip)].translation();
       if (qdot)
         frame_jacobian_time_derivatives(robot, data, tip, point, *qdot, jac_, djac_, jac_dot_, djac_dot_);
+      else if (linear_rows)
+        frame_jacobian(robot, data, tip, point, jac_);
       else
         frame_jacobian_derivative(robot, data, tip, point, jac_, djac_);
+      if (linear_rows && !qdot)
+        linear_joint_derivative(jac_, spec_.rows, static_cast<Eigen::Index>(c) * rows_, djt_);
       if (whole_jacobian_) {  // J_t = J; dJ_t/dq is read from djac_ itself
         jt_ = jac_;
         if (qdot) jt_dot_ = jac_dot_;
@@ -195,6 +217,7 @@ void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot
         const int row = spec_.rows[static_cast<std::size_t>(r)];
         const Eigen::Index out = static_cast<Eigen::Index>(c) * rows_ + r;
         jt_.row(out) = jac_.row(row);
+        if (linear_rows && !qdot) continue;
         djt_.row(out) = djac_.row(row);
         if (qdot) {
           jt_dot_.row(out) = jac_dot_.row(row);
