@@ -1,7 +1,9 @@
 #include "manip/manipulability/manipulability.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "manip/error.hpp"
 #include "manip/spd/mandel.hpp"
@@ -13,6 +15,81 @@ std::string ints(const std::vector<int>& v) {
   std::string out = "{";
   for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + std::to_string(v[i]);
   return out + "}";
+}
+
+/// The task rows `rows` of dJ/dq, all linear (< 3), into rows first.. of djt: jacobian_joint_derivative's
+/// linear parts, w_k x v_i for k <= i and w_i x v_k for k > i, without its angular ones.
+void linear_joint_derivative(const Jacobian& jac, const std::vector<int>& rows, Eigen::Index first,
+                             Eigen::MatrixXd& djt) {
+  const Eigen::Index n = jac.cols();
+  for (Eigen::Index k = 0; k < n; ++k)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d d = k <= i ? Eigen::Vector3d(jac.col(k).tail<3>().cross(jac.col(i).head<3>()))
+                                       : Eigen::Vector3d(jac.col(i).tail<3>().cross(jac.col(k).head<3>()));
+      for (std::size_t r = 0; r < rows.size(); ++r)
+        djt(first + static_cast<Eigen::Index>(r), k * n + i) = d(rows[r]);
+    }
+}
+
+/// a b^T for a, b with D rows, D fixed at compile time, and the same number of columns: the sum of the
+/// outer products of their columns, in registers.
+template <int D, class A, class B>
+Eigen::Matrix<double, D, D> outer_products(const A& a, const B& b) {
+  Eigen::Matrix<double, D, D> x = Eigen::Matrix<double, D, D>::Zero();
+  for (Eigen::Index j = 0; j < a.cols(); ++j)
+    x.noalias() += a.col(j).template head<D>() * b.col(j).template head<D>().transpose();
+  return x;
+}
+
+/// Velocity and dynamic ellipsoids, D >= 2 fixed at compile time: for every k, dB_k = X_k + X_k^T with
+/// X_k = dA_k (A W)^T, into block k of the tensor (D x D n) and, as its Mandel vector, column k of J_m.
+template <int D, class DA>
+void symmetric_blocks(const DA& da, const Eigen::MatrixXd& aw, Eigen::MatrixXd& tensor, Eigen::MatrixXd& jm) {
+  for (Eigen::Index k = 0; k < jm.cols(); ++k) {
+    const Eigen::Matrix<double, D, D> x = outer_products<D>(da(k), aw);
+    const Eigen::Matrix<double, D, D> db = x + x.transpose();
+    tensor.block<D, D>(0, k * D) = db;
+    auto out = jm.col(k);
+    int i = 0;
+    for (; i < D; ++i) out(i) = db(i, i);
+    for (int offset = 1; offset < D; ++offset)
+      for (int r = 0; r + offset < D; ++r) out(i++) = std::sqrt(2.0) * db(r, r + offset);
+  }
+}
+
+/// Calls f(std::integral_constant<int, D>()) for the D in [First, 6] equal to d.
+template <int First = 2, class F>
+void with_fixed_dim(Eigen::Index d, F&& f) {
+  if constexpr (First <= kMaxSpdDim) {
+    if (d == First) return f(std::integral_constant<int, First>());
+    with_fixed_dim<First + 1>(d, f);
+  }
+}
+
+/// out = a b^T (+ out if accumulate) for a, b with D = a.rows() <= 6 rows (D = 1: a dot product).
+void product_transposed(const Eigen::Ref<const Eigen::MatrixXd>& a,
+                        const Eigen::Ref<const Eigen::MatrixXd>& b, SymMatrix& out, bool accumulate = false) {
+  if (a.rows() == 1) {
+    out.resize(1, 1);
+    out(0, 0) = (accumulate ? out(0, 0) : 0.0) + a.row(0).dot(b.row(0));
+    return;
+  }
+  with_fixed_dim(a.rows(), [&](auto dim) {
+    if (accumulate)
+      out += outer_products<decltype(dim)::value>(a, b);
+    else
+      out = outer_products<decltype(dim)::value>(a, b);
+  });
+}
+
+/// out = the Mandel vector of the symmetric D x D matrix sym (mandel.hpp's order: the diagonal, then the
+/// superdiagonals).
+void mandel_column(const Eigen::Ref<const Eigen::MatrixXd>& sym, Eigen::MatrixXd::ColXpr out) {
+  const Eigen::Index d = sym.rows();
+  Eigen::Index i = 0;
+  for (; i < d; ++i) out(i) = sym(i, i);
+  for (Eigen::Index offset = 1; offset < d; ++offset)
+    for (Eigen::Index r = 0; r + offset < d; ++r) out(i++) = std::sqrt(2.0) * sym(r, r + offset);
 }
 
 }  // namespace
@@ -62,12 +139,13 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
       throw InvalidInput(what + "weights must be " + std::to_string(n_) + " positive finite joint limits");
     omega_ = spec_.weights.array().square();
     if (spec_.type == ManipulabilityType::Force) omega_ = omega_.cwiseInverse();
+    weighted_ = true;
   } else {
     omega_ = Eigen::VectorXd::Ones(n_);
   }
   if (spec_.type == ManipulabilityType::Dynamic) robot.require_dynamics();
 
-  for (int k = 0; k < mandel::size(dim_); ++k) mandel_index_.push_back(mandel::index(dim_, k));
+  whole_jacobian_ = !spec_.center_of_mass && spec_.tips.size() == 1 && spec_.rows == task_rows::full;
   qdot_.setZero(n_);
   jac_.setZero(6, n_);
   jac_dot_.setZero(6, n_);
@@ -85,10 +163,9 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   b_llt_.compute(SymMatrix::Identity(dim_, dim_));
   for (Eigen::MatrixXd* m : {&tensor_, &tensor_dot_, &db_}) m->setZero(dim_, dim_ * n_);
   for (Eigen::MatrixXd* m : {&jm_, &jm_dot_}) m->setZero(mandel::size(dim_), n_);
-  da_stack_.setZero(dim_ * n_, n_);
-  x_stack_.setZero(dim_ * n_, dim_);
-  da_dot_stack_.setZero(dim_ * n_, n_);
   if (spec_.type == ManipulabilityType::Dynamic) {
+    da_stack_.setZero(dim_ * n_, n_);
+    da_dot_stack_.setZero(dim_ * n_, n_);
     side_.setZero(dim_, n_ * n_);
     stack_scratch_.setZero(dim_ * n_, n_);
   }
@@ -117,17 +194,30 @@ void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot
       }
     }
   } else {
+    // Linear task rows only, no mimic joints: only those rows of dJ/dq are formed.
+    const bool linear_rows =
+        !robot.has_mimic() && std::all_of(spec_.rows.begin(), spec_.rows.end(), [](int r) { return r < 3; });
     for (std::size_t c = 0; c < tip_bodies_.size(); ++c) {
       const int tip = tip_bodies_[c];
       const Eigen::Vector3d point = data.pose[static_cast<std::size_t>(tip)].translation();
       if (qdot)
         frame_jacobian_time_derivatives(robot, data, tip, point, *qdot, jac_, djac_, jac_dot_, djac_dot_);
+      else if (linear_rows)
+        frame_jacobian(robot, data, tip, point, jac_);
       else
         frame_jacobian_derivative(robot, data, tip, point, jac_, djac_);
+      if (linear_rows && !qdot)
+        linear_joint_derivative(jac_, spec_.rows, static_cast<Eigen::Index>(c) * rows_, djt_);
+      if (whole_jacobian_) {  // J_t = J; dJ_t/dq is read from djac_ itself
+        jt_ = jac_;
+        if (qdot) jt_dot_ = jac_dot_;
+        continue;
+      }
       for (int r = 0; r < rows_; ++r) {
         const int row = spec_.rows[static_cast<std::size_t>(r)];
         const Eigen::Index out = static_cast<Eigen::Index>(c) * rows_ + r;
         jt_.row(out) = jac_.row(row);
+        if (linear_rows && !qdot) continue;
         djt_.row(out) = djac_.row(row);
         if (qdot) {
           jt_dot_.row(out) = jac_dot_.row(row);
@@ -138,10 +228,10 @@ void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot
   }
   if (grasp_map_.size() != 0) {
     a0_.noalias() = grasp_map_ * jt_;
-    da0_.noalias() = grasp_map_ * djt_;
+    da0_.noalias() = grasp_map_ * (whole_jacobian_ ? djac_ : djt_);
     if (qdot) {
       a0_dot_.noalias() = grasp_map_ * jt_dot_;
-      da0_dot_.noalias() = grasp_map_ * djt_dot_;
+      da0_dot_.noalias() = grasp_map_ * (whole_jacobian_ ? djac_dot_ : djt_dot_);
     }
   }
 }
@@ -151,9 +241,9 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   // Without a grasp map A_0 is J_t itself; without dynamics A is A_0 (no copies).
   const bool mapped = grasp_map_.size() != 0, dynamic = spec_.type == ManipulabilityType::Dynamic;
   const Eigen::MatrixXd& a0 = mapped ? a0_ : jt_;
-  const Eigen::MatrixXd& da0 = mapped ? da0_ : djt_;
+  const Eigen::MatrixXd& da0 = mapped ? da0_ : whole_jacobian_ ? djac_ : djt_;
   const Eigen::MatrixXd& a0_dot = mapped ? a0_dot_ : jt_dot_;
-  const Eigen::MatrixXd& da0_dot = mapped ? da0_dot_ : djt_dot_;
+  const Eigen::MatrixXd& da0_dot = mapped ? da0_dot_ : whole_jacobian_ ? djac_dot_ : djt_dot_;
   const Eigen::MatrixXd& a = dynamic ? a_ : a0;
   const Eigen::MatrixXd& a_dot = dynamic ? a_dot_ : a0_dot;
   if (dynamic) {
@@ -185,13 +275,19 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
       stack(side_, stack_scratch_);
       da_dot_stack_.noalias() += stack_scratch_ * inertia_inv_;
     }
-  } else {
-    stack(da0, da_stack_);
-    if (derivative) stack(da0_dot, da_dot_stack_);
   }
+  // dA_k and d/dt dA_k: block k of dA_0 (D x n*n) or, dynamic, of the stacked products (D n x n).
+  const Eigen::MatrixXd &da_stack = da_stack_, &da_dot_stack = da_dot_stack_;
+  const auto da = [&](Eigen::Index k) {
+    return dynamic ? da_stack.block(k * d, 0, d, n) : da0.block(0, k * n, d, n);
+  };
+  const auto da_dot = [&](Eigen::Index k) {
+    return dynamic ? da_dot_stack.block(k * d, 0, d, n) : da0_dot.block(0, k * n, d, n);
+  };
 
-  aw_.noalias() = a * omega_.asDiagonal();
-  b_.noalias() = a * aw_.transpose();
+  if (weighted_) aw_.noalias() = a * omega_.asDiagonal();
+  const Eigen::MatrixXd& aw = weighted_ ? aw_ : a;
+  product_transposed(a, aw, b_);
   const bool force = spec_.type == ManipulabilityType::Force;
   if (force) {
     b_llt_.compute(b_);
@@ -202,33 +298,35 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   } else {
     m_ = b_;
   }
-  // dB_k = dA_k W A^T + (.)^T (Eq:VelocityManipJacobian and its weighted/dynamic twins).
-  // All n products dA_k W A^T as one (D n x n) x (n x D) product of the vertically stacked dA_k.
-  x_stack_.noalias() = da_stack_ * aw_.transpose();
-  for (Eigen::Index k = 0; k < n; ++k) {
-    x_ = x_stack_.middleRows(k * d, d);
-    auto block = tensor_.middleCols(k * d, d);
-    if (force) {
-      auto db = db_.middleCols(k * d, d);
-      db = x_ + x_.transpose();
-      y_.noalias() = db * m_;
-      x_.noalias() = -m_ * y_;  // Eq:InvDeriv
-      block = 0.5 * (x_ + x_.transpose());
-    } else {
-      block = x_ + x_.transpose();
+  // dB_k = X_k + X_k^T with X_k = dA_k W A^T (Eq:VelocityManipJacobian and its weighted/dynamic twins),
+  // one D x D product per k on sizes fixed at compile time.
+  if (!force && d > 1)
+    with_fixed_dim(d, [&](auto dim) { symmetric_blocks<decltype(dim)::value>(da, aw, tensor_, jm_); });
+  else  // force ellipsoids (Eq:InvDeriv) and D = 1
+    for (Eigen::Index k = 0; k < n; ++k) {
+      product_transposed(da(k), aw, x_);
+      auto block = tensor_.middleCols(k * d, d);
+      if (force) {
+        auto db = db_.middleCols(k * d, d);
+        db = x_ + x_.transpose();
+        y_.noalias() = db * m_;
+        x_.noalias() = -m_ * y_;  // Eq:InvDeriv
+        block = 0.5 * (x_ + x_.transpose());
+      } else {
+        block = x_ + x_.transpose();
+      }
+      mandel_column(block, jm_.col(k));
     }
-  }
-  to_mandel(tensor_, jm_);
   if (!derivative) return;
 
   m_dot_.setZero();
   for (Eigen::Index k = 0; k < n; ++k) m_dot_ += qdot_(k) * tensor_.middleCols(k * d, d);
-  aw_dot_.noalias() = a_dot * omega_.asDiagonal();
-  // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer), stacked over k.
-  x_stack_.noalias() = da_stack_ * aw_dot_.transpose();
-  x_stack_.noalias() += da_dot_stack_ * aw_.transpose();
+  if (weighted_) aw_dot_.noalias() = a_dot * omega_.asDiagonal();
+  const Eigen::MatrixXd& aw_dot = weighted_ ? aw_dot_ : a_dot;
+  // d/dt dB_k = dA_dot_k W A^T + dA_k W A_dot^T + (.)^T (Eq:ManipJacobianTimeDer).
   for (Eigen::Index k = 0; k < n; ++k) {
-    x_ = x_stack_.middleRows(k * d, d);
+    product_transposed(da(k), aw_dot, x_);
+    product_transposed(da_dot(k), aw, x_, true);
     auto block = tensor_dot_.middleCols(k * d, d);
     if (force) {
       // d/dt (-M dB_k M) = -M_dot dB_k M - M dB_dot_k M - M dB_k M_dot.
@@ -244,22 +342,13 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
     } else {
       block = x_ + x_.transpose();
     }
+    mandel_column(block, jm_dot_.col(k));
   }
-  to_mandel(tensor_dot_, jm_dot_);
 }
 
 void ManipulabilityWorkspace::stack(const Eigen::MatrixXd& side_by_side, Eigen::MatrixXd& out) const {
   const Eigen::Index d = dim_;
   for (Eigen::Index k = 0; k < n_; ++k) out.middleRows(k * d, d) = side_by_side.middleCols(k * n_, n_);
-}
-
-void ManipulabilityWorkspace::to_mandel(const Eigen::MatrixXd& tensor, Eigen::MatrixXd& out) const {
-  const Eigen::Index d = dim_;
-  for (Eigen::Index k = 0; k < n_; ++k)
-    for (std::size_t i = 0; i < mandel_index_.size(); ++i) {
-      const auto [r, c] = mandel_index_[i];
-      out(static_cast<Eigen::Index>(i), k) = (r == c ? 1.0 : std::sqrt(2.0)) * tensor(r, k * d + c);
-    }
 }
 
 void ManipulabilityWorkspace::compute(const Eigen::Ref<const Eigen::VectorXd>& q) {
