@@ -75,11 +75,23 @@ void tridiagonalize(Square<N>& a, Column<N>& d, Column<N>& e, Square<N>& q) {
   d(n - 1) = a(n - 1, n - 1);
 }
 
+// q <- q R^T for the rotation R = [c s; -s c] on rows k, k + 1.
+template <int N>
+void rotate_columns(Square<N>& q, Eigen::Index k, double c, double s) {
+  const Column<N> q0 = q.col(k);
+  q.col(k) = c * q0 + s * q.col(k + 1);
+  q.col(k + 1) = c * q.col(k + 1) - s * q0;
+}
+
 // Implicit symmetric QR steps with the Wilkinson shift on the tridiagonal (d, e) of tridiagonalize (Golub
 // and Van Loan, Algorithms 8.3.2 and 8.3.3): the unreduced block [lo, hi] ending at the last undeflated
-// row is swept by Givens rotations that chase the bulge down, each accumulated into the columns of q; e(k)
-// deflates once |e(k)| <= eps (|d(k)| + |d(k + 1)|). On return d holds the eigenvalues. False if they take
-// more than 30 n sweeps.
+// row is swept by Givens rotations that chase the bulge down, each accumulated into the columns of q; a
+// 2x2 block is diagonalised by one Jacobi rotation instead. e(k) deflates once |e(k)| <= eps (|d(k)| +
+// |d(k + 1)|). On return d holds the eigenvalues. False if they take more than 30 n sweeps.
+//
+// The sweep is a chain of dependent rotations. The updates of T need only c^2, s^2 and c s, which are x^2,
+// z^2 and x z over r^2 = x^2 + z^2, and the next rotation's z^2 is s^2 e(k + 1)^2: one division per
+// rotation on the chain, while r = sqrt(r^2), c, s and the next z (for x z and Q) run beside it.
 template <int N>
 bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
   const Eigen::Index n = d.size();
@@ -99,29 +111,45 @@ bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
     if (++sweeps > 30 * n) return false;
     Eigen::Index lo = hi - 1;
     while (lo > 0 && !negligible(lo - 1)) --lo;
-    // The eigenvalue of the trailing 2x2 block nearer d(hi).
     const double t = 0.5 * (d(hi - 1) - d(hi)), b = e(hi - 1);
+    if (lo == hi - 1) {  // the rotation that zeroes b, as eigen<2>; |theta| <= 1 / (2 eps)
+      const double theta = -t / b;
+      const double tangent = std::copysign(1.0, theta) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+      const double c = 1.0 / std::sqrt(tangent * tangent + 1.0), s = tangent * c;
+      d(lo) -= tangent * b;
+      d(hi) += tangent * b;
+      e(lo) = 0.0;
+      rotate_columns<N>(q, lo, c, -s);
+      continue;
+    }
+    // The eigenvalue of the trailing 2x2 block nearer d(hi).
     const double mu = d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t));
-    double x = d(lo) - mu, z = e(lo);
+    double x = d(lo) - mu, z = e(lo), zz = z * z;
     for (Eigen::Index k = lo; k < hi; ++k) {
       // R = [c s; -s c] on rows and columns k, k + 1 takes (x, z) to (r, 0): T <- R T R^T, Q <- Q R^T.
-      const double r = std::sqrt(x * x + z * z);
-      const double c = r == 0.0 ? 1.0 : x / r, s = r == 0.0 ? 0.0 : z / r;
-      if (k > lo) e(k - 1) = r;
+      const double xx = x * x, r2 = xx + zz;
+      double cc = 1.0, ss = 0.0, cs = 0.0, c = 1.0, s = 0.0;
+      if (r2 != 0.0) {
+        const double inverse2 = 1.0 / r2, r = std::sqrt(r2);
+        cc = xx * inverse2;
+        ss = zz * inverse2;
+        cs = x * z * inverse2;
+        c = x / r;  // divided, not multiplied by r / r^2: orthonormal Q to a few ulps
+        s = z / r;
+        if (k > lo) e(k - 1) = r;
+      }
       const double dk = d(k), dk1 = d(k + 1), ek = e(k);
-      d(k) = c * c * dk + 2.0 * c * s * ek + s * s * dk1;
-      d(k + 1) = s * s * dk - 2.0 * c * s * ek + c * c * dk1;
-      e(k) = c * s * (dk1 - dk) + (c * c - s * s) * ek;
+      d(k) = cc * dk + 2.0 * cs * ek + ss * dk1;
+      d(k + 1) = ss * dk - 2.0 * cs * ek + cc * dk1;
+      e(k) = cs * (dk1 - dk) + (cc - ss) * ek;
       if (k + 1 < hi) {
+        const double ek1 = e(k + 1);
         x = e(k);
-        z = s * e(k + 1);  // the bulge T(k, k + 2)
-        e(k + 1) *= c;
+        z = s * ek1;  // the bulge T(k, k + 2)
+        zz = ss * (ek1 * ek1);
+        e(k + 1) = c * ek1;
       }
-      for (Eigen::Index row = 0; row < n; ++row) {
-        const double q0 = q(row, k), q1 = q(row, k + 1);
-        q(row, k) = c * q0 + s * q1;
-        q(row, k + 1) = c * q1 - s * q0;
-      }
+      rotate_columns<N>(q, k, c, s);
     }
   }
   return true;
