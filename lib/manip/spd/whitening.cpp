@@ -91,7 +91,10 @@ void rotate_columns(Square<N>& q, Eigen::Index k, double c, double s) {
 //
 // The sweep is a chain of dependent rotations. The updates of T need only c^2, s^2 and c s, which are x^2,
 // z^2 and x z over r^2 = x^2 + z^2, and the next rotation's z^2 is s^2 e(k + 1)^2: one division per
-// rotation on the chain, while r = sqrt(r^2), c, s and the next z (for x z and Q) run beside it.
+// rotation on the chain, while r = sqrt(r^2), c = x / r, s = z / r and the next z = sign(s e(k + 1))
+// sqrt(z^2) run beside it (z from z^2 rather than as s e(k + 1), so that c^2 + s^2 = 1 to rounding and Q
+// stays as orthonormal as with the textbook rotation). The sweep's rotations are applied to Q after it,
+// off the chain.
 template <int N>
 bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
   const Eigen::Index n = d.size();
@@ -125,6 +128,7 @@ bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
     // The eigenvalue of the trailing 2x2 block nearer d(hi).
     const double mu = d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t));
     double x = d(lo) - mu, z = e(lo), zz = z * z;
+    Column<N> cosines(n), sines(n);  // of the sweep's rotations, for Q
     for (Eigen::Index k = lo; k < hi; ++k) {
       // R = [c s; -s c] on rows and columns k, k + 1 takes (x, z) to (r, 0): T <- R T R^T, Q <- Q R^T.
       const double xx = x * x, r2 = xx + zz;
@@ -145,12 +149,14 @@ bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
       if (k + 1 < hi) {
         const double ek1 = e(k + 1);
         x = e(k);
-        z = s * ek1;  // the bulge T(k, k + 2)
         zz = ss * (ek1 * ek1);
+        z = std::copysign(std::sqrt(zz), s * ek1);  // the bulge T(k, k + 2)
         e(k + 1) = c * ek1;
       }
-      rotate_columns<N>(q, k, c, s);
+      cosines(k) = c;
+      sines(k) = s;
     }
+    for (Eigen::Index k = lo; k < hi; ++k) rotate_columns<N>(q, k, cosines(k), sines(k));
   }
   return true;
 }
