@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "manip/error.hpp"
 
@@ -83,6 +84,23 @@ namespace {
 
 // The loops of PseudoInverse's small factorisations on a size known at compile time where N > 0 (so that
 // they unroll; the same operations in the same order as for N = 0, the runtime size n).
+
+// Calls f(Size<N>{}) with N = n for n in 1 .. 3 (the tiny Gram matrices) and N = 0 otherwise.
+template <int N>
+using Size = std::integral_constant<int, N>;
+template <class F>
+decltype(auto) with_tiny_size(Eigen::Index n, F&& f) {
+  switch (n) {
+    case 1:
+      return f(Size<1>{});
+    case 2:
+      return f(Size<2>{});
+    case 3:
+      return f(Size<3>{});
+    default:
+      return f(Size<0>{});
+  }
+}
 
 // The lower triangle of J J^T (size x size, a wide J) added to gram.
 template <int N, class Gram>
@@ -217,38 +235,19 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   if (!j.allFinite()) throw InvalidInput("pseudo-inverse: the matrix has non-finite entries");
   lambda_ = 0.0;
   if (rows_ == 0 || cols_ == 0 || rank_ == 0) return false;
-  switch (std::min(rows_, cols_)) {  // the common small case first (fast path without structural zeros)
-    case 1:
-      if (factorize_tiny<1>(j, damping)) return true;
-      break;
-    case 2:
-      if (factorize_tiny<2>(j, damping)) return true;
-      break;
-    case 3:
-      if (factorize_tiny<3>(j, damping)) return true;
-      break;
-    default:
-      break;
-  }
+  // The common small case first (the fast path without structural zeros).
+  const bool tiny = with_tiny_size(std::min(rows_, cols_), [&](auto n) {
+    if constexpr (decltype(n)::value > 0) return factorize_tiny<decltype(n)::value>(j, damping);
+    return false;
+  });
+  if (tiny) return true;
   // The lower triangle of J J^T (wide) or J^T J (tall); the upper one is never read (cholesky, the
   // selfadjoint eigensolver and the kept block of a sorted index list read the lower one only).
   const Eigen::Index size = std::min(rows_, cols_);
   gram_.resize(size, size);
   if (rows_ <= cols_) {
     gram_.setZero();
-    switch (size) {
-      case 1:
-        wide_gram_loops<1>(j, size, gram_);
-        break;
-      case 2:
-        wide_gram_loops<2>(j, size, gram_);
-        break;
-      case 3:
-        wide_gram_loops<3>(j, size, gram_);
-        break;
-      default:
-        wide_gram_loops<0>(j, size, gram_);
-    }
+    with_tiny_size(size, [&](auto n) { wide_gram_loops<decltype(n)::value>(j, size, gram_); });
   } else {
     for (Eigen::Index k = 0; k < size; ++k)
       for (Eigen::Index i = k; i < size; ++i) gram_(i, k) = j.col(i).dot(j.col(k));
@@ -308,47 +307,31 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
 
 bool PseudoInverse::cholesky(double shift) {
   const Eigen::Index n = gram_.rows();
-  switch (n) {
-    case 1:
-      return cholesky_loops<1>(gram_, n, shift, tiny_factor_, tiny_inverse_);
-    case 2:
-      return cholesky_loops<2>(gram_, n, shift, tiny_factor_, tiny_inverse_);
-    case 3:
-      return cholesky_loops<3>(gram_, n, shift, tiny_factor_, tiny_inverse_);
-    default:
-      factor_lower_.resize(n, n);
-      factor_inverse_.resize(n);
-      return cholesky_loops<0>(gram_, n, shift, factor_lower_, factor_inverse_);
-  }
+  return with_tiny_size(n, [&](auto size) {
+    constexpr int N = decltype(size)::value;
+    if constexpr (N > 0) return cholesky_loops<N>(gram_, n, shift, tiny_factor_, tiny_inverse_);
+    factor_lower_.resize(n, n);
+    factor_inverse_.resize(n);
+    return cholesky_loops<0>(gram_, n, shift, factor_lower_, factor_inverse_);
+  });
 }
 
 void PseudoInverse::cholesky_solve(double* y) const {
   const Eigen::Index n = gram_.rows();
-  switch (n) {
-    case 1:
-      return cholesky_solve_loops<1>(tiny_factor_, tiny_inverse_, n, y);
-    case 2:
-      return cholesky_solve_loops<2>(tiny_factor_, tiny_inverse_, n, y);
-    case 3:
-      return cholesky_solve_loops<3>(tiny_factor_, tiny_inverse_, n, y);
-    default:
-      return cholesky_solve_loops<0>(factor_lower_, factor_inverse_, n, y);
-  }
+  with_tiny_size(n, [&](auto size) {
+    constexpr int N = decltype(size)::value;
+    if constexpr (N > 0)
+      cholesky_solve_loops<N>(tiny_factor_, tiny_inverse_, n, y);
+    else
+      cholesky_solve_loops<0>(factor_lower_, factor_inverse_, n, y);
+  });
 }
 
 bool PseudoInverse::definite(double shift) {
   const Eigen::Index n = gram_.rows();
   chol_.resize(n, n);
-  switch (n) {
-    case 1:
-      return ldlt_loops<1>(gram_, n, shift, chol_);
-    case 2:
-      return ldlt_loops<2>(gram_, n, shift, chol_);
-    case 3:
-      return ldlt_loops<3>(gram_, n, shift, chol_);
-    default:
-      return ldlt_loops<0>(gram_, n, shift, chol_);
-  }
+  return with_tiny_size(n,
+                        [&](auto size) { return ldlt_loops<decltype(size)::value>(gram_, n, shift, chol_); });
 }
 
 void PseudoInverse::apply_kept_inverse(GramVector& y) {
@@ -407,22 +390,17 @@ void PseudoInverse::solve(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damp
     x.setZero();
     return;
   }
-  if (fast_ && !reduced_ && gram_.rows() <= kTinyGram) {
-    switch (gram_.rows()) {
-      case 1:
-        solve_tiny<1>(j, b, x);
-        break;
-      case 2:
-        solve_tiny<2>(j, b, x);
-        break;
-      default:
-        solve_tiny<3>(j, b, x);
-    }
-  } else if (rows_ <= cols_) {
+  // A tiny Gram matrix's fast path on its size known at compile time, else the general one.
+  const bool tiny = fast_ && !reduced_ && with_tiny_size(gram_.rows(), [&](auto size) {
+                      constexpr int N = decltype(size)::value;
+                      if constexpr (N > 0) solve_tiny<N>(j, b, x);
+                      return N > 0;
+                    });
+  if (!tiny && rows_ <= cols_) {
     y_ = b;
     apply_gram_inverse(y_);
     x.noalias() = j.transpose().lazyProduct(y_);
-  } else {
+  } else if (!tiny) {
     y_.noalias() = j.transpose().lazyProduct(b);
     apply_gram_inverse(y_);
     x = y_;
