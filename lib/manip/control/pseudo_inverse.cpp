@@ -113,77 +113,75 @@ void wide_gram_loops(const Eigen::Ref<const Eigen::MatrixXd>& j, Eigen::Index si
     }
 }
 
-// L L^T = gram + shift I into factor (and 1 / diag(L) into inverse); false unless positive definite.
+// L D L^T = gram + shift I without square roots: factor holds D on its diagonal and the unit lower L below
+// it, inverse 1 / D; false unless positive definite.
 template <int N, class Gram, class Factor, class Inverse>
-bool cholesky_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Factor& factor,
-                    Inverse& inverse) {
+bool ldlt_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Factor& factor, Inverse& inverse) {
   const Eigen::Index n = N > 0 ? N : n_runtime;
   for (Eigen::Index c = 0; c < n; ++c) {
     double d = gram(c, c) + shift;
-    for (Eigen::Index k = 0; k < c; ++k) d -= factor(c, k) * factor(c, k);
+    for (Eigen::Index k = 0; k < c; ++k) d -= factor(c, k) * factor(c, k) * factor(k, k);
     if (!(d > 0.0)) return false;
-    factor(c, c) = std::sqrt(d);
-    inverse(c) = 1.0 / factor(c, c);
+    factor(c, c) = d;
+    inverse(c) = 1.0 / d;
     for (Eigen::Index i = c + 1; i < n; ++i) {
       double v = gram(i, c);
-      for (Eigen::Index k = 0; k < c; ++k) v -= factor(i, k) * factor(c, k);
+      for (Eigen::Index k = 0; k < c; ++k) v -= factor(i, k) * factor(c, k) * factor(k, k);
       factor(i, c) = v * inverse(c);
     }
   }
   return true;
 }
 
-// y[0 .. n) <- (L L^T)^-1 y with the factor of cholesky_loops.
+// y[0 .. n) <- (L D L^T)^-1 y with the factor of ldlt_loops.
 template <int N, class Factor, class Inverse>
-void cholesky_solve_loops(const Factor& factor, const Inverse& inverse, Eigen::Index n_runtime, double* y) {
+void ldlt_solve_loops(const Factor& factor, const Inverse& inverse, Eigen::Index n_runtime, double* y) {
   const Eigen::Index n = N > 0 ? N : n_runtime;
-  for (Eigen::Index i = 0; i < n; ++i) {  // L z = y
-    double s = y[i];
-    for (Eigen::Index k = 0; k < i; ++k) s -= factor(i, k) * y[k];
-    y[i] = s * inverse(i);
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {  // L^T x = z
-    double s = y[i];
+  for (Eigen::Index i = 0; i < n; ++i)  // L z = y
+    for (Eigen::Index k = 0; k < i; ++k) y[i] -= factor(i, k) * y[k];
+  for (Eigen::Index i = n - 1; i >= 0; --i) {  // L^T x = D^-1 z
+    double s = y[i] * inverse(i);
     for (Eigen::Index k = i + 1; k < n; ++k) s -= factor(k, i) * y[k];
-    y[i] = s * inverse(i);
+    y[i] = s;
   }
 }
 
-// L D L^T = gram + shift I without square roots: chol holds D on its diagonal and L below it; false unless
-// positive definite.
-template <int N, class Gram, class Chol>
-bool ldlt_loops(const Gram& gram, Eigen::Index n_runtime, double shift, Chol& chol) {
-  const Eigen::Index n = N > 0 ? N : n_runtime;
-  for (Eigen::Index c = 0; c < n; ++c) {
-    double d = gram(c, c) + shift;
-    for (Eigen::Index k = 0; k < c; ++k) d -= chol(c, k) * chol(c, k) * chol(k, k);
-    if (!(d > 0.0)) return false;
-    chol(c, c) = d;
-    const double inverse = 1.0 / d;
-    for (Eigen::Index i = c + 1; i < n; ++i) {
-      double v = gram(i, c);
-      for (Eigen::Index k = 0; k < c; ++k) v -= chol(i, k) * chol(c, k) * chol(k, k);
-      chol(i, c) = v * inverse;
+// Whether gram + shift I (N x N, N <= 3, its lower triangle) is positive definite by its leading principal
+// minors (Sylvester's criterion): products only, no division or square root on the step's chain. It
+// decides the fast path only, whose result the general path gives too (up to rounding) where rounding
+// decides differently.
+template <int N, class Gram>
+bool definite_minors(const Gram& g, double shift) {
+  const double a = g(0, 0) + shift;
+  if constexpr (N == 1) {
+    return a > 0.0;
+  } else {
+    const double b = g(1, 0), d = g(1, 1) + shift, minor2 = a * d - b * b;
+    if constexpr (N == 2) {
+      return a > 0.0 && minor2 > 0.0;
+    } else {
+      const double e = g(2, 0), f = g(2, 1), h = g(2, 2) + shift;
+      const double det = a * (d * h - f * f) - b * (b * h - f * e) + e * (b * f - d * e);
+      return a > 0.0 && minor2 > 0.0 && det > 0.0;
     }
   }
-  return true;
 }
 
 // The fast path's test (file comment): the Gram matrix (trace `trace`) minus floor^2 I positive definite
 // rules out a dropped direction and, where `undamped` (the Adaptive and Relative rules with no exact zero
-// judged), a damping.
-double definite_floor(const Damping& damping, double trace, bool undamped) {
-  const double root_trace = std::sqrt(trace);
-  const double floor = damping.rank_tolerance * root_trace;
-  if (!undamped) return floor;
-  return std::max(floor, damping.threshold * (damping.rule == Damping::Rule::Relative ? root_trace : 1.0));
+// judged), a damping. Returns floor^2 (both candidates squared: no square root).
+double definite_floor2(const Damping& damping, double trace, bool undamped) {
+  const double floor2 = damping.rank_tolerance * damping.rank_tolerance * trace;
+  if (!undamped) return floor2;
+  const double threshold2 = damping.threshold * damping.threshold;
+  return std::max(floor2, damping.rule == Damping::Rule::Relative ? threshold2 * trace : threshold2);
 }
 
 }  // namespace
 
 template <int N>
 bool PseudoInverse::factorize_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping) {
-  Eigen::Matrix<double, N, N> gram = Eigen::Matrix<double, N, N>::Zero(), chol;
+  Eigen::Matrix<double, N, N> gram = Eigen::Matrix<double, N, N>::Zero();
   if (rows_ <= cols_) {
     wide_gram_loops<N>(j, N, gram);
   } else {
@@ -195,11 +193,10 @@ bool PseudoInverse::factorize_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, c
   for (Eigen::Index i = 0; i < N; ++i)
     if (!(gram(i, i) > zero2)) return false;
   const bool undamped = adaptive(damping.rule);  // no exact zero: none is judged
-  const double floor = definite_floor(damping, trace, undamped);
-  if (rank_ < N || !ldlt_loops<N>(gram, N, -floor * floor, chol)) return false;
+  if (rank_ < N || !definite_minors<N>(gram, -definite_floor2(damping, trace, undamped))) return false;
   const double lambda = undamped ? 0.0 : rule_lambda(damping, 0.0, 0.0);
-  if (!cholesky_loops<N>(gram, N, lambda * lambda, tiny_factor_, tiny_inverse_)) return false;
-  gram_.resize(N, N);  // kept for cholesky_solve and compute (the lower triangle, as the general path)
+  if (!ldlt_loops<N>(gram, N, lambda * lambda, tiny_factor_, tiny_inverse_)) return false;
+  gram_.resize(N, N);  // kept for factor_solve and compute (the lower triangle, as the general path)
   for (Eigen::Index k = 0; k < N; ++k)
     for (Eigen::Index i = k; i < N; ++i) gram_(i, k) = gram(i, k);
   lambda_ = lambda;
@@ -215,7 +212,7 @@ void PseudoInverse::solve_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j,
   double y[N];
   if (rows_ <= cols_) {
     for (int i = 0; i < N; ++i) y[i] = b(i);
-    cholesky_solve_loops<N>(tiny_factor_, tiny_inverse_, N, y);
+    ldlt_solve_loops<N>(tiny_factor_, tiny_inverse_, N, y);
     for (Eigen::Index c = 0; c < cols_; ++c) {
       double s = 0.0;
       for (int i = 0; i < N; ++i) s += j(i, c) * y[i];
@@ -223,7 +220,7 @@ void PseudoInverse::solve_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j,
     }
   } else {
     for (int i = 0; i < N; ++i) y[i] = j.col(i).dot(b);
-    cholesky_solve_loops<N>(tiny_factor_, tiny_inverse_, N, y);
+    ldlt_solve_loops<N>(tiny_factor_, tiny_inverse_, N, y);
     for (int i = 0; i < N; ++i) x(i) = y[i];
   }
 }
@@ -241,7 +238,7 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     return false;
   });
   if (tiny) return true;
-  // The lower triangle of J J^T (wide) or J^T J (tall); the upper one is never read (cholesky, the
+  // The lower triangle of J J^T (wide) or J^T J (tall); the upper one is never read (the factorisations, the
   // selfadjoint eigensolver and the kept block of a sorted index list read the lower one only).
   const Eigen::Index size = std::min(rows_, cols_);
   gram_.resize(size, size);
@@ -279,10 +276,9 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     // Adaptive rule leaves lambda = 0 if sigma_min > threshold too (Relative: threshold sqrt(trace)), and
     // lambda is its largest if a zero is judged.
     const bool undamped_if_definite = adaptive(damping.rule) && !zero_judged;
-    const double floor = definite_floor(damping, gram_.trace(), undamped_if_definite);
-    if (definite(-floor * floor)) {
+    if (definite(-definite_floor2(damping, gram_.trace(), undamped_if_definite))) {
       lambda_ = undamped_if_definite ? 0.0 : rule_lambda(damping, 0.0, 0.0);
-      fast_ = cholesky(lambda_ * lambda_);
+      fast_ = factor(lambda_ * lambda_);
     }
   }
   if (fast_) return true;
@@ -305,38 +301,42 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   return true;
 }
 
-bool PseudoInverse::cholesky(double shift) {
+bool PseudoInverse::factor(double shift) {
   const Eigen::Index n = gram_.rows();
   return with_tiny_size(n, [&](auto size) {
     constexpr int N = decltype(size)::value;
-    if constexpr (N > 0) return cholesky_loops<N>(gram_, n, shift, tiny_factor_, tiny_inverse_);
+    if constexpr (N > 0) return ldlt_loops<N>(gram_, n, shift, tiny_factor_, tiny_inverse_);
     factor_lower_.resize(n, n);
     factor_inverse_.resize(n);
-    return cholesky_loops<0>(gram_, n, shift, factor_lower_, factor_inverse_);
+    return ldlt_loops<0>(gram_, n, shift, factor_lower_, factor_inverse_);
   });
 }
 
-void PseudoInverse::cholesky_solve(double* y) const {
+void PseudoInverse::factor_solve(double* y) const {
   const Eigen::Index n = gram_.rows();
   with_tiny_size(n, [&](auto size) {
     constexpr int N = decltype(size)::value;
     if constexpr (N > 0)
-      cholesky_solve_loops<N>(tiny_factor_, tiny_inverse_, n, y);
+      ldlt_solve_loops<N>(tiny_factor_, tiny_inverse_, n, y);
     else
-      cholesky_solve_loops<0>(factor_lower_, factor_inverse_, n, y);
+      ldlt_solve_loops<0>(factor_lower_, factor_inverse_, n, y);
   });
 }
 
 bool PseudoInverse::definite(double shift) {
   const Eigen::Index n = gram_.rows();
-  chol_.resize(n, n);
-  return with_tiny_size(n,
-                        [&](auto size) { return ldlt_loops<decltype(size)::value>(gram_, n, shift, chol_); });
+  return with_tiny_size(n, [&](auto size) {
+    constexpr int N = decltype(size)::value;
+    if constexpr (N > 0) return definite_minors<N>(gram_, shift);
+    chol_.resize(n, n);
+    factor_inverse_.resize(n);  // scratch here: factor() sets it after a definite test
+    return ldlt_loops<0>(gram_, n, shift, chol_, factor_inverse_);
+  });
 }
 
 void PseudoInverse::apply_kept_inverse(GramVector& y) {
   if (fast_) {
-    cholesky_solve(y.data());
+    factor_solve(y.data());
   } else {
     z_.noalias() = eigen_.eigenvectors().transpose() * y;
     z_.array() *= factor_.array();
@@ -364,7 +364,7 @@ void PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& j, const Da
   // the kept indices, 0 on the structural zeros.
   if (fast_) {
     shifted_.setIdentity(gram_.rows(), gram_.rows());
-    for (Eigen::Index c = 0; c < shifted_.cols(); ++c) cholesky_solve(shifted_.col(c).data());
+    for (Eigen::Index c = 0; c < shifted_.cols(); ++c) factor_solve(shifted_.col(c).data());
   } else {
     shifted_.noalias() = eigen_.eigenvectors() * factor_.asDiagonal() * eigen_.eigenvectors().transpose();
   }

@@ -38,10 +38,11 @@
 // (a joint that never moves the task, such as the Panda's last joint for an ellipsoid on its axis, does
 // not make every configuration singular). Only A's Gram matrix is factorised.
 // Fast path (same result up to rounding): when the rule leaves lambda fixed and no direction can be
-// dropped, i.e. a Cholesky factorisation shows that the Gram matrix minus sigma_floor^2 I is positive
-// definite (sigma_floor = the Adaptive threshold, the Relative threshold times sqrt(trace) >= sigma_max,
-// or rank_tolerance * sqrt(trace), which bounds the cutoff from above), J^+ is J^T (J J^T + lambda^2 I)^-1
-// (or its tall twin) from one more Cholesky factorisation instead of the eigendecomposition.
+// dropped, i.e. the Gram matrix minus sigma_floor^2 I is positive definite (sigma_floor = the Adaptive
+// threshold, the Relative threshold times sqrt(trace) >= sigma_max, or rank_tolerance * sqrt(trace), which
+// bounds the cutoff from above; tested by its leading principal minors up to 3 x 3, else by an L D L^T
+// factorisation), J^+ is J^T (J J^T + lambda^2 I)^-1 (or its tall twin) from one L D L^T factorisation
+// instead of the eigendecomposition.
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -92,15 +93,15 @@ class PseudoInverse {
   using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 21, 21>;
   using GramVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 21, 1>;
   using GramIndex = Eigen::Matrix<int, Eigen::Dynamic, 1, 0, 21, 1>;
-  // Checks j and sets the inverse of A's Gram matrix (A: j without its structural zeros): the Cholesky
+  // Checks j and sets the inverse of A's Gram matrix (A: j without its structural zeros): the L D L^T
   // factor of Gram + lambda^2 I (fast_) or the eigen factors. False when J^+ = 0 (empty or zero matrix).
   bool factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const Damping& damping);
   // y <- W y, W = (Gram + lambda^2 I)^-1 or U f(S) U^T on the kept indices, 0 on the structural zeros.
   void apply_gram_inverse(GramVector& y);
   // The same on a vector of the kept indices only.
   void apply_kept_inverse(GramVector& y);
-  // Whether gram_ + shift I is positive definite: a square-root-free L D L^T on the fixed-max-size
-  // storage (chol_; gram_'s upper triangle is not read).
+  // Whether gram_ + shift I is positive definite: its leading principal minors up to 3 x 3, above a
+  // square-root-free L D L^T on the fixed-max-size storage (chol_; gram_'s upper triangle is not read).
   bool definite(double shift);
 
   int rows_, cols_, rank_;
@@ -109,19 +110,19 @@ class PseudoInverse {
   GramIndex kept_;        // indices of the full Gram matrix that are not structural zeros
   Gram full_, gram_, chol_, shifted_, weighted_;
   GramVector factor_, y_, z_, r_;
-  // The Cholesky factor L of Gram + lambda^2 I (fast_) and 1 / diag(L): plain loops, on a fixed 3 x 3
-  // buffer up to 3 x 3 (a planar ellipsoid's or a tip position's Gram matrix) and on the max-21 storage
-  // above: about half of Eigen's LLT time on these sizes (its dynamic-size triangular kernels; the planar
-  // step's share 14 -> 8 %, the Panda 6 x 6 step 56.5k -> 55.5k instructions).
+  // The factor L D L^T of Gram + lambda^2 I (fast_) and 1 / D: plain loops without square roots, on a fixed
+  // 3 x 3 buffer up to 3 x 3 (a planar ellipsoid's or a tip position's Gram matrix) and on the max-21
+  // storage above: about half of Eigen's LLT time on these sizes (its dynamic-size triangular kernels; the
+  // planar step's share 14 -> 8 %, the Panda 6 x 6 step 56.5k -> 55.5k instructions).
   static constexpr Eigen::Index kTinyGram = 3;
   Eigen::Matrix3d tiny_factor_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d tiny_inverse_ = Eigen::Vector3d::Ones();
   Gram factor_lower_;
   GramVector factor_inverse_;
-  // L L^T = gram_ + shift I; false unless positive definite.
-  bool cholesky(double shift);
+  // L D L^T = gram_ + shift I; false unless positive definite.
+  bool factor(double shift);
   // y[0 .. g) <- (L L^T)^-1 y with that L.
-  void cholesky_solve(double* y) const;
+  void factor_solve(double* y) const;
   // factorize's fast path on a Gram matrix of size N <= kTinyGram, the same operations on fixed sizes:
   // false (nothing set) where it does not apply (a structural zero, a rank bound below N, or not definite),
   // and the general path decides.
