@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <random>
 
 #include "manip/control/gain.hpp"
@@ -247,6 +248,17 @@ TEST(PseudoInverse, RejectsBadInput) {
   Eigen::MatrixXd j = Eigen::MatrixXd::Ones(2, 3);
   j(0, 0) = std::nan("");
   EXPECT_THROW(p.compute(j, {}), InvalidInput);
+  j(0, 0) = std::numeric_limits<double>::infinity();  // the tiny path and the general one (size 4)
+  EXPECT_THROW(p.compute(j, {}), InvalidInput);
+  PseudoInverse wide(4, 5);
+  Eigen::MatrixXd j4 = Eigen::MatrixXd::Ones(4, 5);
+  j4(3, 4) = -std::numeric_limits<double>::infinity();
+  EXPECT_THROW(wide.compute(j4, {}), InvalidInput);
+  PseudoInverse none(2, 3, 0);  // rank bound 0: J^+ = 0, but the entries are still checked
+  EXPECT_THROW(none.compute(j, {}), InvalidInput);
+  // Finite entries whose squares overflow: not the caller's NaN, a computation that cannot be done.
+  EXPECT_THROW(p.compute(Eigen::MatrixXd::Constant(2, 3, 1e200), {}), ComputationError);
+  EXPECT_THROW(wide.compute(Eigen::MatrixXd::Constant(4, 5, 1e200), {}), ComputationError);
   EXPECT_THROW(PseudoInverse(22, 22), InvalidInput);
   Eigen::VectorXd x(2);
   EXPECT_THROW(p.solve(Eigen::MatrixXd::Ones(2, 3), {}, Eigen::VectorXd::Ones(2), x), InvalidInput);

@@ -23,6 +23,15 @@ int gram_size(int rows, int cols) {
   return std::min(rows, cols);
 }
 
+// Throws unless the Gram matrix of j, of trace `trace`, is finite: InvalidInput if j has a non-finite entry
+// (a NaN or an infinity makes a diagonal entry, a sum of squares, and so the trace non-finite: one test
+// instead of a pass over j), else ComputationError (entries so large that their squares overflow).
+void require_finite_gram(const Eigen::Ref<const Eigen::MatrixXd>& j, double trace) {
+  if (std::isfinite(trace)) return;
+  if (!j.allFinite()) throw InvalidInput("pseudo-inverse: the matrix has non-finite entries");
+  throw ComputationError("pseudo-inverse: the matrix's entries are too large (its Gram matrix overflows)");
+}
+
 // Relative norm below which a column (tall) or row (wide) is a structural zero (file comment).
 constexpr double kStructuralZero = 1e-14;
 
@@ -189,6 +198,7 @@ bool PseudoInverse::factorize_tiny(const Eigen::Ref<const Eigen::MatrixXd>& j, c
       for (Eigen::Index i = k; i < N; ++i) gram(i, k) = j.col(i).dot(j.col(k));
   }
   const double trace = gram.trace();
+  if (!std::isfinite(trace)) return false;  // the general path throws
   const double zero2 = kStructuralZero * kStructuralZero * trace;
   for (Eigen::Index i = 0; i < N; ++i)
     if (!(gram(i, i) > zero2)) return false;
@@ -229,9 +239,11 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   if (j.rows() != rows_ || j.cols() != cols_)
     throw InvalidInput("pseudo-inverse: expected a " + std::to_string(rows_) + " x " + std::to_string(cols_) +
                        " matrix, got " + std::to_string(j.rows()) + " x " + std::to_string(j.cols()));
-  if (!j.allFinite()) throw InvalidInput("pseudo-inverse: the matrix has non-finite entries");
   lambda_ = 0.0;
-  if (rows_ == 0 || cols_ == 0 || rank_ == 0) return false;
+  if (rows_ == 0 || cols_ == 0 || rank_ == 0) {
+    require_finite_gram(j, j.squaredNorm());  // the trace of its Gram matrix
+    return false;
+  }
   // The common small case first (the fast path without structural zeros).
   const bool tiny = with_tiny_size(std::min(rows_, cols_), [&](auto n) {
     if constexpr (decltype(n)::value > 0) return factorize_tiny<decltype(n)::value>(j, damping);
@@ -251,7 +263,9 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
   }
   // Gram diagonal = squared norms of J's rows (wide) or columns (tall): keep those above the structural
   // zeros, and factorise A's Gram matrix.
-  const double zero2 = kStructuralZero * kStructuralZero * gram_.trace();
+  const double trace = gram_.trace();
+  require_finite_gram(j, trace);
+  const double zero2 = kStructuralZero * kStructuralZero * trace;
   Eigen::Index g = 0;
   kept_.resize(gram_.rows());
   for (Eigen::Index i = 0; i < gram_.rows(); ++i)
