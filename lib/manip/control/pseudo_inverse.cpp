@@ -111,6 +111,24 @@ decltype(auto) with_tiny_size(Eigen::Index n, F&& f) {
   }
 }
 
+// The same for the factorisations of the larger Gram matrices: N = n for n in 4 .. 7 (a 6-D ellipsoid's
+// J_m on 7 joints, the Panda's joints), else 0.
+template <class F>
+decltype(auto) with_small_size(Eigen::Index n, F&& f) {
+  switch (n) {
+    case 4:
+      return f(Size<4>{});
+    case 5:
+      return f(Size<5>{});
+    case 6:
+      return f(Size<6>{});
+    case 7:
+      return f(Size<7>{});
+    default:
+      return f(Size<0>{});
+  }
+}
+
 // The lower triangle of J J^T (size x size, a wide J) added to gram.
 template <int N, class Gram>
 void wide_gram_loops(const Eigen::Ref<const Eigen::MatrixXd>& j, Eigen::Index size_runtime, Gram& gram) {
@@ -322,7 +340,9 @@ bool PseudoInverse::factor(double shift) {
     if constexpr (N > 0) return ldlt_loops<N>(gram_, n, shift, tiny_factor_, tiny_inverse_);
     factor_lower_.resize(n, n);
     factor_inverse_.resize(n);
-    return ldlt_loops<0>(gram_, n, shift, factor_lower_, factor_inverse_);
+    return with_small_size(n, [&](auto small) {
+      return ldlt_loops<decltype(small)::value>(gram_, n, shift, factor_lower_, factor_inverse_);
+    });
   });
 }
 
@@ -333,7 +353,9 @@ void PseudoInverse::factor_solve(double* y) const {
     if constexpr (N > 0)
       ldlt_solve_loops<N>(tiny_factor_, tiny_inverse_, n, y);
     else
-      ldlt_solve_loops<0>(factor_lower_, factor_inverse_, n, y);
+      with_small_size(n, [&](auto small) {
+        ldlt_solve_loops<decltype(small)::value>(factor_lower_, factor_inverse_, n, y);
+      });
   });
 }
 
@@ -344,7 +366,9 @@ bool PseudoInverse::definite(double shift) {
     if constexpr (N > 0) return definite_minors<N>(gram_, shift);
     chol_.resize(n, n);
     factor_inverse_.resize(n);  // scratch here: factor() sets it after a definite test
-    return ldlt_loops<0>(gram_, n, shift, chol_, factor_inverse_);
+    return with_small_size(n, [&](auto small) {
+      return ldlt_loops<decltype(small)::value>(gram_, n, shift, chol_, factor_inverse_);
+    });
   });
 }
 
