@@ -77,6 +77,7 @@ PseudoInverse::PseudoInverse(int rows, int cols, int rank)
       shifted_(full_),
       weighted_(full_),
       factor_(GramVector::Zero(full_.rows())),
+      diagonal_(factor_),
       y_(factor_),
       z_(factor_),
       r_(factor_),
@@ -268,31 +269,40 @@ bool PseudoInverse::factorize(const Eigen::Ref<const Eigen::MatrixXd>& j, const 
     return false;
   });
   if (tiny) return true;
-  // The lower triangle of J J^T (wide) or J^T J (tall); the upper one is never read (the factorisations, the
-  // selfadjoint eigensolver and the kept block of a sorted index list read the lower one only).
+  // The lower triangle of A's Gram matrix (A: J without its structural zeros), J J^T (wide) or J^T J (tall)
+  // on the kept rows or columns; the upper one is never read (the factorisations, the selfadjoint eigensolver
+  // and the kept block of a sorted index list read the lower one only). The diagonal of J's, the squared
+  // norms of its rows or columns, decides which are kept: a tall J's first, so that the products of its
+  // zero columns are not formed (the Panda's last joint for its tip ellipsoid).
   const Eigen::Index size = std::min(rows_, cols_);
-  gram_.resize(size, size);
-  if (rows_ <= cols_) {
+  const bool wide = rows_ <= cols_;
+  diagonal_.resize(size);
+  if (wide) {
+    gram_.resize(size, size);
     gram_.setZero();
     with_tiny_size(size, [&](auto n) { wide_gram_loops<decltype(n)::value>(j, size, gram_); });
+    diagonal_ = gram_.diagonal();
   } else {
-    for (Eigen::Index k = 0; k < size; ++k)
-      for (Eigen::Index i = k; i < size; ++i) gram_(i, k) = j.col(i).dot(j.col(k));
+    for (Eigen::Index i = 0; i < size; ++i) diagonal_(i) = j.col(i).squaredNorm();
   }
-  // Gram diagonal = squared norms of J's rows (wide) or columns (tall): keep those above the structural
-  // zeros, and factorise A's Gram matrix.
-  const double trace = gram_.trace();
+  const double trace = diagonal_.sum();
   require_finite_gram(j, trace);
   const double zero2 = kStructuralZero * kStructuralZero * trace;
   Eigen::Index g = 0;
-  kept_.resize(gram_.rows());
-  for (Eigen::Index i = 0; i < gram_.rows(); ++i)
-    if (gram_(i, i) > zero2) kept_(g++) = static_cast<int>(i);
+  kept_.resize(size);
+  for (Eigen::Index i = 0; i < size; ++i)
+    if (diagonal_(i) > zero2) kept_(g++) = static_cast<int>(i);
   kept_.conservativeResize(g);
-  reduced_ = g < gram_.rows();
-  if (reduced_) {
+  reduced_ = g < size;
+  if (wide && reduced_) {
     full_ = gram_;
     gram_ = full_(kept_, kept_);
+  } else if (!wide) {
+    gram_.resize(g, g);
+    for (Eigen::Index b = 0; b < g; ++b) {
+      gram_(b, b) = diagonal_(kept_(b));
+      for (Eigen::Index a = b + 1; a < g; ++a) gram_(a, b) = j.col(kept_(a)).dot(j.col(kept_(b)));
+    }
   }
   const bool relative = damping.rule == Damping::Rule::Relative;
   // An exact zero is among the rank_ largest singular values (Relative judges A's own: file comment).

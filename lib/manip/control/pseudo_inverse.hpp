@@ -109,7 +109,7 @@ class PseudoInverse {
   bool reduced_ = false;  // some structural zeros: gram_ is the kept part of full_
   GramIndex kept_;        // indices of the full Gram matrix that are not structural zeros
   Gram full_, gram_, chol_, shifted_, weighted_;
-  GramVector factor_, y_, z_, r_;
+  GramVector factor_, diagonal_, y_, z_, r_;  // diagonal_: of J's full Gram matrix
   // The factor L D L^T of Gram + lambda^2 I (fast_) and 1 / D: plain loops without square roots, on a fixed
   // 3 x 3 buffer up to 3 x 3 (a planar ellipsoid's or a tip position's Gram matrix) and on the max-21
   // storage above: about half of Eigen's LLT time on these sizes (its dynamic-size triangular kernels; the
