@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <type_traits>
 
@@ -41,12 +42,47 @@ Eigen::Matrix<double, D, D> outer_products(const A& a, const B& b) {
   return x;
 }
 
-/// Velocity and dynamic ellipsoids, D >= 2 fixed at compile time: for every k, dB_k = X_k + X_k^T with
-/// X_k = dA_k (A W)^T, into block k of the tensor (D x D n) and, as its Mandel vector, column k of J_m.
-template <int D, class DA>
-void symmetric_blocks(const DA& da, const Eigen::MatrixXd& aw, Eigen::MatrixXd& tensor, Eigen::MatrixXd& jm) {
+/// X_k = dA_k (A W)^T for A = J (one tip, all six rows, no mimic joints) without forming dJ/dq: column i
+/// of dJ/dq_k is [w_k x v_i; w_k x w_i] for i >= k and [w_i x v_k; 0] for i < k (jacobian_joint_derivative),
+/// so with P_k = sum_{i >= k} J_i (A W)_i^T = B - sum_{i < k} J_i (A W)_i^T and
+/// Q_k = sum_{i < k} w_i (A W)_i^T
+///   X_k = [w_k x P_k^top - v_k x Q_k; w_k x P_k^bottom]  (w x applied to each column).
+/// Call x(k) for k = 0, 1, ... in turn. Row-major, so that each row of six is in SIMD registers.
+class TwistProducts {
+ public:
+  using Rows6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+  TwistProducts(const Jacobian& jac, const Eigen::MatrixXd& aw, const SymMatrix& b)
+      : jac_(jac), aw_(aw), p_(b) {}
+  Rows6 operator()(Eigen::Index k) {
+    const Eigen::Vector3d v = jac_.col(k).head<3>(), w = jac_.col(k).tail<3>();
+    Rows6 x;
+    for (int h = 0; h < 6; h += 3) {
+      x.row(h) = w(1) * p_.row(h + 2) - w(2) * p_.row(h + 1);
+      x.row(h + 1) = w(2) * p_.row(h) - w(0) * p_.row(h + 2);
+      x.row(h + 2) = w(0) * p_.row(h + 1) - w(1) * p_.row(h);
+    }
+    x.row(0) -= v(1) * q_.row(2) - v(2) * q_.row(1);
+    x.row(1) -= v(2) * q_.row(0) - v(0) * q_.row(2);
+    x.row(2) -= v(0) * q_.row(1) - v(1) * q_.row(0);
+    const Eigen::Matrix<double, 1, 6> awk = aw_.col(k).head<6>().transpose();
+    for (int r = 0; r < 6; ++r) p_.row(r) -= jac_(r, k) * awk;
+    for (int r = 0; r < 3; ++r) q_.row(r) += w(r) * awk;
+    return x;
+  }
+
+ private:
+  const Jacobian& jac_;
+  const Eigen::MatrixXd& aw_;
+  Rows6 p_;
+  Eigen::Matrix<double, 3, 6, Eigen::RowMajor> q_ = Eigen::Matrix<double, 3, 6, Eigen::RowMajor>::Zero();
+};
+
+/// Velocity and dynamic ellipsoids, D >= 2 fixed at compile time: for every k in turn, dB_k = X_k + X_k^T
+/// with X_k = x(k) (D x D), into block k of the tensor (D x D n) and, as its Mandel vector, column k of J_m.
+template <int D, class X>
+void symmetric_blocks(X&& x_of, Eigen::MatrixXd& tensor, Eigen::MatrixXd& jm) {
   for (Eigen::Index k = 0; k < jm.cols(); ++k) {
-    const Eigen::Matrix<double, D, D> x = outer_products<D>(da(k), aw);
+    const auto x = x_of(k);
     const Eigen::Matrix<double, D, D> db = x + x.transpose();
     tensor.block<D, D>(0, k * D) = db;
     auto out = jm.col(k);
@@ -146,6 +182,8 @@ ManipulabilityWorkspace::ManipulabilityWorkspace(const Robot& robot, Manipulabil
   if (spec_.type == ManipulabilityType::Dynamic) robot.require_dynamics();
 
   whole_jacobian_ = !spec_.center_of_mass && spec_.tips.size() == 1 && spec_.rows == task_rows::full;
+  twist_products_ = whole_jacobian_ && !robot.has_mimic() && spec_.grasp.size() == 0 &&
+                    spec_.type != ManipulabilityType::Dynamic;
   qdot_.setZero(n_);
   jac_.setZero(6, n_);
   jac_dot_.setZero(6, n_);
@@ -202,7 +240,7 @@ void ManipulabilityWorkspace::task_terms(Data& data, const Eigen::VectorXd* qdot
       const Eigen::Vector3d point = data.pose[static_cast<std::size_t>(tip)].translation();
       if (qdot)
         frame_jacobian_time_derivatives(robot, data, tip, point, *qdot, jac_, djac_, jac_dot_, djac_dot_);
-      else if (linear_rows)
+      else if (linear_rows || twist_products_)
         frame_jacobian(robot, data, tip, point, jac_);
       else
         frame_jacobian_derivative(robot, data, tip, point, jac_, djac_);
@@ -300,11 +338,21 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
   }
   // dB_k = X_k + X_k^T with X_k = dA_k W A^T (Eq:VelocityManipJacobian and its weighted/dynamic twins),
   // one D x D product per k on sizes fixed at compile time.
-  if (!force && d > 1)
-    with_fixed_dim(d, [&](auto dim) { symmetric_blocks<decltype(dim)::value>(da, aw, tensor_, jm_); });
-  else  // force ellipsoids (Eq:InvDeriv) and D = 1
+  if (twist_products_ && !force) {
+    symmetric_blocks<6>(TwistProducts(jac_, aw, b_), tensor_, jm_);
+  } else if (!force && d > 1) {
+    with_fixed_dim(d, [&](auto dim) {
+      constexpr int D = decltype(dim)::value;
+      symmetric_blocks<D>([&](Eigen::Index k) { return outer_products<D>(da(k), aw); }, tensor_, jm_);
+    });
+  } else {  // force ellipsoids (Eq:InvDeriv) and D = 1
+    std::optional<TwistProducts> twist;
+    if (twist_products_) twist.emplace(jac_, aw, b_);
     for (Eigen::Index k = 0; k < n; ++k) {
-      product_transposed(da(k), aw, x_);
+      if (twist)
+        x_ = (*twist)(k);
+      else
+        product_transposed(da(k), aw, x_);
       auto block = tensor_.middleCols(k * d, d);
       if (force) {
         auto db = db_.middleCols(k * d, d);
@@ -317,6 +365,7 @@ void ManipulabilityWorkspace::ellipsoid_terms(const Data& data, bool derivative)
       }
       mandel_column(block, jm_.col(k));
     }
+  }
   if (!derivative) return;
 
   m_dot_.setZero();

@@ -107,6 +107,7 @@ class ManipulabilityWorkspace {
   int n_ = 0, dim_ = 0, rows_ = 0;
   std::vector<int> tip_bodies_;
   bool whole_jacobian_ = false;  // one tip, all six rows in order: J_t = J and dJ_t/dq is djac_
+  bool twist_products_ = false;  // and A = J: dB_k from J's columns (TwistProducts), compute forms no dJ/dq
   Eigen::MatrixXd grasp_map_;    // (G G^T)^-1 G, empty for a single tip / CoM
   Eigen::VectorXd omega_;        // diagonal of W (velocity, dynamic) or W^-1 (force)
   bool weighted_ = false;        // W != I: A W is aw_, else A itself
