@@ -132,6 +132,55 @@ TEST_P(SymmetricEigen, DecomposesAndMatchesTheReferenceLogAndExp) {
               worst_eigen_log, worst_exp);
 }
 
+// Structured inputs that the shifts of the QR steps meet less often in the random spectra: diagonal and
+// already tridiagonal matrices, graded ones (condition 1e12), exact and near-repeated eigenvalues
+// (a multiple root of the characteristic polynomial), indefinite and singular ones, and scaled by
+// 1e+-150. The 6x6 path: residual and orthonormality to 20 eps, eigenvalues against Eigen's solver.
+TEST(SymmetricEigen, DecomposesStructuredSixBySix) {
+  std::mt19937 rng(20261225u);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (int trial = 0; trial < 200; ++trial) {
+    const int kind = trial % 8;
+    Eigen::MatrixXd s;
+    if (kind == 0) {  // diagonal
+      s = Eigen::VectorXd::NullaryExpr(6, [&] { return u(rng); }).asDiagonal();
+    } else if (kind == 1) {  // tridiagonal
+      s = Eigen::MatrixXd::Zero(6, 6);
+      for (int i = 0; i < 6; ++i) s(i, i) = u(rng);
+      for (int i = 0; i + 1 < 6; ++i) s(i, i + 1) = s(i + 1, i) = u(rng);
+    } else if (kind == 2) {  // graded tridiagonal, entries 1 down to 1e-12
+      s = Eigen::MatrixXd::Zero(6, 6);
+      for (int i = 0; i < 6; ++i) s(i, i) = std::pow(1e-12, i / 5.0) * (1.0 + 0.5 * u(rng));
+      for (int i = 0; i + 1 < 6; ++i) s(i, i + 1) = s(i + 1, i) = 0.1 * std::pow(1e-12, (i + 0.5) / 5.0);
+    } else if (kind == 3) {
+      s = testing::random_spd(rng, 6, 1e12);
+    } else if (kind == 4) {  // an eigenvalue of multiplicity 4, and two near 1 apart by 1e-13
+      Eigen::VectorXd l(6);
+      l << 0.5, 0.5, 0.5, 0.5, 1.0, 1.0 + 1e-13;
+      const Eigen::MatrixXd q = testing::random_rotation(rng, 6);
+      s = q * l.asDiagonal() * q.transpose();
+      s = 0.5 * (s + s.transpose());
+    } else if (kind == 5) {  // singular, rank 3
+      const Eigen::MatrixXd g = Eigen::MatrixXd::NullaryExpr(6, 3, [&] { return u(rng); });
+      s = g * g.transpose();
+    } else {  // indefinite, scaled by 1e-150 or 1e150
+      s = testing::random_symmetric(rng, 6, kind == 6 ? 1e-150 : 1e150);
+    }
+    const detail::Square<6> y = s;
+    const auto e = detail::eigen<6>(y);
+    const double scale = s.norm();
+    EXPECT_LE((s * e.vectors - e.vectors * e.values.asDiagonal()).norm(), 20 * eps * scale)
+        << "kind " << kind;
+    EXPECT_LE((e.vectors.transpose() * e.vectors - Eigen::MatrixXd::Identity(6, 6)).norm(), 20 * eps)
+        << "kind " << kind;
+    Eigen::VectorXd values = e.values,
+                    reference = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s).eigenvalues();
+    std::sort(values.data(), values.data() + 6);
+    EXPECT_LE((values - reference).cwiseAbs().maxCoeff(), 20 * eps * scale) << "kind " << kind;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Spectra, SymmetricEigen,
                          ::testing::Values(Case{1.0, false, false}, Case{10.0, false, false},
                                            Case{1e4, false, false}, Case{1e8, false, false},

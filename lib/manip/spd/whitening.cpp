@@ -83,11 +83,39 @@ void rotate_columns(Square<N>& q, Eigen::Index k, double c, double s) {
   q.col(k + 1) = c * q.col(k + 1) - s * q0;
 }
 
-// Implicit symmetric QR steps with the Wilkinson shift on the tridiagonal (d, e) of tridiagonalize (Golub
-// and Van Loan, Algorithms 8.3.2 and 8.3.3): the unreduced block [lo, hi] ending at the last undeflated
-// row is swept by Givens rotations that chase the bulge down, each accumulated into the columns of q; a
-// 2x2 block is diagonalised by one Jacobi rotation instead. e(k) deflates once |e(k)| <= eps (|d(k)| +
-// |d(k + 1)|). On return d holds the eigenvalues. False if they take more than 30 n sweeps.
+// The shift of a sweep on the unreduced block [lo, hi]: Newton's method from the Wilkinson shift on the
+// block's characteristic polynomial det(T - mu I), by the three-term recurrence of its leading principal
+// minors and their derivatives (Golub and Van Loan, Section 8.4.1). With an eigenvalue as the shift, the
+// sweep deflates the last row in one step (exactly so in exact arithmetic) instead of the two to five
+// that the Wilkinson shift takes while it is poor. The polynomial has real roots only, so the iterates
+// stay finite except at a zero derivative (then mu is kept). Up to 4 steps, the last one below
+// 1e-8 |mu| (the next would be below eps |mu|).
+template <int N>
+double newton_shift(const Column<N>& d, const Column<N>& e, Eigen::Index lo, Eigen::Index hi, double mu) {
+  for (int step = 0; step < 4; ++step) {
+    double p0 = 1.0, p1 = d(lo) - mu, dp0 = 0.0, dp1 = -1.0;  // p and p' of the leading 1x1 and 0x0 blocks
+    for (Eigen::Index k = lo + 1; k <= hi; ++k) {
+      const double ee = e(k - 1) * e(k - 1), dk = d(k) - mu;
+      const double p2 = dk * p1 - ee * p0, dp2 = dk * dp1 - p1 - ee * dp0;
+      p0 = p1;
+      p1 = p2;
+      dp0 = dp1;
+      dp1 = dp2;
+    }
+    const double delta = p1 / dp1;
+    if (!std::isfinite(delta)) break;
+    mu -= delta;
+    if (std::abs(delta) <= 1e-8 * std::abs(mu)) break;
+  }
+  return mu;
+}
+
+// Implicit symmetric QR steps (Golub and Van Loan, Algorithms 8.3.2 and 8.3.3) with the Wilkinson shift
+// refined by newton_shift, on the tridiagonal (d, e) of tridiagonalize: the unreduced block [lo, hi] ending
+// at the last undeflated row is swept by Givens rotations that chase the bulge down, each accumulated into
+// the columns of q; a 2x2 block is diagonalised by one Jacobi rotation instead. e(k) deflates once
+// |e(k)| <= eps (|d(k)| + |d(k + 1)|). On return d holds the eigenvalues. False if they take more than
+// 30 n sweeps.
 //
 // The sweep is a chain of dependent rotations. The updates of T need only c^2, s^2 and c s, which are x^2,
 // z^2 and x z over r^2 = x^2 + z^2, and the next rotation's z^2 is s^2 e(k + 1)^2: one division per
@@ -125,8 +153,9 @@ bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
       rotate_columns<N>(q, lo, c, -s);
       continue;
     }
-    // The eigenvalue of the trailing 2x2 block nearer d(hi).
-    const double mu = d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t));
+    // The eigenvalue of the trailing 2x2 block nearer d(hi), refined.
+    const double mu =
+        newton_shift<N>(d, e, lo, hi, d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t)));
     double x = d(lo) - mu, z = e(lo), zz = z * z;
     Column<N> cosines(n), sines(n);  // of the sweep's rotations, for Q
     for (Eigen::Index k = lo; k < hi; ++k) {
