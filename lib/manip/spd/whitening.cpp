@@ -83,35 +83,40 @@ void rotate_columns(Square<N>& q, Eigen::Index k, double c, double s) {
   q.col(k + 1) = c * q.col(k + 1) - s * q0;
 }
 
-// The shift of a sweep on the unreduced block [lo, hi]: Newton's method from the Wilkinson shift on the
-// block's characteristic polynomial det(T - mu I), by the three-term recurrence of its leading principal
-// minors and their derivatives (Golub and Van Loan, Section 8.4.1). With an eigenvalue as the shift, the
-// sweep deflates the last row in one step (exactly so in exact arithmetic) instead of the two to five
-// that the Wilkinson shift takes while it is poor. The polynomial has real roots only, so the iterates
-// stay finite except at a zero derivative (then mu is kept). Up to 4 steps, the last one below
-// 1e-8 |mu| (the next would be below eps |mu|).
+// The shift of a sweep on the unreduced block [lo, hi]: Halley's method from the Wilkinson shift on the
+// block's characteristic polynomial p(mu) = det(T - mu I), with p' and p'' by the three-term recurrence
+// of the leading principal minors (Golub and Van Loan, Section 8.4.1) differentiated. With an eigenvalue
+// as the shift, the sweep deflates the last row in one step (exactly so in exact arithmetic) instead of
+// the two to five that the Wilkinson shift takes while it is poor. p has real roots only, so
+// p'^2 >= p p'' (Laguerre's inequality) and the step 2 p p' / (2 p'^2 - p p'') is finite but where
+// p' = 0 (then mu is kept). Up to 3 steps, the last one below 1e-6 |mu| (Halley's convergence is
+// cubic: the next would be below eps |mu|).
 template <int N>
-double newton_shift(const Column<N>& d, const Column<N>& e, Eigen::Index lo, Eigen::Index hi, double mu) {
-  for (int step = 0; step < 4; ++step) {
-    double p0 = 1.0, p1 = d(lo) - mu, dp0 = 0.0, dp1 = -1.0;  // p and p' of the leading 1x1 and 0x0 blocks
+double halley_shift(const Column<N>& d, const Column<N>& e, Eigen::Index lo, Eigen::Index hi, double mu) {
+  for (int step = 0; step < 3; ++step) {
+    // p, p', p'' of the leading 1x1 block (p1, ...) and of the 0x0 one (p0, ...)
+    double p0 = 1.0, p1 = d(lo) - mu, dp0 = 0.0, dp1 = -1.0, ddp0 = 0.0, ddp1 = 0.0;
     for (Eigen::Index k = lo + 1; k <= hi; ++k) {
       const double ee = e(k - 1) * e(k - 1), dk = d(k) - mu;
-      const double p2 = dk * p1 - ee * p0, dp2 = dk * dp1 - p1 - ee * dp0;
+      const double p2 = dk * p1 - ee * p0, dp2 = dk * dp1 - p1 - ee * dp0,
+                   ddp2 = dk * ddp1 - 2.0 * dp1 - ee * ddp0;
       p0 = p1;
       p1 = p2;
       dp0 = dp1;
       dp1 = dp2;
+      ddp0 = ddp1;
+      ddp1 = ddp2;
     }
-    const double delta = p1 / dp1;
+    const double delta = 2.0 * p1 * dp1 / (2.0 * dp1 * dp1 - p1 * ddp1);
     if (!std::isfinite(delta)) break;
     mu -= delta;
-    if (std::abs(delta) <= 1e-8 * std::abs(mu)) break;
+    if (std::abs(delta) <= 1e-6 * std::abs(mu)) break;
   }
   return mu;
 }
 
 // Implicit symmetric QR steps (Golub and Van Loan, Algorithms 8.3.2 and 8.3.3) with the Wilkinson shift
-// refined by newton_shift, on the tridiagonal (d, e) of tridiagonalize: the unreduced block [lo, hi] ending
+// refined by halley_shift, on the tridiagonal (d, e) of tridiagonalize: the unreduced block [lo, hi] ending
 // at the last undeflated row is swept by Givens rotations that chase the bulge down, each accumulated into
 // the columns of q; a 2x2 block is diagonalised by one Jacobi rotation instead. e(k) deflates once
 // |e(k)| <= eps (|d(k)| + |d(k + 1)|). On return d holds the eigenvalues. False if they take more than
@@ -155,7 +160,7 @@ bool tridiagonal_qr(Column<N>& d, Column<N>& e, Square<N>& q) {
     }
     // The eigenvalue of the trailing 2x2 block nearer d(hi), refined.
     const double mu =
-        newton_shift<N>(d, e, lo, hi, d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t)));
+        halley_shift<N>(d, e, lo, hi, d(hi) - b * b / (t + std::copysign(std::sqrt(t * t + b * b), t)));
     double x = d(lo) - mu, z = e(lo), zz = z * z;
     Column<N> cosines(n), sines(n);  // of the sweep's rotations, for Q
     for (Eigen::Index k = lo; k < hi; ++k) {
