@@ -2,7 +2,7 @@
 // SelfAdjointEigenSolver, which it replaced, and against a long-double Jacobi reference: decompositions,
 // and the matrix logarithm and exponential to 1e-12 relative, over random, ill-conditioned (1e8),
 // repeated and clustered eigenvalues, sizes 1 to 6. At condition 1e8 neither double solver reaches
-// 1e-12 (eigenvalues to eps max|s_ij|, so the smallest to about eps * 1e8 relative): measured 1.6e-9
+// 1e-12 (eigenvalues to eps max|s_ij|, so the smallest to about eps * 1e8 relative): measured 1.3e-9
 // for the new one, 0.85e-9 for Eigen's; it must stay within 3 times Eigen's there.
 
 #include <gtest/gtest.h>
