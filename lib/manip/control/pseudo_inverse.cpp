@@ -95,39 +95,27 @@ namespace {
 // The loops of PseudoInverse's small factorisations on a size known at compile time where N > 0 (so that
 // they unroll; the same operations in the same order as for N = 0, the runtime size n).
 
-// Calls f(Size<N>{}) with N = n for n in 1 .. 3 (the tiny Gram matrices) and N = 0 otherwise.
+// Calls f(Size<N>{}) with N = n for n in First .. Last, else with N = 0: with_tiny_size for the tiny Gram
+// matrices (1 .. 3), with_small_size for the factorisations of the larger ones (4 .. 7: a 6-D ellipsoid's
+// J_m on 7 joints, the Panda's joints).
 template <int N>
 using Size = std::integral_constant<int, N>;
-template <class F>
-decltype(auto) with_tiny_size(Eigen::Index n, F&& f) {
-  switch (n) {
-    case 1:
-      return f(Size<1>{});
-    case 2:
-      return f(Size<2>{});
-    case 3:
-      return f(Size<3>{});
-    default:
-      return f(Size<0>{});
+template <int First, int Last, class F>
+decltype(auto) with_size_in(Eigen::Index n, F&& f) {
+  if constexpr (First > Last) {
+    return f(Size<0>{});
+  } else {
+    if (n == First) return f(Size<First>{});
+    return with_size_in<First + 1, Last>(n, f);
   }
 }
-
-// The same for the factorisations of the larger Gram matrices: N = n for n in 4 .. 7 (a 6-D ellipsoid's
-// J_m on 7 joints, the Panda's joints), else 0.
+template <class F>
+decltype(auto) with_tiny_size(Eigen::Index n, F&& f) {
+  return with_size_in<1, 3>(n, f);
+}
 template <class F>
 decltype(auto) with_small_size(Eigen::Index n, F&& f) {
-  switch (n) {
-    case 4:
-      return f(Size<4>{});
-    case 5:
-      return f(Size<5>{});
-    case 6:
-      return f(Size<6>{});
-    case 7:
-      return f(Size<7>{});
-    default:
-      return f(Size<0>{});
-  }
+  return with_size_in<4, 7>(n, f);
 }
 
 // The lower triangle of J J^T (size x size, a wide J) added to gram.
